@@ -163,7 +163,7 @@ fn simulate_json_summary_and_csv_output() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-/// `validate` prints the study's published figures beside ours.
+/// `validate` prints the study's published figures beside ours (elbow and trunk).
 #[test]
 fn validate_prints_published_and_simulated_figures() {
     let (ok, out, err) = run(&["validate", "--dt", "0.05"]);
@@ -171,7 +171,8 @@ fn validate_prints_published_and_simulated_figures() {
     assert!(out.contains("## Elbow study"));
     assert!(out.contains("| 30 % | 2.44 min |") && out.contains("| 60 % | 1.10 min |"));
     assert!(out.contains("published 100.7 %") && out.contains("published 89.3 %"));
-    assert!(out.matches("**Differences").count() == 2);
+    assert!(out.contains("## Trunk study") && out.contains("Abdominal co-activation"));
+    assert!(out.matches("**Differences").count() == 3);
 }
 
 /// A measured boundary-condition file drives the simulation: the elbow

@@ -4,7 +4,7 @@ use super::setup::SetupArgs;
 use anyhow::{Context, Result};
 use clap::Args as ClapArgs;
 use indicatif::{ProgressBar, ProgressStyle};
-use myofatigue::sim::{write_csv, write_json, RunSummary, Simulation};
+use myofatigue::sim::{write_csv, write_json, RegionAnalysis, RunSummary, Simulation};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 
@@ -83,6 +83,7 @@ pub fn run(args: Args) -> Result<()> {
             "dt_s": sim.dt_s(),
             "max_torque_n_m": sim.max_torque_at(sim.history().records.first().map(|r| r.q_rad[sim.model().coordinate_index(&sim.config().protocol.coordinate).unwrap_or(0)]).unwrap_or(0.0)),
             "muscles": muscles,
+            "regions": RegionAnalysis::of(sim.history()),
         });
         println!("{}", serde_json::to_string_pretty(&out)?);
         return Ok(());

@@ -64,9 +64,18 @@ impl Default for StudyParams {
             ]
             .map(String::from)
             .to_vec(),
-            trunk_regions: ["upper_back", "lower_back", "abdomen", "transversus"]
-                .map(String::from)
-                .to_vec(),
+            // Psoas and quadratus lumborum have their own regions in the
+            // built-in trunk model; they are trunk muscles and share the back fit.
+            trunk_regions: [
+                "upper_back",
+                "lower_back",
+                "abdomen",
+                "transversus",
+                "psoas",
+                "quadratus_lumborum",
+            ]
+            .map(String::from)
+            .to_vec(),
             other_rate_per_percent: None,
             recovery_rate_per_s: 0.04,
             recovery_threshold: 0.05,

@@ -6,7 +6,10 @@ use super::file::{load_model_file, parse_model};
 use super::types::Model;
 use std::path::Path;
 
-const BUILTIN: &[(&str, &str)] = &[("arm", include_str!("../../assets/models/arm.toml"))];
+const BUILTIN: &[(&str, &str)] = &[
+    ("arm", include_str!("../../assets/models/arm.toml")),
+    ("trunk", include_str!("../../assets/models/trunk.toml")),
+];
 
 /// Names of the built-in models.
 pub fn builtin_names() -> Vec<&'static str> {

@@ -101,6 +101,18 @@ pub struct ProtocolSample {
 }
 
 impl Protocol {
+    /// Angular velocity of the dynamic trunk protocol (deg/s). The study gives
+    /// none; 10 deg/s takes 2 s for each 20 deg phase (a 4 s cycle), the slow,
+    /// paced rhythm of a trunk endurance exercise, and keeps the inertial part of
+    /// the load below 1 % of the gravitational one.
+    pub const TRUNK_DYNAMIC_VELOCITY_DEG_S: f64 = 10.0;
+
+    /// Duration of the trunk trials the validation runs (s). The study gives
+    /// none; 120 s is about the trunk endurance time of E13 at these loads
+    /// (22.69 f^-2.27: 139, 109 and 88 s at 45, 50 and 55 %) and 30 cycles of
+    /// the dynamic protocol.
+    pub const TRUNK_TRIAL_DURATION_S: f64 = 120.0;
+
     /// The study's elbow protocols: 90 deg flexion, force at `hand_load`,
     /// the upper arm hanging and supported by the rig (the shoulder's
     /// moments are taken by the support, as on an arm-curl bench or a
@@ -152,6 +164,47 @@ impl Protocol {
                 unloaded_torque_n_m: 0.0,
             },
             ..Protocol::elbow_isometric(0.0, duration_s)
+        }
+    }
+
+    /// The study's trunk isometric protocol on the built-in trunk model: hold
+    /// `load_percent` (the study: 45, 50, 55 %) of the maximum extension
+    /// torque at 12.5 deg trunk flexion. The rig fixes pelvis and legs and
+    /// rotates about L4/L5 (the axis of `trunk_flexion` in the trunk model);
+    /// its pad pushes the back forward at `force_pad` (T4, at the level of the
+    /// scapulae), so the back extensors hold the load. The study gives no
+    /// duration; [`Protocol::TRUNK_TRIAL_DURATION_S`] is the one the validation uses.
+    pub fn trunk_isometric(load_percent: f64, duration_s: f64) -> Protocol {
+        Protocol {
+            kind: ProtocolKind::Isometric {
+                angle_deg: 12.5,
+                load_percent,
+            },
+            duration_s,
+            coordinate: "trunk_flexion".into(),
+            node: "force_pad".into(),
+            resist: ResistDirection::Extension,
+            fixed_deg: vec![],
+            supported: vec![],
+        }
+    }
+
+    /// The study's trunk dynamic protocol: flexion-extension between 5 and
+    /// 25 deg at [`Protocol::TRUNK_DYNAMIC_VELOCITY_DEG_S`], starting flexed by 5 deg;
+    /// `load_percent` (the study: 30, 35, 40 %) of the maximum extension
+    /// torque resists the extension (the back extensors' concentric phase),
+    /// the pad follows the flexion with 1 N m.
+    pub fn trunk_dynamic(load_percent: f64, duration_s: f64) -> Protocol {
+        Protocol {
+            kind: ProtocolKind::Dynamic {
+                from_deg: 5.0,
+                to_deg: 25.0,
+                velocity_deg_s: Protocol::TRUNK_DYNAMIC_VELOCITY_DEG_S,
+                load_percent,
+                loaded_phase: LoadedPhase::Extension,
+                unloaded_torque_n_m: 1.0,
+            },
+            ..Protocol::trunk_isometric(0.0, duration_s)
         }
     }
 

@@ -9,6 +9,7 @@ mod export;
 mod history;
 mod loads;
 mod max_torque;
+mod regions;
 mod simulation;
 mod summary;
 
@@ -18,6 +19,10 @@ pub use export::{write_atomically, write_csv, write_json};
 pub use history::{History, Quantity, RunKind, RunRecord, StepRecord};
 pub use loads::LoadGeometry;
 pub use max_torque::max_external_torque_n_m;
+pub use regions::{
+    GroupActivation, RegionAnalysis, RegionAnalysisSpec, RegionForces, RegionRatio, WindowValues,
+};
 pub use simulation::Simulation;
 pub use summary::{MuscleSummary, RunSummary};
 pub mod validation;
+pub mod validation_trunk;

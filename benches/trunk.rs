@@ -1,0 +1,94 @@
+//! Time per simulation step (fatigued and control run) on the built-in trunk
+//! model (222 muscle elements, 15 balanced lumbar coordinates), and for the
+//! whole study trial: 120 s isometric at 50 % and dt = 0.01 s (12001 steps).
+//! Goal: the whole trial in under 10 s on this machine. Also the per-step
+//! time of the other recruitment criteria (p = 2, p = 5, min/max), which
+//! shows where the time goes: p = 2 and p = 3 take the warm-started dual
+//! Newton path, p = 5 and min/max an interior-point solve every step.
+//!
+//! Run: `cargo bench --bench trunk`
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use myofatigue::recruitment::Criterion as Recruitment;
+use myofatigue::sim::validation_trunk::trunk_trial_config;
+use myofatigue::sim::{SimConfig, Simulation};
+use std::hint::black_box;
+use std::time::Instant;
+
+const GOAL_S: f64 = 10.0;
+
+fn config(criterion: Recruitment, duration_s: f64) -> SimConfig {
+    let mut c = trunk_trial_config(false, 50.0, duration_s, 0.01);
+    c.criterion = criterion;
+    c
+}
+
+/// Median time of `n` steps after `warm` warm-up steps (s per step).
+fn per_step(criterion: Recruitment, warm: usize, n: usize) -> f64 {
+    let mut sim = Simulation::new(config(criterion, 1e6)).expect("set-up");
+    sim.step_n(warm).expect("warm-up");
+    let mut times: Vec<f64> = (0..n)
+        .map(|_| {
+            let t = Instant::now();
+            black_box(sim.step().map(|r| r.t_s).ok());
+            t.elapsed().as_secs_f64()
+        })
+        .collect();
+    times.sort_by(f64::total_cmp);
+    times[n / 2]
+}
+
+fn bench(c: &mut Criterion) {
+    let p3 = Recruitment::Polynomial { p: 3.0 };
+    let trial = config(p3, 120.0);
+    let mut times = Vec::new();
+    for _ in 0..3 {
+        let t = Instant::now();
+        let mut sim = Simulation::new(trial.clone()).expect("set-up");
+        sim.run_to_end().expect("run");
+        black_box(sim.history().len());
+        times.push(t.elapsed().as_secs_f64());
+    }
+    times.sort_by(f64::total_cmp);
+    let whole = times[1];
+    let t = Instant::now();
+    let sim = Simulation::new(trial).expect("set-up");
+    let setup = t.elapsed().as_secs_f64();
+    let steps = sim.total_steps();
+    c.bench_function("trunk step (fatigued + control), p = 3", |b| {
+        let mut sim = Simulation::new(config(p3, 1e6)).expect("set-up");
+        b.iter(|| black_box(sim.step().map(|r| r.t_s).ok()))
+    });
+    println!("\nsimulation, built-in trunk, 50 % isometric at 12.5 deg, 120 s at dt = 0.01 s ({steps} steps)");
+    println!(
+        "whole trial (median of 3): {:.3} s  (goal {GOAL_S} s: {:.2}x the goal)",
+        whole,
+        whole / GOAL_S
+    );
+    println!(
+        "of which set-up (scaling, maximum-torque search): {:.3} s; per step: {:.1} us",
+        setup,
+        (whole - setup) / steps as f64 * 1e6
+    );
+    println!("per step by criterion (median, fatigued + control):");
+    for (label, criterion, n) in [
+        ("p = 2", Recruitment::Polynomial { p: 2.0 }, 200),
+        ("p = 3", p3, 200),
+        ("p = 5", Recruitment::Polynomial { p: 5.0 }, 10),
+        ("min/max", Recruitment::MinMax, 40),
+    ] {
+        let s = per_step(criterion, 3, n);
+        println!(
+            "  {label:<8} {:>9.1} us  ({:.1}x p = 3)",
+            s * 1e6,
+            s / per_step(p3, 3, 50)
+        );
+    }
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default().sample_size(20).measurement_time(std::time::Duration::from_secs(3)).warm_up_time(std::time::Duration::from_millis(500));
+    targets = bench
+}
+criterion_main!(benches);

@@ -1,0 +1,408 @@
+//! The trunk part of the validation report: runs every trunk trial, the
+//! no-recovery comparison and the criterion scan, and writes them as
+//! Markdown beside the published findings, with a sentence on each
+//! difference.
+
+use super::{
+    dynamic_loss_without_recovery, run_coactivation_scan, run_trunk_validation, CoactivationResult,
+    TrunkTrialResult, TRUNK_DYNAMIC_LOADS,
+};
+use crate::protocol::Protocol;
+use crate::recruitment::Criterion;
+use crate::sim::error::SimError;
+use crate::sim::regions::RegionAnalysis;
+
+/// Everything the trunk report shows.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrunkValidation {
+    pub dt_s: f64,
+    pub trials: Vec<TrunkTrialResult>,
+    /// (load %, erector spinae capacity loss without recovery) per dynamic trial.
+    pub without_recovery: Vec<(f64, f64)>,
+    /// Time step of the co-activation scan (s).
+    pub scan_dt_s: f64,
+    pub scan_load_percent: f64,
+    pub scan: Vec<CoactivationResult>,
+}
+
+/// Time step of the co-activation scan: p = 5 and min/max have no fast
+/// warm-started path on this model (see the report), so the scan runs
+/// coarser; whether a muscle activates does not hinge on it.
+pub const COACTIVATION_SCAN_DT_S: f64 = 1.0;
+
+/// Run every trunk trial, the no-recovery comparison and the criterion scan.
+pub fn run_trunk_report(dt_s: f64) -> Result<TrunkValidation, SimError> {
+    let trials = run_trunk_validation(dt_s)?;
+    let mut without_recovery = Vec::new();
+    for load in TRUNK_DYNAMIC_LOADS {
+        without_recovery.push((
+            load,
+            dynamic_loss_without_recovery(load, Protocol::TRUNK_TRIAL_DURATION_S, dt_s)?,
+        ));
+    }
+    let scan_load_percent = 50.0;
+    let scan = run_coactivation_scan(
+        scan_load_percent,
+        Protocol::TRUNK_TRIAL_DURATION_S,
+        COACTIVATION_SCAN_DT_S,
+    )?;
+    Ok(TrunkValidation {
+        dt_s,
+        trials,
+        without_recovery,
+        scan_dt_s: COACTIVATION_SCAN_DT_S,
+        scan_load_percent,
+        scan,
+    })
+}
+
+fn criterion_label(c: &Criterion) -> String {
+    match c {
+        Criterion::Polynomial { p } => format!("polynomial p = {p}"),
+        Criterion::MinMax => "min/max".into(),
+    }
+}
+
+fn window(a: &RegionAnalysis, region: &str) -> (f64, f64) {
+    a.region(region)
+        .map(|r| (r.first_window.normalised, r.last_window.normalised))
+        .unwrap_or((1.0, 1.0))
+}
+
+fn ratio_windows(a: &RegionAnalysis, num: &str, den: &str) -> (f64, f64) {
+    a.ratio(num, den)
+        .map(|r| (r.first_window.normalised, r.last_window.normalised))
+        .unwrap_or((1.0, 1.0))
+}
+
+/// Peak activity of the abdominal groups as "RA x / y, EO x / y, IO x / y"
+/// (control / fatigued, percent).
+fn abdominal_peaks(a: &RegionAnalysis) -> String {
+    a.groups
+        .iter()
+        .map(|g| {
+            let short = match g.group.as_str() {
+                "rectus_abdominis" => "RA",
+                "obliquus_externus" => "EO",
+                "obliquus_internus" => "IO",
+                other => other,
+            };
+            format!(
+                "{short} {:.0} / {:.0} %",
+                g.peak_activity_control * 100.0,
+                g.peak_activity_fatigued * 100.0
+            )
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// The trunk part of the validation report (Markdown).
+pub fn trunk_markdown(v: &TrunkValidation) -> String {
+    let mut s = String::from("## Trunk study\n\n");
+    s.push_str(&format!(
+        "Built-in trunk model (MyoTorso-derived, see `assets/models/trunk.toml`) scaled to the study's mean subject (1.778 m, 75.1 kg, taken as male, strength factor 1.22); pelvis fixed, the rig turning about L4/L5 (the axis of `trunk_flexion`), its pad at `force_pad` on the back over T4 pushing forward, so the back extensors hold the load; load in percent of the model's maximum extension torque at the pose; polynomial recruitment p = 3; study fatigue model (trunk rate a = 0.00272 for every trunk region, R = 0.04 1/s below 5 % activity, trunk MET 22.69 f^-2.27); dt = {} s; every trial {:.0} s (the study gives no durations: about the trunk endurance time of E13 at these loads). Dynamic trials: 5-25 deg at {:.0} deg/s (a 4 s cycle; the study gives no velocity), resisted during extension only, 1 N m during flexion. Region forces are summed muscle forces normalised to the control run (same boundary conditions, no fatigue) and averaged over the first and the last tenth of the trial; a ratio's normalised value is the fatigued run's ratio over the control run's.\n\n",
+        v.dt_s,
+        Protocol::TRUNK_TRIAL_DURATION_S,
+        Protocol::TRUNK_DYNAMIC_VELOCITY_DEG_S
+    ));
+    let iso: Vec<&TrunkTrialResult> = v.trials.iter().filter(|r| !r.dynamic).collect();
+    let dynamic: Vec<&TrunkTrialResult> = v.trials.iter().filter(|r| r.dynamic).collect();
+    s.push_str("### Isometric, 12.5 deg flexion\n\n");
+    s.push_str("| load | max. torque | upper back (normalised), first -> last tenth | transversus | lower back | upper / lower back | abdomen / lower back | lower-back capacity loss | abdominal peak activity, control / fatigued |\n|---|---|---|---|---|---|---|---|---|\n");
+    for r in &iso {
+        let a = &r.analysis;
+        let (u0, u1) = window(a, "upper_back");
+        let (t0, t1) = window(a, "transversus");
+        let (l0, l1) = window(a, "lower_back");
+        let (q0, q1) = ratio_windows(a, "upper_back", "lower_back");
+        let (b0, b1) = ratio_windows(a, "abdomen", "lower_back");
+        s.push_str(&format!(
+            "| {:.0} % | {:.1} N m | {u0:.3} -> {u1:.3} | {t0:.3} -> {t1:.3} | {l0:.3} -> {l1:.3} | {q0:.3} -> {q1:.3} | {b0:.3} -> {b1:.3} | -{:.1} % | {} |\n",
+            r.load_percent,
+            r.max_torque_n_m,
+            r.lower_back_capacity_loss * 100.0,
+            abdominal_peaks(a)
+        ));
+    }
+    s.push_str("| published | | rises from start to end | falls | | | | lower-back fatigue in 84.9 % of measurements | RA and EO inactive in the simulation; abdominal activation in 49.9 % of measurements |\n\n");
+    s.push_str(&format!(
+        "### Dynamic, 5-25 deg at {:.0} deg/s\n\n",
+        Protocol::TRUNK_DYNAMIC_VELOCITY_DEG_S
+    ));
+    s.push_str("| load | upper / lower back (normalised), first -> last tenth | abdomen / lower back | erector spinae capacity loss: mean (largest) | without recovery | erector spinae elements whose F_cem rises in unloaded phases | summed erector F_cem change per unloaded phase, first / last | erector activity, first -> last cycle |\n|---|---|---|---|---|---|---|---|\n");
+    for r in &dynamic {
+        let a = &r.analysis;
+        let (q0, q1) = ratio_windows(a, "upper_back", "lower_back");
+        let (b0, b1) = ratio_windows(a, "abdomen", "lower_back");
+        let no_rec = v
+            .without_recovery
+            .iter()
+            .find(|(l, _)| (*l - r.load_percent).abs() < 1e-9)
+            .map(|(_, x)| format!("-{:.1} %", x * 100.0))
+            .unwrap_or_else(|| "-".into());
+        let phase = |k: Option<&f64>| k.map_or("-".into(), |x| format!("{x:+.2} N"));
+        s.push_str(&format!(
+            "| {:.0} % | {q0:.3} -> {q1:.3} | {b0:.3} -> {b1:.3} | -{:.1} % (-{:.1} %) | {no_rec} | {} of {} | {} / {} | {:+.1} % |\n",
+            r.load_percent,
+            r.erector_capacity_loss * 100.0,
+            r.erector_capacity_loss_max * 100.0,
+            r.erector_recovering.len(),
+            r.erector_count,
+            phase(r.unloaded_phase_fcem_change_n.first()),
+            phase(r.unloaded_phase_fcem_change_n.last()),
+            r.erector_activity_change * 100.0
+        ));
+    }
+    s.push_str("| published | no recruitment change | no recruitment change | falls only slightly | | partly restored by recovery | | |\n\n");
+    s.push_str(&format!(
+        "### Abdominal co-activation under other criteria (isometric {:.0} %, {:.0} s, dt = {} s)\n\n",
+        v.scan_load_percent,
+        Protocol::TRUNK_TRIAL_DURATION_S,
+        v.scan_dt_s
+    ));
+    s.push_str("| criterion | upper bound f <= N | peak activity, control / fatigued | abdominals active (> 1 %) | upper back (normalised), last tenth |\n|---|---|---|---|---|\n");
+    for c in &v.scan {
+        let peaks = c
+            .groups
+            .iter()
+            .map(|(g, f, ctl)| format!("{g} {:.1} / {:.1} %", ctl * 100.0, f * 100.0))
+            .collect::<Vec<_>>()
+            .join(", ");
+        s.push_str(&format!(
+            "| {} | {} | {peaks} | {} | {:.3} |\n",
+            criterion_label(&c.criterion),
+            if c.upper_bound { "on" } else { "off" },
+            if c.coactivates { "yes" } else { "no" },
+            c.upper_back_last
+        ));
+    }
+    s.push_str(&trunk_differences(v));
+    s
+}
+
+/// One sentence per difference between our trunk figures and the published ones.
+fn trunk_differences(v: &TrunkValidation) -> String {
+    let iso: Vec<&TrunkTrialResult> = v.trials.iter().filter(|r| !r.dynamic).collect();
+    let dynamic: Vec<&TrunkTrialResult> = v.trials.iter().filter(|r| r.dynamic).collect();
+    let mut s = String::from("\n**Differences (trunk).**\n\n");
+    let span = |xs: &[f64]| {
+        (
+            xs.iter().copied().fold(f64::INFINITY, f64::min),
+            xs.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        )
+    };
+    if !iso.is_empty() {
+        let ub: Vec<f64> = iso
+            .iter()
+            .map(|r| window(&r.analysis, "upper_back").1)
+            .collect();
+        let lb: Vec<f64> = iso
+            .iter()
+            .map(|r| window(&r.analysis, "lower_back").1)
+            .collect();
+        let tr: Vec<f64> = iso
+            .iter()
+            .map(|r| window(&r.analysis, "transversus").1)
+            .collect();
+        let ratio: Vec<f64> = iso
+            .iter()
+            .map(|r| ratio_windows(&r.analysis, "upper_back", "lower_back").1)
+            .collect();
+        let ((ub0, ub1), (lb0, lb1), (tr0, tr1), (q0, q1)) =
+            (span(&ub), span(&lb), span(&tr), span(&ratio));
+        let rises = ub.iter().all(|&x| x > 1.0);
+        let shift = if ratio.iter().all(|&x| x > 1.005) {
+            "towards the upper back, as published"
+        } else if ratio.iter().all(|&x| x < 0.995) {
+            "slightly towards the lower back, while the published shift is towards the upper back"
+        } else {
+            "hardly at all, while the published shift is towards the upper back"
+        };
+        let start = |region: &str| {
+            let v: Vec<f64> = iso
+                .iter()
+                .filter_map(|r| {
+                    r.region_start_activity
+                        .iter()
+                        .find(|(g, _)| g == region)
+                        .map(|(_, a)| *a)
+                })
+                .collect();
+            span(&v)
+        };
+        let ((ua0, ua1), (la0, la1)) = (start("upper_back"), start("lower_back"));
+        let uloss: Vec<f64> = iso.iter().map(|r| r.upper_back_capacity_loss).collect();
+        let lloss: Vec<f64> = iso.iter().map(|r| r.lower_back_capacity_loss).collect();
+        let ((ul0, ul1), (ll0, ll1)) = (span(&uloss), span(&lloss));
+        s.push_str(&format!(
+            "- Upper back: its force normalised to control reaches {ub0:.3}-{ub1:.3} in the last tenth{}. The lower back's reaches {lb0:.3}-{lb1:.3}, so the upper / lower back ratio ends at {q0:.3}-{q1:.3} of the control run's: both back regions take over what the transversus gives up and recruitment shifts {shift}. For a shift to the upper back its muscles would need reserve the lower back lacks; in this model the thoracic-level extensors (LTpT, IL_R) work at {:.0}-{:.0} % activity at the start (force-weighted) against the lower back's {:.0}-{:.0} % and lose {:.1}-{:.1} % of their capacity against {:.1}-{:.1} %. The trapezius cannot help: its origin and insertion are both on the thorax and the scapula welded to it.\n",
+            if rises { ": it rises, as published" } else { ": it does not rise, unlike the published finding" },
+            ua0 * 100.0,
+            ua1 * 100.0,
+            la0 * 100.0,
+            la1 * 100.0,
+            ul0 * 100.0,
+            ul1 * 100.0,
+            ll0 * 100.0,
+            ll1 * 100.0
+        ));
+        let tra_start = start("transversus");
+        let tra_first = iso
+            .iter()
+            .all(|r| r.most_active_at_start.0.starts_with("TrA_"));
+        s.push_str(&format!(
+            "- Transversus: its force normalised to control falls to {tr0:.3}-{tr1:.3}, {} published. Its intra-abdominal-pressure equivalent extends every lumbar level with a moment arm as long as the erector spinae's, and p = 3 gives strong, well-placed elements high activities: it starts at {:.0}-{:.0} % activity{}, so it tires first and sheds load to the back muscles.\n",
+            if tr.iter().all(|&x| x < 1.0) { "as" } else { "not as" },
+            tra_start.0 * 100.0,
+            tra_start.1 * 100.0,
+            if tra_first { ", the most active muscle at the start" } else { "" }
+        ));
+        let ra_active = iso.iter().any(|r| {
+            r.analysis
+                .group("rectus_abdominis")
+                .is_some_and(|g| g.active_control || g.active_fatigued)
+        });
+        let eo_peak = iso
+            .iter()
+            .filter_map(|r| r.analysis.group("obliquus_externus"))
+            .map(|g| g.peak_activity_control.max(g.peak_activity_fatigued))
+            .fold(0.0, f64::max);
+        let eo_control = iso
+            .iter()
+            .filter_map(|r| r.analysis.group("obliquus_externus"))
+            .all(|g| g.active_control);
+        let mut active: Vec<String> = iso
+            .iter()
+            .flat_map(|r| {
+                r.analysis
+                    .groups
+                    .iter()
+                    .flat_map(|g| g.active_muscles.clone())
+            })
+            .collect();
+        active.sort();
+        active.dedup();
+        let only_eo4 = !active.is_empty() && active.iter().all(|n| n.starts_with("EO4_"));
+        let mechanism = if only_eo4 {
+            "EO4 runs from the lower ribs to the rectus sheath, which MyoTorso carries on L5, so it flexes L4/L5-L1/L2 but not L5/S1. The muscles balance every lumbar level on its own (the rhythm is a driver, not a constraint that could carry moments), and the pad and the body's weight load L5/S1 more than L1/L2; recruitment then pulls harder with the long extensors, which extend every level, and cancels their surplus above L5/S1 with EO4, cheaper than loading the few short extensors that span L5/S1 alone. So our model shows an abdominal co-activation, as the experiment did in about half of the measurements and the published simulation could not, but for a mechanical reason present without fatigue, not as a response to it"
+        } else if active.is_empty() {
+            "no abdominal muscle is needed: the extensors balance every lumbar level on their own"
+        } else {
+            "they flex some lumbar levels more than others, which lets the long extensors carry the larger moment at L5/S1 while the abdominal muscles cancel their surplus at the upper levels (every level is balanced on its own: the rhythm is a driver, not a constraint that could carry moments)"
+        };
+        s.push_str(&format!(
+            "- Abdominal muscles: rectus abdominis {}; obliquus externus {} (peak {:.0} % activity; published: inactive){}. The elements above 1 % are {}: {mechanism}.\n",
+            if ra_active { "activates (published: inactive)" } else { "stays inactive, as published" },
+            if eo_peak > 0.01 { "activates" } else { "stays inactive" },
+            eo_peak * 100.0,
+            if eo_control { ", in the control run as well as the fatigued one" } else { "" },
+            if active.is_empty() { "none".to_string() } else { active.join(", ") },
+        ));
+        let loss: Vec<f64> = iso.iter().map(|r| r.lower_back_capacity_loss).collect();
+        let (l0, l1) = span(&loss);
+        s.push_str(&format!(
+            "- Lower-back fatigue: the loaded lower-back muscles lose {:.1}-{:.1} % of their capacity over the {:.0} s, consistent with the fatigue the study verified in 84.9 % of its measurements (it gives no capacity figure).\n",
+            l0 * 100.0,
+            l1 * 100.0,
+            Protocol::TRUNK_TRIAL_DURATION_S
+        ));
+    }
+    if !dynamic.is_empty() {
+        let dev: Vec<f64> = dynamic
+            .iter()
+            .flat_map(|r| {
+                [
+                    ratio_windows(&r.analysis, "upper_back", "lower_back").1,
+                    ratio_windows(&r.analysis, "abdomen", "lower_back").1,
+                ]
+            })
+            .map(|x| (x - 1.0).abs())
+            .collect();
+        let max_dev = dev.iter().copied().fold(0.0, f64::max);
+        let loss: Vec<f64> = dynamic.iter().map(|r| r.erector_capacity_loss).collect();
+        let (l0, l1) = span(&loss);
+        let no_rec: Vec<f64> = v.without_recovery.iter().map(|(_, x)| *x).collect();
+        let (n0, n1) = span(&no_rec);
+        let recovering = dynamic
+            .iter()
+            .map(|r| r.erector_recovering.len())
+            .max()
+            .unwrap_or(0);
+        let total = dynamic.iter().map(|r| r.erector_count).max().unwrap_or(0);
+        let max_t = dynamic.iter().map(|r| r.max_torque_n_m).fold(0.0, f64::max);
+        s.push_str(&format!(
+            "- Dynamic recruitment: the upper / lower back and abdomen / lower back ratios stay within {:.1} % of the control run's, as published (no recruitment change).\n",
+            max_dev * 100.0
+        ));
+        let recovering_min = dynamic
+            .iter()
+            .map(|r| r.erector_recovering.len())
+            .min()
+            .unwrap_or(0);
+        let moments: Vec<f64> = dynamic
+            .iter()
+            .flat_map(|r| [r.unloaded_l5s1_moment_n_m.0, r.unloaded_l5s1_moment_n_m.1])
+            .collect();
+        let (m0, m1) = span(&moments);
+        s.push_str(&format!(
+            "- Dynamic capacity: the erector spinae lose {:.1}-{:.1} % of their capacity (weighted mean), against {:.1}-{:.1} % with recovery switched off, so recovery restores part of it, as published; but the loss is not slight. Recovery (E12) needs an activity below 5 %, and in the unloaded flexion phase the back muscles still hold the upper body's weight: {m0:.0}-{m1:.0} N m of extension about L5/S1 between 5 and 25 deg, against a maximum external torque of {max_t:.0} N m (the model with the study's strength factor 1.22). Only {recovering_min}-{recovering} of the {total} erector spinae elements drop below the threshold there and regain capacity (the summed erector F_cem still falls in every unloaded phase, by less each cycle); a stronger model, or a larger strength factor, would leave more of them below it.\n",
+            l0 * 100.0,
+            l1 * 100.0,
+            n0 * 100.0,
+            n1 * 100.0
+        ));
+    }
+    if !v.scan.is_empty() {
+        let with: Vec<String> = v
+            .scan
+            .iter()
+            .filter(|c| c.coactivates)
+            .map(|c| {
+                format!(
+                    "{}{}",
+                    criterion_label(&c.criterion),
+                    if c.upper_bound { " with f <= N" } else { "" }
+                )
+            })
+            .collect();
+        let without: Vec<String> = v
+            .scan
+            .iter()
+            .filter(|c| !c.coactivates)
+            .map(|c| {
+                format!(
+                    "{}{}",
+                    criterion_label(&c.criterion),
+                    if c.upper_bound { " with f <= N" } else { "" }
+                )
+            })
+            .collect();
+        let text = if without.is_empty() {
+            format!(
+                "under every criterion tried ({})",
+                v.scan
+                    .iter()
+                    .map(|c| format!(
+                        "{}{}",
+                        criterion_label(&c.criterion),
+                        if c.upper_bound { " with f <= N" } else { "" }
+                    ))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
+        } else if with.is_empty() {
+            "under none of the criteria tried".to_string()
+        } else {
+            format!(
+                "under {} and stay below 1 % under {}",
+                with.join(", "),
+                without.join(", ")
+            )
+        };
+        s.push_str(&format!(
+            "- Co-activation across criteria: the abdominal muscles activate {text}; whether they activate is decided by the level-by-level balance, not by the criterion or the bound.\n"
+        ));
+    }
+    s
+}

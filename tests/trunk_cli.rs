@@ -1,0 +1,100 @@
+//! The trunk model and protocols through the command line.
+
+use std::process::Command;
+
+fn run(args: &[&str]) -> (bool, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_myofatigue"))
+        .args(args)
+        .output()
+        .expect("binary runs");
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+/// `simulate --json` on the trunk protocol has a `regions` section: every
+/// region with its first- and last-tenth forces and normalised values, the
+/// upper / lower back and abdomen / lower back ratios, and the watched
+/// abdominal groups with their peak activities; the normalised values start
+/// near 1 (the runs agree at the start; within 0.1 % over the first tenth).
+#[test]
+fn simulate_json_reports_the_region_analysis_of_a_trunk_trial() {
+    let (ok, out, err) = run(&[
+        "simulate",
+        "--model",
+        "trunk",
+        "--protocol",
+        "isometric",
+        "--coordinate",
+        "trunk_flexion",
+        "--node",
+        "force_pad",
+        "--resist",
+        "extension",
+        "--angle",
+        "12.5",
+        "--load",
+        "50",
+        "--duration",
+        "2",
+        "--dt",
+        "0.05",
+        "--json",
+    ]);
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).expect("JSON");
+    let regions = &v["regions"];
+    let names: Vec<&str> = regions["regions"]
+        .as_array()
+        .expect("regions")
+        .iter()
+        .filter_map(|r| r["region"].as_str())
+        .collect();
+    for want in ["upper_back", "lower_back", "abdomen", "transversus"] {
+        assert!(names.contains(&want), "{want} in {names:?}");
+    }
+    for r in regions["regions"].as_array().unwrap() {
+        let n = r["first_window"]["normalised"].as_f64().expect("number");
+        assert!((n - 1.0).abs() < 1e-3, "{}: {n}", r["region"]);
+    }
+    let ratios = regions["ratios"].as_array().expect("ratios");
+    assert!(ratios
+        .iter()
+        .any(|r| r["numerator"] == "upper_back" && r["denominator"] == "lower_back"));
+    assert!(ratios.iter().any(|r| r["numerator"] == "abdomen"));
+    let groups = regions["groups"].as_array().expect("groups");
+    for g in ["rectus_abdominis", "obliquus_externus", "obliquus_internus"] {
+        assert!(groups.iter().any(|x| x["group"] == g), "{g}");
+    }
+}
+
+/// `solve --model trunk` at 12.5 deg flexion with a forward pad force loads
+/// the back extensors: the erector spinae carry force, the rectus abdominis
+/// none.
+#[test]
+fn solve_on_the_trunk_loads_the_back_extensors() {
+    let (ok, out, err) = run(&[
+        "solve",
+        "--model",
+        "trunk",
+        "--pose",
+        "trunk_flexion=12.5",
+        "--load",
+        "force_pad=150,0,0",
+        "--json",
+    ]);
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).expect("JSON");
+    let muscles = v["muscles"].as_array().expect("muscles");
+    let force = |prefix: &str| -> f64 {
+        muscles
+            .iter()
+            .filter(|m| m["name"].as_str().is_some_and(|n| n.starts_with(prefix)))
+            .filter_map(|m| m["force_n"].as_f64())
+            .sum()
+    };
+    assert!(force("IL_") + force("LTpT_") + force("LTpL_") > 200.0);
+    assert_eq!(force("rect_abd"), 0.0);
+}
