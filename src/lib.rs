@@ -4,6 +4,7 @@
 //! model -> dynamics -> recruitment -> fatigue -> sim, with `emg` beside them.
 //! Nothing in these numeric layers knows about GPU or UI types.
 
+pub mod app;
 pub mod dynamics;
 pub mod emg;
 pub mod fatigue;

@@ -16,6 +16,13 @@ use clap::{Parser, Subcommand};
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
+    /// Smoke test of the window: step, write a screenshot of the window to
+    /// this PNG and exit.
+    #[arg(long, hide = true, global = false)]
+    smoke_test: Option<std::path::PathBuf>,
+    /// Steps the smoke test takes before its screenshot.
+    #[arg(long, hide = true, default_value_t = 300)]
+    smoke_steps: usize,
 }
 
 #[derive(Subcommand)]
@@ -32,6 +39,10 @@ enum Command {
     Emg(cli::emg::Args),
     /// Draw a model at a pose, muscles coloured by activity or strength, into a PNG.
     Render(Box<cli::render::Args>),
+    /// Open the interactive workbench (the default without a subcommand).
+    Gui(Box<cli::gui::Args>),
+    /// Render the whole workbench (viewport, panels, plots) offscreen into a PNG.
+    Snapshot(Box<cli::snapshot::Args>),
 }
 
 /// Piping output into `head` must end the program quietly, as other
@@ -49,8 +60,16 @@ fn main() -> std::process::ExitCode {
     restore_default_sigpipe();
     let cli = Cli::parse();
     let result: anyhow::Result<()> = match cli.command {
-        // Until the workbench lands, the default runs the default `solve`.
-        None => cli::solve::run(cli::solve::Args::default()),
+        None => cli::gui::run(
+            cli::gui::Args {
+                setup: cli::gui::default_setup(),
+            },
+            cli.smoke_test.map(|out| (cli.smoke_steps, out)),
+        ),
+        Some(Command::Gui(args)) => {
+            cli::gui::run(*args, cli.smoke_test.map(|out| (cli.smoke_steps, out)))
+        }
+        Some(Command::Snapshot(args)) => cli::snapshot::run(*args),
         Some(Command::Solve(args)) => cli::solve::run(args),
         Some(Command::Simulate(args)) => cli::simulate::run(*args),
         Some(Command::Validate(args)) => cli::validate::run(args),

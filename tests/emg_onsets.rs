@@ -106,7 +106,7 @@ fn closing_and_opening_match_their_run_length_definitions() {
                 state = state
                     .wrapping_mul(6364136223846793005)
                     .wrapping_add(1442695040888963407);
-                (state >> 33) % 3 != 0
+                !(state >> 33).is_multiple_of(3)
             })
             .collect();
         let len = 1 + trial % 9;

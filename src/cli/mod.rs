@@ -3,8 +3,10 @@
 pub mod args;
 pub mod emg;
 pub mod fatigue;
+pub mod gui;
 pub mod render;
 pub mod setup;
 pub mod simulate;
+pub mod snapshot;
 pub mod solve;
 pub mod validate;

@@ -160,7 +160,7 @@ impl SpectralAnalyzer {
                 message: e.to_string(),
             })?;
         let bins = self.spectrum.len();
-        let nyquist_bin = (self.len % 2 == 0).then_some(bins - 1);
+        let nyquist_bin = self.len.is_multiple_of(2).then_some(bins - 1);
         let mut total = 0.0;
         let mut weighted = 0.0;
         for (k, (p, c)) in self.power.iter_mut().zip(&self.spectrum).enumerate() {

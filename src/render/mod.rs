@@ -23,7 +23,9 @@ pub mod text;
 
 pub use camera::{CameraPreset, OrbitCamera};
 pub use gpu::{AdapterSummary, GpuContext};
-pub use offscreen::{render_to_png, write_png_atomic, OffscreenRenderer, OFFSCREEN_FORMAT};
+pub use offscreen::{
+    read_texture, render_to_png, write_png_atomic, OffscreenRenderer, OFFSCREEN_FORMAT,
+};
 pub use pipelines::SHADERS;
 pub use renderer::Renderer;
 

@@ -52,7 +52,7 @@ impl Mesh {
                 normals: self.normals.len(),
             });
         }
-        if self.indices.len() % 3 != 0 {
+        if !self.indices.len().is_multiple_of(3) {
             return Err(MeshError::IndexCount(self.indices.len()));
         }
         if let Some(at) = self.positions.iter().position(|p| !p.is_finite()) {

@@ -200,7 +200,7 @@ pub fn parse_c3d(path: &Path, bytes: &[u8]) -> Result<C3dData, EmgError> {
     };
     let analog_per_frame = if analog_used == 0 {
         0
-    } else if header_analog_total % analog_used != 0 {
+    } else if !header_analog_total.is_multiple_of(analog_used) {
         return Err(r.err(
             "header",
             format!("{header_analog_total} analog samples per frame do not divide among ANALOG:USED = {analog_used} channels"),

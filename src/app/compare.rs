@@ -1,0 +1,274 @@
+//! Fatigue models compared on the same task: the current set-up run once
+//! per model (study, Ma 2009, 3CC-r), stepped a chunk per frame beside the
+//! main simulation, shown as strength curves of one muscle and a table of
+//! per-muscle strength loss and state of fatigue at the end.
+
+use std::time::{Duration, Instant};
+
+use egui::Color32;
+use egui_plot::{Legend, Line, Plot, PlotPoints};
+
+use super::plots::{series_color, thin, MAX_PLOT_POINTS};
+use crate::fatigue::{FatigueModelKind, Ma2009Params, StudyParams, ThreeCompartmentParams};
+use crate::sim::{Quantity, RunKind, RunSummary, SimConfig, SimError, Simulation};
+
+/// Muscles with a peak control activity below this are left out of the
+/// table (they carry no load, so no model tires them).
+pub const TABLE_MIN_ACTIVITY: f64 = 0.02;
+
+/// One model's run.
+pub struct CompareRun {
+    /// The model.
+    pub kind: FatigueModelKind,
+    /// Its simulation of the shared set-up.
+    pub sim: Simulation,
+}
+
+/// The comparison in progress or done.
+#[derive(Default)]
+pub struct CompareState {
+    /// One run per model; empty before the first comparison.
+    pub runs: Vec<CompareRun>,
+    /// Muscle whose strength the plot shows.
+    pub muscle: Option<String>,
+    /// Why the last comparison stopped, if it failed.
+    pub error: Option<String>,
+}
+
+/// The models compared: the set-up's own parameters for its model, the
+/// defaults for the others.
+pub fn models_to_compare(base: &FatigueModelKind) -> Vec<FatigueModelKind> {
+    let mut out = vec![
+        FatigueModelKind::Study(StudyParams::default()),
+        FatigueModelKind::Ma2009(Ma2009Params::default()),
+        FatigueModelKind::ThreeCompartment(ThreeCompartmentParams::default()),
+    ];
+    for m in &mut out {
+        if m.name() == base.name() {
+            *m = base.clone();
+        }
+    }
+    out
+}
+
+impl CompareState {
+    /// Starts a comparison of every model on `base` (only the fatigue model
+    /// differs between the runs).
+    pub fn start(&mut self, base: &SimConfig) -> Result<(), SimError> {
+        let mut runs = Vec::new();
+        for kind in models_to_compare(&base.fatigue) {
+            let config = SimConfig {
+                fatigue: kind.clone(),
+                ..base.clone()
+            };
+            runs.push(CompareRun {
+                kind,
+                sim: Simulation::new(config)?,
+            });
+        }
+        self.runs = runs;
+        self.error = None;
+        Ok(())
+    }
+
+    /// Whether every run reached the protocol's end.
+    pub fn is_done(&self) -> bool {
+        self.runs.iter().all(|r| r.sim.is_finished())
+    }
+
+    /// Fraction of all steps taken, 0..1.
+    pub fn progress(&self) -> f64 {
+        let (done, total) = self.runs.iter().fold((0, 0), |(d, t), r| {
+            (d + r.sim.history().len(), t + r.sim.total_steps())
+        });
+        if total == 0 {
+            1.0
+        } else {
+            done as f64 / total as f64
+        }
+    }
+
+    /// Steps the unfinished runs in turn for at most `budget`.
+    pub fn advance(&mut self, budget: Duration) {
+        if self.runs.is_empty() || self.is_done() || self.error.is_some() {
+            return;
+        }
+        let start = Instant::now();
+        while start.elapsed() < budget && !self.is_done() {
+            for run in &mut self.runs {
+                if let Err(e) = run.sim.step_n(16) {
+                    self.error = Some(format!("{}: {e}", run.kind.name()));
+                    return;
+                }
+            }
+        }
+    }
+
+    /// Runs every model to the end now (headless use and tests).
+    pub fn run_to_end(&mut self) -> Result<(), SimError> {
+        self.run_steps(usize::MAX)
+    }
+
+    /// Takes up to `steps` steps of every model now.
+    pub fn run_steps(&mut self, steps: usize) -> Result<(), SimError> {
+        for run in &mut self.runs {
+            run.sim.step_n(steps)?;
+        }
+        Ok(())
+    }
+}
+
+fn model_label(kind: &FatigueModelKind) -> &'static str {
+    match kind {
+        FatigueModelKind::Study(_) => "study (EMG-based)",
+        FatigueModelKind::Ma2009(_) => "Ma 2009",
+        FatigueModelKind::ThreeCompartment(_) => "3CC-r",
+        FatigueModelKind::None => "none",
+    }
+}
+
+/// The comparison tab. `base` is the current set-up, `selected` the
+/// selected muscle's name.
+pub fn compare_ui(
+    state: &mut CompareState,
+    base: &SimConfig,
+    selected: Option<&str>,
+    ui: &mut egui::Ui,
+) {
+    ui.horizontal(|ui| {
+        if ui
+            .button("Compare study, Ma 2009 and 3CC-r on this set-up")
+            .on_hover_text("runs the current set-up once per fatigue model, to the protocol's end")
+            .clicked()
+        {
+            if let Err(e) = state.start(base) {
+                state.error = Some(format!("{e}"));
+            }
+        }
+        if !state.runs.is_empty() && !state.is_done() {
+            ui.add(
+                egui::ProgressBar::new(state.progress() as f32)
+                    .desired_width(160.0)
+                    .show_percentage(),
+            );
+            ui.ctx().request_repaint();
+        }
+    });
+    if let Some(e) = &state.error {
+        ui.colored_label(Color32::from_rgb(190, 30, 30), e);
+    }
+    let Some(first) = state.runs.first() else {
+        ui.label(
+            "Runs the same task with each fatigue model and compares per-muscle strength loss.",
+        );
+        return;
+    };
+    let names = first.sim.history().muscle_names.clone();
+    let summaries: Vec<Option<RunSummary>> = state
+        .runs
+        .iter()
+        .map(|r| RunSummary::of(r.sim.history()))
+        .collect();
+    if state.muscle.as_ref().is_none_or(|m| !names.contains(m)) {
+        state.muscle = selected.map(str::to_string).or_else(|| {
+            summaries.first().and_then(|s| s.as_ref()).and_then(|s| {
+                s.muscles
+                    .iter()
+                    .max_by(|a, b| a.control_peak_activity.total_cmp(&b.control_peak_activity))
+                    .map(|m| m.name.clone())
+            })
+        });
+    }
+    let muscle = state.muscle.clone().unwrap_or_default();
+    ui.columns(2, |cols| {
+        cols[0].horizontal(|ui| {
+            ui.strong("F_cem / F_max of");
+            egui::ComboBox::from_id_salt("compare_muscle")
+                .selected_text(&muscle)
+                .show_ui(ui, |ui| {
+                    for n in &names {
+                        ui.selectable_value(&mut state.muscle, Some(n.clone()), n);
+                    }
+                });
+        });
+        let h = (cols[0].available_height() - 4.0).max(80.0);
+        Plot::new("compare_plot")
+            .height(h)
+            .legend(Legend::default().position(egui_plot::Corner::LeftBottom))
+            .x_axis_label("t [s]")
+            .y_axis_label("F_cem / F_max")
+            .include_y(1.0)
+            .allow_scroll(false)
+            .show(&mut cols[0], |p| {
+                for (k, run) in state.runs.iter().enumerate() {
+                    if let Some(s) = run.sim.history().muscle_series(
+                        &muscle,
+                        RunKind::Fatigued,
+                        Quantity::StrengthFraction,
+                    ) {
+                        p.line(
+                            Line::new(
+                                model_label(&run.kind),
+                                PlotPoints::new(thin(&s, MAX_PLOT_POINTS)),
+                            )
+                            .color(series_color(k))
+                            .width(2.0),
+                        );
+                    }
+                }
+            });
+        comparison_table(&mut cols[1], state, &summaries);
+    });
+}
+
+fn comparison_table(ui: &mut egui::Ui, state: &CompareState, summaries: &[Option<RunSummary>]) {
+    let Some(Some(reference)) = summaries.first() else {
+        return;
+    };
+    let t_end = reference.duration_s;
+    ui.strong(format!(
+        "Strength loss and state of fatigue at t = {t_end:.1} s{}",
+        if state.is_done() { "" } else { " (running)" }
+    ));
+    let mut rows: Vec<&str> = reference
+        .muscles
+        .iter()
+        .filter(|m| m.control_peak_activity >= TABLE_MIN_ACTIVITY)
+        .map(|m| m.name.as_str())
+        .collect();
+    rows.sort_by(|a, b| {
+        let act = |n: &str| reference.muscle(n).map_or(0.0, |m| m.control_peak_activity);
+        act(b).total_cmp(&act(a))
+    });
+    egui::ScrollArea::vertical()
+        .id_salt("compare_table")
+        .show(ui, |ui| {
+            egui::Grid::new("compare_grid")
+                .striped(true)
+                .num_columns(1 + 2 * state.runs.len())
+                .show(ui, |ui| {
+                    ui.strong("muscle");
+                    for run in &state.runs {
+                        ui.strong(format!("{}\nloss %", model_label(&run.kind)));
+                        ui.strong("SoF %");
+                    }
+                    ui.end_row();
+                    for name in rows {
+                        ui.label(name);
+                        for s in summaries {
+                            match s.as_ref().and_then(|s| s.muscle(name)) {
+                                Some(m) => {
+                                    ui.monospace(format!("{:6.2}", 100.0 * m.capacity_loss()));
+                                    ui.monospace(format!("{:6.1}", m.end_state_of_fatigue_percent));
+                                }
+                                None => {
+                                    ui.label("–");
+                                    ui.label("–");
+                                }
+                            }
+                        }
+                        ui.end_row();
+                    }
+                });
+        });
+}

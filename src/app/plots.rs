@@ -1,0 +1,368 @@
+//! Time series of the simulation: strength F_cem/F_max and activity of the
+//! plotted muscles, region forces normalised to the control run (with the
+//! upper/lower-back and abdomen/lower-back ratios where the model has those
+//! regions) and the state of fatigue. A vertical line marks the shown
+//! instant; the selected muscle is drawn bold.
+
+use egui::Color32;
+use egui_plot::{Line, LineStyle, Plot, PlotPoints, VLine};
+
+use super::workbench::Workbench;
+use crate::sim::{History, Quantity, RunKind};
+
+/// Most points per line handed to the plot; longer series are thinned.
+pub const MAX_PLOT_POINTS: usize = 1500;
+
+/// Regions whose peak control force is below this share of the largest
+/// region's are left out of the region plot.
+pub const REGION_MIN_SHARE: f64 = 0.05;
+
+/// Smallest plot height [points]; shorter panels scroll.
+pub const MIN_PLOT_HEIGHT: f32 = 110.0;
+
+/// Muscles plotted when the user picked none.
+pub const AUTO_PLOTTED: usize = 4;
+
+/// Every `k`-th point of `series` (and always the last), so that at most
+/// about `max_points` remain. The curves are smooth at the step size, so
+/// thinning does not hide detail a plot of this width could show.
+pub fn thin(series: &[(f64, f64)], max_points: usize) -> Vec<[f64; 2]> {
+    let max_points = max_points.max(2);
+    let stride = series.len().div_ceil(max_points).max(1);
+    let mut out: Vec<[f64; 2]> = series
+        .iter()
+        .step_by(stride)
+        .map(|&(t, v)| [t, v])
+        .collect();
+    if let Some(&(t, v)) = series.last() {
+        if out.last().is_some_and(|p| p[0] != t) {
+            out.push([t, v]);
+        }
+    }
+    out
+}
+
+/// A distinct colour per plotted muscle (Tableau 10).
+pub fn series_color(k: usize) -> Color32 {
+    const PALETTE: [(u8, u8, u8); 10] = [
+        (31, 119, 180),
+        (255, 127, 14),
+        (44, 160, 44),
+        (214, 39, 40),
+        (148, 103, 189),
+        (140, 86, 75),
+        (227, 119, 194),
+        (127, 127, 127),
+        (188, 189, 34),
+        (23, 190, 207),
+    ];
+    let (r, g, b) = PALETTE[k % PALETTE.len()];
+    Color32::from_rgb(r, g, b)
+}
+
+fn region_color(k: usize) -> Color32 {
+    series_color(k + 4)
+}
+
+fn ratio_color(k: usize) -> Color32 {
+    [
+        Color32::from_rgb(20, 20, 20),
+        Color32::from_rgb(200, 0, 120),
+    ][k % 2]
+}
+
+/// A coloured swatch and a name, for the keys above the plots.
+fn key_item(ui: &mut egui::Ui, color: Color32, name: &str, strong: bool) {
+    let (rect, _) = ui.allocate_exact_size(egui::vec2(16.0, 9.0), egui::Sense::hover());
+    ui.painter().rect_filled(rect, 2.0, color);
+    let text = egui::RichText::new(name);
+    ui.label(if strong { text.strong() } else { text });
+}
+
+/// One line of text that is cut, not wrapped, when the column is narrow.
+fn title(ui: &mut egui::Ui, text: &str) {
+    ui.add(egui::Label::new(egui::RichText::new(text).strong()).truncate());
+}
+
+/// Muscles the plots show: the user's choice, else the most active ones of
+/// the control run at the newest step (the selected muscle always).
+pub fn plotted_muscles(wb: &Workbench) -> Vec<usize> {
+    let h = wb.history();
+    let mut out: Vec<usize> = wb
+        .view
+        .plotted_muscles
+        .iter()
+        .filter_map(|n| h.muscle_index(n))
+        .collect();
+    if out.is_empty() {
+        if let Some(last) = h.last() {
+            let mut order: Vec<usize> = (0..h.muscle_names.len()).collect();
+            order.sort_by(|&a, &b| {
+                let (x, y) = (last.control.activity[a], last.control.activity[b]);
+                y.total_cmp(&x)
+            });
+            out.extend(order.into_iter().take(AUTO_PLOTTED));
+        }
+    }
+    if let Some(s) = wb.selected {
+        if !out.contains(&s) {
+            out.push(s);
+        }
+    }
+    out
+}
+
+fn muscle_line(
+    h: &History,
+    muscle: usize,
+    run: RunKind,
+    q: Quantity,
+    color: Color32,
+    bold: bool,
+) -> Option<Line<'static>> {
+    let name = h.muscle_names.get(muscle)?;
+    let series = h.muscle_series(name, run, q)?;
+    let mut line = Line::new(
+        name.clone(),
+        PlotPoints::new(thin(&series, MAX_PLOT_POINTS)),
+    )
+    .color(color)
+    .width(if bold { 3.0 } else { 1.5 });
+    if run == RunKind::Control {
+        line = line.style(LineStyle::Dashed { length: 6.0 });
+    }
+    Some(line)
+}
+
+fn base_plot(id: &str, y_label: &str, height: f32) -> Plot<'static> {
+    Plot::new(id.to_string())
+        .height(height)
+        .x_axis_label(egui::RichText::new("t [s]").size(11.5))
+        .y_axis_label(egui::RichText::new(y_label).size(11.5))
+        .allow_scroll(false)
+}
+
+fn cursor(t: Option<f64>) -> Option<VLine> {
+    t.map(|t| {
+        // No name: the cursor stays out of the legend.
+        VLine::new("", t)
+            .color(Color32::from_gray(90))
+            .style(LineStyle::Dashed { length: 4.0 })
+    })
+}
+
+/// One plot of a per-muscle quantity for the plotted muscles.
+fn muscle_plot(
+    wb: &Workbench,
+    ui: &mut egui::Ui,
+    id: &str,
+    y_label: &str,
+    q: Quantity,
+    with_control: bool,
+    height: f32,
+) {
+    let h = wb.history();
+    let muscles = plotted_muscles(wb);
+    let t = wb.shown_time_s();
+    let selected = wb.selected;
+    let mut plot = base_plot(id, y_label, height);
+    if q == Quantity::StrengthFraction {
+        plot = plot.include_y(1.0).include_y(0.9);
+    }
+    plot.show(ui, |p| {
+        for (k, &m) in muscles.iter().enumerate() {
+            let bold = selected == Some(m);
+            if let Some(l) = muscle_line(h, m, RunKind::Fatigued, q, series_color(k), bold) {
+                p.line(l);
+            }
+            if with_control {
+                if let Some(l) = muscle_line(h, m, RunKind::Control, q, series_color(k), false) {
+                    p.line(l);
+                }
+            }
+        }
+        if let Some(v) = cursor(t) {
+            p.vline(v);
+        }
+    });
+}
+
+/// (t, fatigued / control) of a region's force.
+fn normalised(h: &History, region: &str) -> Option<Vec<(f64, f64)>> {
+    let s = h.region_normalised_series(region)?;
+    Some(s.into_iter().filter(|(_, v)| v.is_finite()).collect())
+}
+
+/// (t, normalised `num` / normalised `den`): the shift of force from one
+/// region to another relative to the control run.
+fn ratio_series(h: &History, num: &str, den: &str) -> Option<Vec<(f64, f64)>> {
+    let a = h.region_normalised_series(num)?;
+    let b = h.region_normalised_series(den)?;
+    Some(
+        a.iter()
+            .zip(&b)
+            .map(|(&(t, x), &(_, y))| (t, x / y))
+            .filter(|(_, v)| v.is_finite())
+            .collect(),
+    )
+}
+
+/// Regions shown in the region plot: those that carry a noticeable share
+/// of the load in the control run (the ratio of two tiny forces says
+/// nothing).
+fn shown_regions(h: &History) -> Vec<String> {
+    let peak = |k: usize| {
+        h.records
+            .iter()
+            .map(|r| r.control.region_force_n.get(k).copied().unwrap_or(0.0))
+            .fold(0.0, f64::max)
+    };
+    let largest = (0..h.regions.len()).map(peak).fold(0.0, f64::max);
+    h.regions
+        .iter()
+        .enumerate()
+        .filter(|(k, _)| largest > 0.0 && peak(*k) > REGION_MIN_SHARE * largest)
+        .map(|(_, r)| r.clone())
+        .collect()
+}
+
+/// Ratio lines the model's regions allow: (numerator, denominator, label).
+fn shown_ratios(h: &History) -> Vec<(&'static str, &'static str, &'static str)> {
+    [
+        ("upper_back", "lower_back", "upper/lower back"),
+        ("abdomen", "lower_back", "abdomen/lower back"),
+    ]
+    .into_iter()
+    .filter(|(a, b, _)| h.region_index(a).is_some() && h.region_index(b).is_some())
+    .collect()
+}
+
+/// Region forces normalised to the control run.
+fn region_plot(wb: &Workbench, ui: &mut egui::Ui, height: f32) {
+    let h = wb.history();
+    let t = wb.shown_time_s();
+    let active = shown_regions(h);
+    let ratios = shown_ratios(h);
+    base_plot("region_plot", "÷ control", height)
+        .include_y(1.0)
+        .show(ui, |p| {
+            for (k, region) in active.iter().enumerate() {
+                if let Some(s) = normalised(h, region) {
+                    p.line(
+                        Line::new(
+                            region.to_string(),
+                            PlotPoints::new(thin(&s, MAX_PLOT_POINTS)),
+                        )
+                        .color(region_color(k))
+                        .width(1.8),
+                    );
+                }
+            }
+            for (k, (num, den, label)) in ratios.iter().enumerate() {
+                if let Some(s) = ratio_series(h, num, den) {
+                    p.line(
+                        Line::new(*label, PlotPoints::new(thin(&s, MAX_PLOT_POINTS)))
+                            .color(ratio_color(k))
+                            .width(2.5)
+                            .style(LineStyle::Dotted { spacing: 5.0 }),
+                    );
+                }
+            }
+            if let Some(v) = cursor(t) {
+                p.vline(v);
+            }
+        });
+}
+
+/// The colour keys of the plotted muscles and of the regions.
+fn keys_ui(wb: &Workbench, ui: &mut egui::Ui) {
+    let h = wb.history();
+    ui.horizontal_wrapped(|ui| {
+        ui.label("Muscles:");
+        for (k, &m) in plotted_muscles(wb).iter().enumerate() {
+            if let Some(name) = h.muscle_names.get(m) {
+                key_item(ui, series_color(k), name, wb.selected == Some(m));
+            }
+        }
+        ui.weak("(solid: fatigued, dashed: control)");
+        ui.separator();
+        ui.label("Regions:");
+        for (k, r) in shown_regions(h).iter().enumerate() {
+            key_item(ui, region_color(k), r, false);
+        }
+        for (k, (_, _, label)) in shown_ratios(h).iter().enumerate() {
+            key_item(ui, ratio_color(k), label, false);
+        }
+    });
+}
+
+/// The four plots of the simulation, two by two.
+pub fn plots_ui(wb: &Workbench, ui: &mut egui::Ui) {
+    if wb.history().is_empty() {
+        ui.label("Nothing recorded yet.");
+        return;
+    }
+    keys_ui(wb, ui);
+    // Heights from what is left after the keys, so the panel never grows;
+    // in a short panel the plots keep a readable height and scroll.
+    let spacing = ui.spacing().item_spacing.y;
+    let title_h = ui.text_style_height(&egui::TextStyle::Body);
+    let height =
+        ((ui.available_height() - 2.0 * title_h - spacing * 5.0) / 2.0).max(MIN_PLOT_HEIGHT);
+    egui::ScrollArea::vertical()
+        .id_salt("plots_scroll")
+        .show(ui, |ui| {
+            ui.columns(2, |cols| {
+                title(&mut cols[0], "Strength F_cem / F_max");
+                muscle_plot(
+                    wb,
+                    &mut cols[0],
+                    "strength_plot",
+                    "F_cem / F_max",
+                    Quantity::StrengthFraction,
+                    false,
+                    height,
+                );
+                title(&mut cols[0], "Region force, normalised to the control run");
+                region_plot(wb, &mut cols[0], height);
+                title(&mut cols[1], "Activity f / N");
+                muscle_plot(
+                    wb,
+                    &mut cols[1],
+                    "activity_plot",
+                    "activity f / N",
+                    Quantity::Activity,
+                    true,
+                    height,
+                );
+                title(&mut cols[1], "State of fatigue");
+                muscle_plot(
+                    wb,
+                    &mut cols[1],
+                    "sof_plot",
+                    "SoF [%]",
+                    Quantity::StateOfFatigue,
+                    false,
+                    height,
+                );
+            });
+        });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Thinning keeps the first and last point, at most about the asked
+    /// number of points, and leaves short series alone.
+    #[test]
+    fn thinning_keeps_the_ends_and_bounds_the_count() {
+        let series: Vec<(f64, f64)> = (0..10_001).map(|k| (k as f64 * 0.01, k as f64)).collect();
+        let out = thin(&series, 1000);
+        assert!(out.len() <= 1002, "{}", out.len());
+        assert_eq!(out[0], [0.0, 0.0]);
+        assert_eq!(*out.last().expect("points"), [100.0, 10_000.0]);
+        let short = thin(&series[..10], 1000);
+        assert_eq!(short.len(), 10);
+    }
+}

@@ -1,0 +1,611 @@
+//! The set-up panel: model, subject, protocol, fatigue model, recruitment
+//! and time step. It edits the workbench's draft [`SimConfig`]; the
+//! workbench applies a changed draft (a new simulation, reset) as soon as no
+//! value is being dragged, and shows why when it cannot.
+
+use egui::{DragValue, Ui};
+
+use super::workbench::Workbench;
+use crate::fatigue::{
+    FatigueModelKind, Ma2009Params, RestRecoveryVariant, SofReference, StudyParams,
+    ThreeCompartmentParams,
+};
+use crate::model::{builtin_names, Sex};
+use crate::protocol::{LoadedPhase, MeasuredBoundary, ProtocolKind, ResistDirection};
+use crate::recruitment::Criterion;
+use crate::sim::{MaxTorque, SimConfig};
+
+/// Text fields of the set-up panel that are not part of the config.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SetupFields {
+    /// Model file path typed by the user.
+    pub model_file: String,
+    /// Boundary-condition file path typed by the user.
+    pub bc_file: String,
+}
+
+/// Labelled row of a two-column grid.
+fn row(ui: &mut Ui, label: &str, add: impl FnOnce(&mut Ui)) {
+    ui.label(label);
+    add(ui);
+    ui.end_row();
+}
+
+/// An optional length: checkbox "measured" and the value in metres.
+fn optional_length(ui: &mut Ui, value: &mut Option<f64>, default_m: f64) {
+    let mut on = value.is_some();
+    ui.horizontal(|ui| {
+        if ui.checkbox(&mut on, "").changed() {
+            *value = on.then_some(value.unwrap_or(default_m));
+        }
+        match value {
+            Some(v) => {
+                ui.add(
+                    DragValue::new(v)
+                        .range(0.05..=1.5)
+                        .speed(0.002)
+                        .suffix(" m"),
+                );
+            }
+            None => {
+                ui.weak("from height");
+            }
+        }
+    });
+}
+
+fn model_ui(ui: &mut Ui, config: &mut SimConfig, fields: &mut SetupFields) {
+    let builtins = builtin_names();
+    let is_builtin = builtins.contains(&config.model.as_str());
+    egui::ComboBox::from_id_salt("model_choice")
+        .selected_text(if is_builtin {
+            config.model.clone()
+        } else {
+            "model file".to_string()
+        })
+        .show_ui(ui, |ui| {
+            for name in &builtins {
+                ui.selectable_value(&mut config.model, (*name).to_string(), *name);
+            }
+            ui.add_enabled(
+                false,
+                egui::Button::selectable(!is_builtin, "model file (type a path below)"),
+            );
+        });
+    ui.horizontal(|ui| {
+        ui.add(
+            egui::TextEdit::singleline(&mut fields.model_file)
+                .hint_text("path/to/model.toml")
+                .desired_width((ui.available_width() - 80.0).max(60.0)),
+        );
+        if ui.button("Use file").clicked() && !fields.model_file.trim().is_empty() {
+            config.model = fields.model_file.trim().to_string();
+        }
+    });
+}
+
+fn subject_ui(ui: &mut Ui, config: &mut SimConfig) {
+    let s = &mut config.subject;
+    egui::Grid::new("subject_grid")
+        .num_columns(2)
+        .show(ui, |ui| {
+            row(ui, "sex", |ui| {
+                ui.selectable_value(&mut s.sex, Sex::Male, "male");
+                ui.selectable_value(&mut s.sex, Sex::Female, "female");
+            });
+            row(ui, "height", |ui| {
+                ui.add(
+                    DragValue::new(&mut s.height_m)
+                        .range(1.2..=2.3)
+                        .speed(0.005)
+                        .suffix(" m"),
+                );
+            });
+            row(ui, "mass", |ui| {
+                ui.add(
+                    DragValue::new(&mut s.mass_kg)
+                        .range(35.0..=200.0)
+                        .speed(0.2)
+                        .suffix(" kg"),
+                );
+            });
+            row(ui, "strength factor", |ui| {
+                ui.add(
+                    DragValue::new(&mut s.strength_factor)
+                        .range(0.1..=5.0)
+                        .speed(0.01),
+                );
+            });
+            row(ui, "upper arm", |ui| {
+                optional_length(ui, &mut s.lengths.upper_arm_m, 0.34)
+            });
+            row(ui, "forearm", |ui| {
+                optional_length(ui, &mut s.lengths.forearm_m, 0.27)
+            });
+            row(ui, "thorax", |ui| {
+                optional_length(ui, &mut s.lengths.thorax_m, 0.65)
+            });
+            row(ui, "thigh", |ui| {
+                optional_length(ui, &mut s.lengths.thigh_m, 0.42)
+            });
+            row(ui, "shank", |ui| {
+                optional_length(ui, &mut s.lengths.shank_m, 0.43)
+            });
+        });
+    ui.weak(format!(
+        "BMI {:.1}, fat fraction {:.3}",
+        s.bmi(),
+        s.fat_fraction()
+    ));
+}
+
+fn protocol_kind_name(kind: &ProtocolKind) -> &'static str {
+    match kind {
+        ProtocolKind::Isometric { .. } => "isometric",
+        ProtocolKind::Alternating { .. } => "alternating",
+        ProtocolKind::Dynamic { .. } => "dynamic",
+        ProtocolKind::Measured(_) => "measured",
+    }
+}
+
+fn protocol_ui(ui: &mut Ui, config: &mut SimConfig, fields: &mut SetupFields) -> Option<String> {
+    let mut error = None;
+    let p = &mut config.protocol;
+    let current = protocol_kind_name(&p.kind);
+    egui::ComboBox::from_id_salt("protocol_kind")
+        .selected_text(current)
+        .show_ui(ui, |ui| {
+            let angle = match &p.kind {
+                ProtocolKind::Isometric { angle_deg, .. }
+                | ProtocolKind::Alternating { angle_deg, .. } => *angle_deg,
+                _ => 90.0,
+            };
+            if ui
+                .selectable_label(current == "isometric", "isometric")
+                .clicked()
+            {
+                p.kind = ProtocolKind::Isometric {
+                    angle_deg: angle,
+                    load_percent: 50.0,
+                };
+            }
+            if ui
+                .selectable_label(current == "alternating", "alternating")
+                .clicked()
+            {
+                p.kind = ProtocolKind::Alternating {
+                    angle_deg: angle,
+                    loads_percent: vec![60.0, 30.0, 50.0, 40.0],
+                    phase_s: 20.0,
+                };
+            }
+            if ui
+                .selectable_label(current == "dynamic", "dynamic")
+                .clicked()
+            {
+                p.kind = ProtocolKind::Dynamic {
+                    from_deg: 35.0,
+                    to_deg: 145.0,
+                    velocity_deg_s: 60.0,
+                    load_percent: 40.0,
+                    loaded_phase: LoadedPhase::Flexion,
+                    unloaded_torque_n_m: 0.0,
+                };
+            }
+            ui.add_enabled(
+                false,
+                egui::Button::selectable(current == "measured", "measured (load a file below)"),
+            );
+        });
+    egui::Grid::new("protocol_grid")
+        .num_columns(2)
+        .show(ui, |ui| {
+            match &mut p.kind {
+                ProtocolKind::Isometric {
+                    angle_deg,
+                    load_percent,
+                } => {
+                    row(ui, "angle", |ui| {
+                        ui.add(DragValue::new(angle_deg).range(0.0..=160.0).suffix(" °"));
+                    });
+                    row(ui, "load", |ui| {
+                        ui.add(
+                            DragValue::new(load_percent)
+                                .range(0.0..=100.0)
+                                .speed(0.5)
+                                .suffix(" %"),
+                        );
+                    });
+                }
+                ProtocolKind::Alternating {
+                    angle_deg,
+                    loads_percent,
+                    phase_s,
+                } => {
+                    row(ui, "angle", |ui| {
+                        ui.add(DragValue::new(angle_deg).range(0.0..=160.0).suffix(" °"));
+                    });
+                    row(ui, "loads", |ui| {
+                        ui.horizontal_wrapped(|ui| {
+                            for l in loads_percent.iter_mut() {
+                                ui.add(DragValue::new(l).range(0.0..=100.0).suffix("%"));
+                            }
+                        });
+                    });
+                    row(ui, "phase", |ui| {
+                        ui.add(DragValue::new(phase_s).range(1.0..=600.0).suffix(" s"));
+                    });
+                }
+                ProtocolKind::Dynamic {
+                    from_deg,
+                    to_deg,
+                    velocity_deg_s,
+                    load_percent,
+                    loaded_phase,
+                    unloaded_torque_n_m,
+                } => {
+                    row(ui, "range", |ui| {
+                        ui.add(DragValue::new(from_deg).range(0.0..=160.0).suffix(" °"));
+                        ui.add(DragValue::new(to_deg).range(0.0..=160.0).suffix(" °"));
+                    });
+                    row(ui, "velocity", |ui| {
+                        ui.add(
+                            DragValue::new(velocity_deg_s)
+                                .range(1.0..=500.0)
+                                .suffix(" °/s"),
+                        );
+                    });
+                    row(ui, "load", |ui| {
+                        ui.add(
+                            DragValue::new(load_percent)
+                                .range(0.0..=100.0)
+                                .speed(0.5)
+                                .suffix(" %"),
+                        );
+                    });
+                    row(ui, "loaded in", |ui| {
+                        egui::ComboBox::from_id_salt("loaded_phase")
+                            .selected_text(format!("{loaded_phase:?}").to_lowercase())
+                            .show_ui(ui, |ui| {
+                                ui.selectable_value(loaded_phase, LoadedPhase::Both, "both");
+                                ui.selectable_value(loaded_phase, LoadedPhase::Flexion, "flexion");
+                                ui.selectable_value(
+                                    loaded_phase,
+                                    LoadedPhase::Extension,
+                                    "extension",
+                                );
+                            });
+                    });
+                    row(ui, "unloaded torque", |ui| {
+                        ui.add(
+                            DragValue::new(unloaded_torque_n_m)
+                                .range(0.0..=50.0)
+                                .speed(0.1)
+                                .suffix(" N m"),
+                        );
+                    });
+                }
+                ProtocolKind::Measured(m) => {
+                    row(ui, "file", |ui| {
+                        ui.label(m.source.display().to_string());
+                    });
+                }
+            }
+            row(ui, "duration", |ui| {
+                ui.add(
+                    DragValue::new(&mut p.duration_s)
+                        .range(0.1..=3600.0)
+                        .speed(0.5)
+                        .suffix(" s"),
+                );
+            });
+            row(ui, "held by", |ui| {
+                ui.selectable_value(&mut p.resist, ResistDirection::Flexion, "flexors");
+                ui.selectable_value(&mut p.resist, ResistDirection::Extension, "extensors");
+            });
+            row(ui, "max torque", |ui| {
+                let mut given = matches!(config.max_torque, MaxTorque::Given { .. });
+                if ui.checkbox(&mut given, "measured").changed() {
+                    config.max_torque = if given {
+                        MaxTorque::Given { torque_n_m: 60.0 }
+                    } else {
+                        MaxTorque::Computed
+                    };
+                }
+                if let MaxTorque::Given { torque_n_m } = &mut config.max_torque {
+                    ui.add(
+                        DragValue::new(torque_n_m)
+                            .range(1.0..=1000.0)
+                            .suffix(" N m"),
+                    );
+                }
+            });
+        });
+    ui.horizontal(|ui| {
+        ui.add(
+            egui::TextEdit::singleline(&mut fields.bc_file)
+                .hint_text("boundary conditions .csv")
+                .desired_width((ui.available_width() - 80.0).max(60.0)),
+        );
+        if ui
+            .button("Load BC")
+            .on_hover_text("measured angles and force (time_s, <coordinate>_deg..., force_n)")
+            .clicked()
+        {
+            match MeasuredBoundary::read(std::path::Path::new(fields.bc_file.trim())) {
+                Ok(m) => {
+                    config.protocol.duration_s = m.duration_s();
+                    config.protocol.kind = ProtocolKind::Measured(m);
+                }
+                Err(e) => error = Some(format!("{e}")),
+            }
+        }
+    });
+    error
+}
+
+fn fatigue_ui(ui: &mut Ui, kind: &mut FatigueModelKind) {
+    egui::ComboBox::from_id_salt("fatigue_model")
+        .selected_text(kind.name())
+        .show_ui(ui, |ui| {
+            for name in FatigueModelKind::NAMES {
+                if ui.selectable_label(kind.name() == name, name).clicked() && kind.name() != name {
+                    *kind = match name {
+                        "ma2009" => FatigueModelKind::Ma2009(Ma2009Params::default()),
+                        "3cc-r" => {
+                            FatigueModelKind::ThreeCompartment(ThreeCompartmentParams::default())
+                        }
+                        "none" => FatigueModelKind::None,
+                        _ => FatigueModelKind::Study(StudyParams::default()),
+                    };
+                }
+            }
+        });
+    egui::Grid::new("fatigue_grid")
+        .num_columns(2)
+        .show(ui, |ui| match kind {
+            FatigueModelKind::Study(p) => {
+                row(ui, "a (arm)", |ui| {
+                    ui.add(
+                        DragValue::new(&mut p.arm_rate_per_percent)
+                            .range(0.0..=0.1)
+                            .speed(0.00002)
+                            .max_decimals(6),
+                    );
+                });
+                row(ui, "a (trunk)", |ui| {
+                    ui.add(
+                        DragValue::new(&mut p.trunk_rate_per_percent)
+                            .range(0.0..=0.1)
+                            .speed(0.00002)
+                            .max_decimals(6),
+                    );
+                });
+                row(ui, "a (fitted)", |ui| {
+                    let mut on = p.rate_override.is_some();
+                    if ui
+                        .checkbox(&mut on, "")
+                        .on_hover_text("one rate for every muscle, e.g. fitted from EMG")
+                        .changed()
+                    {
+                        p.rate_override =
+                            on.then_some(p.rate_override.unwrap_or(p.arm_rate_per_percent));
+                    }
+                    if let Some(a) = &mut p.rate_override {
+                        ui.add(
+                            DragValue::new(a)
+                                .range(0.0..=0.1)
+                                .speed(0.00002)
+                                .max_decimals(6),
+                        );
+                    }
+                });
+                row(ui, "recovery R", |ui| {
+                    ui.add(
+                        DragValue::new(&mut p.recovery_rate_per_s)
+                            .range(0.0..=1.0)
+                            .speed(0.001)
+                            .suffix(" 1/s"),
+                    );
+                });
+                row(ui, "recovery below", |ui| {
+                    ui.add(
+                        DragValue::new(&mut p.recovery_threshold)
+                            .range(0.0..=1.0)
+                            .speed(0.001),
+                    );
+                });
+                sof_row(ui, &mut p.sof_reference);
+            }
+            FatigueModelKind::Ma2009(p) => {
+                row(ui, "k", |ui| {
+                    ui.add(
+                        DragValue::new(&mut p.k_per_min)
+                            .range(0.0..=20.0)
+                            .speed(0.01)
+                            .suffix(" 1/min"),
+                    );
+                });
+                row(ui, "recovery R", |ui| {
+                    ui.add(
+                        DragValue::new(&mut p.recovery_rate_per_s)
+                            .range(0.0..=1.0)
+                            .speed(0.001)
+                            .suffix(" 1/s"),
+                    );
+                });
+                row(ui, "recovery below", |ui| {
+                    ui.add(
+                        DragValue::new(&mut p.recovery_threshold)
+                            .range(0.0..=1.0)
+                            .speed(0.001),
+                    );
+                });
+                sof_row(ui, &mut p.sof_reference);
+            }
+            FatigueModelKind::ThreeCompartment(p) => {
+                row(ui, "F", |ui| optional_rate(ui, &mut p.f_per_s, 0.00912));
+                row(ui, "R", |ui| {
+                    optional_rate(ui, &mut p.r_recovery_per_s, 0.00094)
+                });
+                row(ui, "r", |ui| {
+                    ui.add(
+                        DragValue::new(&mut p.rest_multiplier)
+                            .range(1.0..=100.0)
+                            .speed(0.1),
+                    );
+                });
+                row(ui, "LD, LR", |ui| {
+                    ui.add(
+                        DragValue::new(&mut p.ld_per_s)
+                            .range(0.1..=100.0)
+                            .speed(0.1),
+                    );
+                    ui.add(
+                        DragValue::new(&mut p.lr_per_s)
+                            .range(0.1..=100.0)
+                            .speed(0.1),
+                    );
+                });
+                row(ui, "r applies", |ui| {
+                    ui.selectable_value(
+                        &mut p.rest_variant,
+                        RestRecoveryVariant::WhileRelaxing,
+                        "relaxing",
+                    );
+                    ui.selectable_value(
+                        &mut p.rest_variant,
+                        RestRecoveryVariant::FullRestOnly,
+                        "full rest",
+                    );
+                });
+                sof_row(ui, &mut p.sof_reference);
+            }
+            FatigueModelKind::None => {
+                ui.weak("no fatigue: the run equals the control run");
+                ui.end_row();
+            }
+        });
+}
+
+fn optional_rate(ui: &mut Ui, value: &mut Option<f64>, default: f64) {
+    let mut on = value.is_some();
+    if ui
+        .checkbox(&mut on, "")
+        .on_hover_text("off: the muscle's joint value")
+        .changed()
+    {
+        *value = on.then_some(value.unwrap_or(default));
+    }
+    match value {
+        Some(v) => {
+            ui.add(
+                DragValue::new(v)
+                    .range(0.0..=1.0)
+                    .speed(0.00001)
+                    .max_decimals(6)
+                    .suffix(" 1/s"),
+            );
+        }
+        None => {
+            ui.weak("joint value");
+        }
+    }
+}
+
+fn sof_row(ui: &mut Ui, sof: &mut SofReference) {
+    row(ui, "SoF relative to", |ui| {
+        ui.selectable_value(sof, SofReference::CurrentStrength, "F_cem");
+        ui.selectable_value(sof, SofReference::MaxStrength, "F_max");
+    });
+}
+
+fn recruitment_ui(ui: &mut Ui, config: &mut SimConfig) {
+    egui::Grid::new("recruitment_grid")
+        .num_columns(2)
+        .show(ui, |ui| {
+            row(ui, "criterion", |ui| {
+                let poly = matches!(config.criterion, Criterion::Polynomial { .. });
+                if ui.selectable_label(poly, "polynomial").clicked() && !poly {
+                    config.criterion = Criterion::Polynomial { p: 3.0 };
+                }
+                if ui.selectable_label(!poly, "min/max").clicked() {
+                    config.criterion = Criterion::MinMax;
+                }
+            });
+            if let Criterion::Polynomial { p } = &mut config.criterion {
+                row(ui, "p", |ui| {
+                    ui.add(DragValue::new(p).range(1.1..=10.0).speed(0.05));
+                });
+            }
+            row(ui, "upper bound f ≤ N", |ui| {
+                ui.checkbox(&mut config.upper_bound, "");
+            });
+            row(ui, "time step", |ui| {
+                ui.add(
+                    DragValue::new(&mut config.dt_s)
+                        .range(0.001..=1.0)
+                        .speed(0.001)
+                        .max_decimals(3)
+                        .suffix(" s"),
+                );
+            });
+        });
+}
+
+/// The set-up panel.
+pub fn setup_ui(wb: &mut Workbench, ui: &mut Ui) {
+    ui.heading("Set-up");
+    let mut fields = std::mem::take(&mut wb.setup_fields);
+    let mut draft = wb.draft.clone();
+    let mut file_error = None;
+    egui::CollapsingHeader::new("Model")
+        .default_open(true)
+        .show(ui, |ui| {
+            model_ui(ui, &mut draft, &mut fields);
+        });
+    egui::CollapsingHeader::new("Subject")
+        .default_open(true)
+        .show(ui, |ui| {
+            subject_ui(ui, &mut draft);
+        });
+    egui::CollapsingHeader::new("Protocol")
+        .default_open(true)
+        .show(ui, |ui| {
+            file_error = protocol_ui(ui, &mut draft, &mut fields);
+        });
+    egui::CollapsingHeader::new("Fatigue model")
+        .default_open(true)
+        .show(ui, |ui| {
+            fatigue_ui(ui, &mut draft.fatigue);
+        });
+    egui::CollapsingHeader::new("Recruitment")
+        .default_open(false)
+        .show(ui, |ui| {
+            recruitment_ui(ui, &mut draft);
+        });
+    wb.setup_fields = fields;
+    wb.draft = draft;
+    if let Some(e) = file_error {
+        wb.error(e);
+    }
+    if let Some(e) = &wb.setup_error {
+        ui.colored_label(
+            egui::Color32::from_rgb(190, 30, 30),
+            format!("Not applied: {e}"),
+        );
+        if ui.button("Revert to the running set-up").clicked() {
+            wb.draft = wb.config.clone();
+            wb.setup_error = None;
+        }
+    }
+    // While a value is dragged, rebuild live only if rebuilding is quick;
+    // otherwise once the drag ends.
+    let dragging = ui.ctx().egui_is_using_pointer();
+    if !dragging || wb.last_rebuild_s < LIVE_REBUILD_S {
+        wb.apply_draft();
+    }
+}
+
+/// Longest rebuild [s] for which the set-up is applied while dragging.
+pub const LIVE_REBUILD_S: f64 = 0.04;

@@ -1,0 +1,206 @@
+//! `myofatigue snapshot`: the whole workbench (viewport, panels, plots)
+//! rendered offscreen into a PNG, from a session file or a set-up.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use super::setup::SetupArgs;
+use anyhow::{bail, Context, Result};
+use myofatigue::app::{HeadlessUi, RunsShown, Session, Tab, Workbench};
+use myofatigue::render::{write_png_atomic, CameraPreset};
+
+/// Tabs of the lower panel on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum TabArg {
+    /// Time series of the simulation.
+    Plots,
+    /// Fatigue models compared on the same task (run to --time).
+    Compare,
+    /// The EMG view (with --emg FILE).
+    Emg,
+}
+
+/// Runs shown in the viewport.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum RunsArg {
+    /// The fatigued run.
+    Fatigued,
+    /// The control run.
+    Control,
+    /// Both side by side.
+    SideBySide,
+}
+
+/// Options of `myofatigue snapshot`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Restore this session file (the set-up flags are then ignored).
+    #[arg(long)]
+    pub session: Option<PathBuf>,
+    /// Model, subject, protocol, fatigue and recruitment (as for `simulate`).
+    #[command(flatten)]
+    pub setup: SetupArgs,
+    /// Simulated time to show (s); the simulation is stepped up to it.
+    #[arg(long, default_value_t = 30.0)]
+    pub time: f64,
+    /// Frame size WIDTHxHEIGHT in pixels.
+    #[arg(long, default_value = "1600x1000")]
+    pub size: String,
+    /// Pixels per point (UI scale, as a high-DPI screen would set it).
+    #[arg(long, default_value_t = 1.0)]
+    pub scale: f32,
+    /// Muscle to select (highlighted in the viewport and plots).
+    #[arg(long)]
+    pub select: Option<String>,
+    /// Muscles to plot, NAME,NAME,... (default: the most active).
+    #[arg(long, value_delimiter = ',')]
+    pub plot: Vec<String>,
+    /// Lower panel tab.
+    #[arg(long, value_enum, default_value = "plots")]
+    pub tab: TabArg,
+    /// Runs in the viewport.
+    #[arg(long, value_enum, default_value = "fatigued")]
+    pub runs: RunsArg,
+    /// Colour muscles by strength F_cem/F_max instead of activity.
+    #[arg(long)]
+    pub strength: bool,
+    /// Camera preset: front, side, back or top.
+    #[arg(long, default_value = "side")]
+    pub camera: CameraPreset,
+    /// EMG recording to open in the EMG tab.
+    #[arg(long)]
+    pub emg: Option<PathBuf>,
+    /// Sampling rate of a text EMG recording without a time column (Hz).
+    #[arg(long, default_value_t = 1000.0)]
+    pub emg_rate: f64,
+    /// Output PNG file.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+/// Parses `WIDTHxHEIGHT`.
+fn parse_size(text: &str) -> Result<[u32; 2]> {
+    let (w, h) = text
+        .split_once(['x', 'X'])
+        .with_context(|| format!("--size {text}: expected WIDTHxHEIGHT, e.g. 1600x1000"))?;
+    let w: u32 = w
+        .trim()
+        .parse()
+        .with_context(|| format!("--size {text}: bad width"))?;
+    let h: u32 = h
+        .trim()
+        .parse()
+        .with_context(|| format!("--size {text}: bad height"))?;
+    if w < 200 || h < 150 {
+        bail!("--size {text}: the workbench needs at least 200x150 pixels");
+    }
+    Ok([w, h])
+}
+
+/// Runs the subcommand.
+pub fn run(args: Args) -> Result<()> {
+    let started = Instant::now();
+    let size = parse_size(&args.size)?;
+    if !(args.time.is_finite() && args.time >= 0.0) {
+        bail!(
+            "--time {}: must be a non-negative number of seconds",
+            args.time
+        );
+    }
+    if !(args.scale.is_finite() && (0.5..=4.0).contains(&args.scale)) {
+        bail!("--scale {}: must lie in 0.5..4", args.scale);
+    }
+    if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        if !dir.is_dir() {
+            bail!(
+                "--out {}: folder {} does not exist",
+                args.out.display(),
+                dir.display()
+            );
+        }
+    }
+    let mut wb = match &args.session {
+        Some(path) => {
+            let (session, sim) = Session::load(path)?;
+            let mut wb = Workbench::from_session(session, sim);
+            wb.catch_up_now().context("re-simulating the session")?;
+            wb
+        }
+        None => {
+            let config = args.setup.to_config()?;
+            Workbench::new(config).context("setting up the simulation")?
+        }
+    };
+    // Records sit at k * dt; show the one at --time (or the protocol's end).
+    let dt = wb.simulation().dt_s();
+    let wanted = (args.time / dt).round() as usize + 1;
+    let have = wb.history().len();
+    if wanted > have {
+        wb.step_now(wanted - have)
+            .context("stepping the simulation")?;
+    } else {
+        wb.view_mut().scrub_time_s = Some(args.time);
+    }
+    let stepped = started.elapsed().as_secs_f64();
+    if let Some(name) = &args.select {
+        if !wb.select_muscle_by_name(name) {
+            bail!("--select: the model has no muscle '{name}'");
+        }
+    }
+    {
+        let view = wb.view_mut();
+        if !args.plot.is_empty() {
+            view.plotted_muscles = args.plot.clone();
+        }
+        view.tab = match args.tab {
+            TabArg::Plots => Tab::Plots,
+            TabArg::Compare => Tab::Compare,
+            TabArg::Emg => Tab::Emg,
+        };
+        view.runs = match args.runs {
+            RunsArg::Fatigued => RunsShown::Fatigued,
+            RunsArg::Control => RunsShown::Control,
+            RunsArg::SideBySide => RunsShown::SideBySide,
+        };
+        if args.strength {
+            view.color = myofatigue::app::ColorChoice::Strength;
+        }
+    }
+    wb.set_camera_preset(args.camera);
+    if args.tab == TabArg::Compare {
+        let steps = wb.history().len();
+        wb.compare_now(steps)
+            .context("comparing the fatigue models")?;
+    }
+    if let Some(path) = &args.emg {
+        wb.open_emg(path, args.emg_rate);
+    }
+    let mut ui = HeadlessUi::new(size, args.scale).context("setting up headless rendering")?;
+    ui.attach(&mut wb);
+    let t_ui = Instant::now();
+    // Three frames: egui sizes some panels and plots from the previous one.
+    let img = ui.render(&mut wb, 3).context("rendering the workbench")?;
+    let rendered = t_ui.elapsed().as_secs_f64();
+    write_png_atomic(&img, &args.out).with_context(|| format!("writing {}", args.out.display()))?;
+    eprintln!(
+        "adapter: {}; simulation {:.2} s, 3 UI frames {:.2} s, total {:.2} s",
+        ui.gpu.summary,
+        stepped,
+        rendered,
+        started.elapsed().as_secs_f64()
+    );
+    if let Some(n) = wb
+        .notice()
+        .filter(|n| n.kind == myofatigue::app::NoticeKind::Error)
+    {
+        eprintln!("note: the workbench shows an error: {}", n.text);
+    }
+    println!(
+        "wrote {} ({}x{}) at t = {:.2} s",
+        args.out.display(),
+        size[0],
+        size[1],
+        wb.shown_time_s().unwrap_or(0.0)
+    );
+    Ok(())
+}

@@ -1,0 +1,152 @@
+//! Workbench sessions: saving and loading round-trips exactly, a bad file
+//! changes nothing, and a restored session re-simulates to the same history.
+
+use std::path::{Path, PathBuf};
+
+use myofatigue::app::{ColorChoice, NoticeKind, RunsShown, Session, SessionError, Workbench};
+use myofatigue::sim::SimConfig;
+
+fn temp_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("myofatigue-app-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    dir
+}
+
+/// A workbench on a 2 s isometric trial, stepped to 0.5 s, with a
+/// selection and non-default view settings.
+fn stepped_workbench() -> Workbench {
+    let mut wb = Workbench::new(SimConfig::elbow_isometric(45.0, 2.0)).expect("set-up");
+    wb.step_now(50).expect("steps");
+    assert!(wb.select_muscle_by_name("BIClong"));
+    let v = wb.view_mut();
+    v.color = ColorChoice::Strength;
+    v.runs = RunsShown::SideBySide;
+    v.plotted_muscles = vec!["BRA".into(), "BIClong".into()];
+    v.scrub_time_s = Some(0.25);
+    wb
+}
+
+/// Save then load gives back a session equal in every field (every f64 of
+/// the history bit for bit), and saving the loaded session writes the same
+/// bytes again.
+#[test]
+fn a_saved_session_loads_back_exactly() {
+    let dir = temp_dir("roundtrip");
+    let path = dir.join("s.json");
+    let mut wb = stepped_workbench();
+    let before = wb.session();
+    wb.save_session(&path).expect("save");
+    let (loaded, sim) = Session::load(&path).expect("load");
+    assert_eq!(loaded, before);
+    assert_eq!(loaded.history.len(), 51);
+    assert_eq!(sim.config(), &before.config);
+    let again = dir.join("again.json");
+    loaded.save(&again).expect("save again");
+    assert_eq!(
+        std::fs::read(&path).expect("read"),
+        std::fs::read(&again).expect("read")
+    );
+    let restored = Workbench::from_session(loaded, sim);
+    assert_eq!(restored.session(), before);
+    assert_eq!(
+        restored.selected_muscle(),
+        restored.history().muscle_index("BIClong")
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A restored session shows the saved history, re-simulates up to its end
+/// on demand and then shows an identical history of its own.
+#[test]
+fn a_restored_session_re_simulates_to_the_same_history() {
+    let dir = temp_dir("catchup");
+    let path = dir.join("s.json");
+    let mut wb = stepped_workbench();
+    wb.save_session(&path).expect("save");
+    let saved = wb.history().clone();
+    let (session, sim) = Session::load(&path).expect("load");
+    let mut restored = Workbench::from_session(session, sim);
+    assert_eq!(
+        restored.simulation().history().len(),
+        0,
+        "not yet re-simulated"
+    );
+    assert_eq!(
+        restored.history(),
+        &saved,
+        "the saved history is shown meanwhile"
+    );
+    restored.catch_up_now().expect("catch up");
+    assert_eq!(restored.simulation().history(), &saved);
+    assert!(
+        restored
+            .notice()
+            .is_none_or(|n| n.kind != NoticeKind::Error),
+        "{:?}",
+        restored.notice()
+    );
+    let n = restored.step_now(3).expect("step on");
+    assert_eq!((n, restored.history().len()), (3, 54));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+fn write(path: &Path, text: &str) {
+    std::fs::write(path, text).expect("write fixture");
+}
+
+/// Truncated JSON, a JSON file of another kind, a history of another model
+/// and a missing file are each refused with an error that names the file
+/// (and the line for malformed JSON); the workbench keeps its session and
+/// shows the error.
+#[test]
+fn a_bad_session_file_changes_nothing_and_says_why() {
+    let dir = temp_dir("bad");
+    let mut wb = stepped_workbench();
+    let good = dir.join("good.json");
+    wb.save_session(&good).expect("save");
+    let text = std::fs::read_to_string(&good).expect("read");
+
+    let truncated = dir.join("truncated.json");
+    write(&truncated, &text[..text.len() / 2]);
+    let other_kind = dir.join("history.json");
+    wb.export_history(&other_kind).expect("export");
+    let renamed = dir.join("renamed.json");
+    let mut v: serde_json::Value = serde_json::from_str(&text).expect("json");
+    v["history"]["muscle_names"][0] = "NOT_A_MUSCLE".into();
+    write(&renamed, &v.to_string());
+    let short_record = dir.join("short.json");
+    let mut v: serde_json::Value = serde_json::from_str(&text).expect("json");
+    v["history"]["records"][3]["fatigued"]["activity"]
+        .as_array_mut()
+        .expect("activity array")
+        .pop();
+    write(&short_record, &v.to_string());
+    let missing = dir.join("missing.json");
+
+    let before = wb.session();
+    let cases: [(&Path, &str); 5] = [
+        (&truncated, "line 1, column"),
+        (&other_kind, "not a myofatigue session"),
+        (&renamed, "muscles differ"),
+        (&short_record, "record 3 (fatigued run)"),
+        (&missing, "cannot read"),
+    ];
+    for (path, expected) in cases {
+        let Err(err) = wb.load_session(path) else {
+            panic!("{} must be refused", path.display());
+        };
+        let text = err.to_string();
+        let name = path.file_name().and_then(|n| n.to_str()).expect("name");
+        assert!(text.contains(name), "{text}");
+        assert!(text.contains(expected), "{name}: {text}");
+        assert_eq!(wb.session(), before, "{name}: the session changed");
+        let notice = wb.notice().expect("a notice");
+        assert_eq!(notice.kind, NoticeKind::Error);
+        assert!(notice.text.contains(name), "{}", notice.text);
+    }
+    assert!(matches!(
+        Session::load(&truncated),
+        Err(SessionError::Json { line: 1, .. })
+    ));
+    let _ = std::fs::remove_dir_all(&dir);
+}
