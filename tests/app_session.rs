@@ -37,7 +37,7 @@ fn a_saved_session_loads_back_exactly() {
     let before = wb.session();
     wb.save_session(&path).expect("save");
     let (loaded, sim) = Session::load(&path).expect("load");
-    assert_eq!(loaded, before);
+    assert!(loaded == before, "the loaded session differs");
     assert_eq!(loaded.history.len(), 51);
     assert_eq!(sim.config(), &before.config);
     let again = dir.join("again.json");
@@ -47,7 +47,10 @@ fn a_saved_session_loads_back_exactly() {
         std::fs::read(&again).expect("read")
     );
     let restored = Workbench::from_session(loaded, sim);
-    assert_eq!(restored.session(), before);
+    assert!(
+        restored.session() == before,
+        "the restored workbench differs"
+    );
     assert_eq!(
         restored.selected_muscle(),
         restored.history().muscle_index("BIClong")
@@ -77,7 +80,10 @@ fn a_restored_session_re_simulates_to_the_same_history() {
         "the saved history is shown meanwhile"
     );
     restored.catch_up_now().expect("catch up");
-    assert_eq!(restored.simulation().history(), &saved);
+    assert!(
+        restored.simulation().history() == &saved,
+        "re-simulated history differs"
+    );
     assert!(
         restored
             .notice()
@@ -139,7 +145,7 @@ fn a_bad_session_file_changes_nothing_and_says_why() {
         let name = path.file_name().and_then(|n| n.to_str()).expect("name");
         assert!(text.contains(name), "{text}");
         assert!(text.contains(expected), "{name}: {text}");
-        assert_eq!(wb.session(), before, "{name}: the session changed");
+        assert!(wb.session() == before, "{name}: the session changed");
         let notice = wb.notice().expect("a notice");
         assert_eq!(notice.kind, NoticeKind::Error);
         assert!(notice.text.contains(name), "{}", notice.text);

@@ -127,6 +127,15 @@ fn model_label(kind: &FatigueModelKind) -> &'static str {
     }
 }
 
+fn short_label(kind: &FatigueModelKind) -> &'static str {
+    match kind {
+        FatigueModelKind::Study(_) => "study",
+        FatigueModelKind::Ma2009(_) => "Ma",
+        FatigueModelKind::ThreeCompartment(_) => "3CC-r",
+        FatigueModelKind::None => "none",
+    }
+}
+
 /// The comparison tab. `base` is the current set-up, `selected` the
 /// selected muscle's name.
 pub fn compare_ui(
@@ -194,9 +203,9 @@ pub fn compare_ui(
         let h = (cols[0].available_height() - 4.0).max(80.0);
         Plot::new("compare_plot")
             .height(h)
-            .legend(Legend::default().position(egui_plot::Corner::LeftBottom))
+            .legend(Legend::default().position(egui_plot::Corner::RightTop))
             .x_axis_label("t [s]")
-            .y_axis_label("F_cem / F_max")
+            .y_axis_label("F_cem/F_max")
             .include_y(1.0)
             .allow_scroll(false)
             .show(&mut cols[0], |p| {
@@ -227,7 +236,7 @@ fn comparison_table(ui: &mut egui::Ui, state: &CompareState, summaries: &[Option
     };
     let t_end = reference.duration_s;
     ui.strong(format!(
-        "Strength loss and state of fatigue at t = {t_end:.1} s{}",
+        "At t = {t_end:.1} s{}: loss of F_cem [%], state of fatigue [%]",
         if state.is_done() { "" } else { " (running)" }
     ));
     let mut rows: Vec<&str> = reference
@@ -249,8 +258,8 @@ fn comparison_table(ui: &mut egui::Ui, state: &CompareState, summaries: &[Option
                 .show(ui, |ui| {
                     ui.strong("muscle");
                     for run in &state.runs {
-                        ui.strong(format!("{}\nloss %", model_label(&run.kind)));
-                        ui.strong("SoF %");
+                        ui.strong(format!("{} loss", short_label(&run.kind)));
+                        ui.strong("SoF");
                     }
                     ui.end_row();
                     for name in rows {

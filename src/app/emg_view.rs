@@ -7,7 +7,7 @@
 use std::path::Path;
 
 use egui::Color32;
-use egui_plot::{Legend, Line, Plot, PlotPoints, Points};
+use egui_plot::{Line, Plot, PlotPoints, Points};
 
 use crate::emg::analysis::{analyze, Analysis, AnalysisInput, AnalysisParams};
 use crate::emg::filter::Notch;
@@ -368,7 +368,6 @@ fn signal_plots(
         cols[1].strong("RMS per window");
         Plot::new("emg_rms")
             .height(h)
-            .legend(Legend::default())
             .x_axis_label("t [s]")
             .y_axis_label(if a.rms_fit_normalised {
                 "RMS [% MVC]"
@@ -392,7 +391,6 @@ fn signal_plots(
         cols[2].strong("Median power frequency");
         Plot::new("emg_mpf")
             .height(h)
-            .legend(Legend::default())
             .x_axis_label("t [s]")
             .y_axis_label("MPF [Hz]")
             .allow_scroll(false)
@@ -521,14 +519,22 @@ pub fn emg_ui(state: &mut EmgState, ui: &mut egui::Ui) -> Option<f64> {
     match &analysis {
         Some(Ok(a)) => {
             ui.label(format!(
-                "{:.2}–{:.2} s ({:?}): RMS slope {:+.4}/s ({:+.4} %/s relative), MPF slope {:+.4} Hz/s (R² {:.2}): {}",
+                "Analysed {:.2}–{:.2} s ({} rule), {} windows; red lines: regressions",
                 a.span.start_s,
                 a.span.end_s,
-                a.part_rule,
+                format!("{:?}", a.part_rule).to_lowercase(),
+                a.series.len()
+            ));
+            ui.label(format!(
+                "RMS slope {:+.4}/s ({:+.4} %/s relative, R² {:.2}), MPF slope {:+.4} Hz/s (R² {:.2})",
                 a.rms_fit.slope,
                 a.rms_slope_relative_pct_per_s,
+                a.rms_fit.r_squared,
                 a.mpf_fit.slope,
                 a.mpf_fit.r_squared,
+            ));
+            ui.strong(format!(
+                "Luttmann class: {}",
                 a.classification.class.describe()
             ));
         }
@@ -537,7 +543,18 @@ pub fn emg_ui(state: &mut EmgState, ui: &mut egui::Ui) -> Option<f64> {
         }
         None => {}
     }
-    let h = ((ui.available_height() - 130.0) * 0.9).max(80.0);
+    // The plots take what the fit section's header leaves, so the panel
+    // does not grow; opening the fit section shrinks them.
+    let row_h = ui.text_style_height(&egui::TextStyle::Body) + ui.spacing().item_spacing.y;
+    let fit_id = ui.make_persistent_id("emg_fit");
+    let fit_open = egui::collapsing_header::CollapsingState::load(ui.ctx(), fit_id)
+        .is_some_and(|s| s.is_open());
+    let reserved = if fit_open {
+        7.0 * row_h + row_h * state.trials.len() as f32
+    } else {
+        2.0 * row_h
+    };
+    let h = (ui.available_height() - row_h - reserved - 8.0).max(70.0);
     if let Some(rec) = &state.recording {
         signal_plots(
             rec,
@@ -547,7 +564,13 @@ pub fn emg_ui(state: &mut EmgState, ui: &mut egui::Ui) -> Option<f64> {
             h,
         );
     }
-    fit_section(state, ui)
+    let mut applied = None;
+    egui::collapsing_header::CollapsingState::load_with_default_open(ui.ctx(), fit_id, false)
+        .show_header(ui, |ui| {
+            ui.strong("Fit the fatigue rate a from several trials");
+        })
+        .body(|ui| applied = fit_section(state, ui));
+    applied
 }
 
 #[cfg(test)]

@@ -113,7 +113,8 @@ impl HeadlessUi {
         self.events.push(Event::PointerMoved(pos));
     }
 
-    /// Presses and releases the primary button at `pos` over two frames.
+    /// Moves to `pos`, presses and releases the primary button, and runs a
+    /// frame after that so popups the click opens are drawn (four frames).
     pub fn click(&mut self, wb: &mut Workbench, pos: Pos2) -> Result<(), RenderError> {
         self.move_pointer(pos);
         self.run_frame(wb)?;
@@ -126,7 +127,7 @@ impl HeadlessUi {
             });
             self.run_frame(wb)?;
         }
-        Ok(())
+        self.run_frame(wb)
     }
 
     /// Presses and releases a key in one frame.

@@ -130,13 +130,17 @@ fn toolbar_ui(wb: &mut Workbench, ui: &mut egui::Ui, inspect_shown: bool) {
             wb.set_running(!running);
         }
         let mut max = matches!(wb.playback.speed, Speed::AsFastAsPossible);
+        if ui.available_width() < 420.0 {
+            ui.spacing_mut().slider_width = 60.0;
+        }
         if let Speed::Factor { factor } = &mut wb.playback.speed {
             ui.add(
                 egui::Slider::new(factor, SPEED_RANGE.0..=SPEED_RANGE.1)
                     .logarithmic(true)
-                    .suffix("× real time")
+                    .suffix("×")
                     .max_decimals(1),
-            );
+            )
+            .on_hover_text("speed: simulated seconds per second of wall-clock time");
         }
         if ui
             .checkbox(&mut max, "max")

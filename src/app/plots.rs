@@ -243,7 +243,7 @@ fn region_plot(wb: &Workbench, ui: &mut egui::Ui, height: f32) {
     let t = wb.shown_time_s();
     let active = shown_regions(h);
     let ratios = shown_ratios(h);
-    base_plot("region_plot", "÷ control", height)
+    base_plot("region_plot", "ratio", height)
         .include_y(1.0)
         .show(ui, |p| {
             for (k, region) in active.iter().enumerate() {
@@ -318,7 +318,7 @@ pub fn plots_ui(wb: &Workbench, ui: &mut egui::Ui) {
                     wb,
                     &mut cols[0],
                     "strength_plot",
-                    "F_cem / F_max",
+                    "F_cem/F_max",
                     Quantity::StrengthFraction,
                     false,
                     height,
@@ -330,7 +330,7 @@ pub fn plots_ui(wb: &Workbench, ui: &mut egui::Ui) {
                     wb,
                     &mut cols[1],
                     "activity_plot",
-                    "activity f / N",
+                    "f/N",
                     Quantity::Activity,
                     true,
                     height,

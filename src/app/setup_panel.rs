@@ -24,10 +24,11 @@ pub struct SetupFields {
     pub bc_file: String,
 }
 
-/// Labelled row of a two-column grid.
+/// Labelled row of a two-column grid (every widget added directly to a
+/// grid would take a column of its own, so the value side is one cell).
 fn row(ui: &mut Ui, label: &str, add: impl FnOnce(&mut Ui)) {
     ui.label(label);
-    add(ui);
+    ui.horizontal(add);
     ui.end_row();
 }
 
@@ -556,6 +557,16 @@ fn recruitment_ui(ui: &mut Ui, config: &mut SimConfig) {
 /// The set-up panel.
 pub fn setup_ui(wb: &mut Workbench, ui: &mut Ui) {
     ui.heading("Set-up");
+    if let Some(e) = &wb.setup_error {
+        ui.colored_label(
+            egui::Color32::from_rgb(190, 30, 30),
+            format!("Not applied: {e}"),
+        );
+        if ui.button("Revert to the running set-up").clicked() {
+            wb.draft = wb.config.clone();
+            wb.setup_error = None;
+        }
+    }
     let mut fields = std::mem::take(&mut wb.setup_fields);
     let mut draft = wb.draft.clone();
     let mut file_error = None;
@@ -588,16 +599,6 @@ pub fn setup_ui(wb: &mut Workbench, ui: &mut Ui) {
     wb.draft = draft;
     if let Some(e) = file_error {
         wb.error(e);
-    }
-    if let Some(e) = &wb.setup_error {
-        ui.colored_label(
-            egui::Color32::from_rgb(190, 30, 30),
-            format!("Not applied: {e}"),
-        );
-        if ui.button("Revert to the running set-up").clicked() {
-            wb.draft = wb.config.clone();
-            wb.setup_error = None;
-        }
     }
     // While a value is dragged, rebuild live only if rebuilding is quick;
     // otherwise once the drag ends.

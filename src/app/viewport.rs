@@ -131,6 +131,26 @@ fn runs_of(runs: RunsShown) -> Vec<RunKind> {
     }
 }
 
+/// Width of the legend strip at the right of the viewport [points].
+pub const LEGEND_STRIP_W: f32 = 100.0;
+
+/// Share of a force arrow the camera fit keeps in view: the body fills the
+/// view and the arrow's tail end may leave it.
+const ARROW_FIT_SHARE: f32 = 0.4;
+
+/// The box the camera is fitted to: bones and muscles, and the start of
+/// each force arrow.
+fn fit_bounds(scene: &Scene) -> crate::scene::Bounds {
+    let mut body = scene.clone();
+    body.arrows.clear();
+    let mut b = body.compute_bounds();
+    for a in &scene.arrows {
+        b.include(a.origin);
+        b.include(a.origin + a.vector_world * ARROW_FIT_SHARE);
+    }
+    b
+}
+
 /// Rebuilds the cached scenes if what they show changed.
 fn update_scenes(wb: &mut Workbench) {
     let highlighted = wb.selected.or(wb.viewport.hovered);
@@ -238,7 +258,14 @@ pub fn viewport_ui(wb: &mut Workbench, ui: &mut egui::Ui) {
     }
     let n = scenes.len();
     let gap = if n > 1 { 4.0 } else { 0.0 };
-    let pane_w = (rect.width() - gap * (n as f32 - 1.0)) / n as f32;
+    // The legend gets a strip of its own where there is room, so it never
+    // hides the model.
+    let strip = if rect.width() > 2.5 * LEGEND_STRIP_W {
+        LEGEND_STRIP_W
+    } else {
+        0.0
+    };
+    let pane_w = (rect.width() - strip - gap * (n as f32 - 1.0)) / n as f32;
     let pane_rects: Vec<Rect> = (0..n)
         .map(|k| {
             Rect::from_min_size(
@@ -249,10 +276,11 @@ pub fn viewport_ui(wb: &mut Workbench, ui: &mut egui::Ui) {
         .collect();
     let aspect = pane_w / rect.height();
     if wb.viewport.needs_fit {
-        let mut bounds = scenes[0].1.bounds;
-        for (_, s) in &scenes[1..] {
-            bounds.include(s.bounds.min);
-            bounds.include(s.bounds.max);
+        let mut bounds = crate::scene::Bounds::EMPTY;
+        for (_, s) in &scenes {
+            let b = fit_bounds(s);
+            bounds.include(b.min);
+            bounds.include(b.max);
         }
         wb.viewport.camera = OrbitCamera::from_preset(wb.viewport.preset, &bounds, aspect);
         wb.viewport.needs_fit = false;
@@ -359,8 +387,11 @@ fn handle_camera_input(wb: &mut Workbench, ui: &egui::Ui, response: &egui::Respo
 fn legend_ui(ui: &egui::Ui, viewport: Rect, legend: &Legend) {
     let bar = Vec2::new(16.0, (viewport.height() - 90.0).clamp(40.0, 150.0));
     let panel = Rect::from_min_size(
-        Pos2::new(viewport.right() - 100.0, viewport.top() + 10.0),
-        Vec2::new(90.0, bar.y + 58.0),
+        Pos2::new(
+            viewport.right() - LEGEND_STRIP_W + 8.0,
+            viewport.top() + 10.0,
+        ),
+        Vec2::new(LEGEND_STRIP_W - 14.0, bar.y + 58.0),
     );
     if panel.left() < viewport.left() + 10.0 {
         return;

@@ -1,0 +1,271 @@
+//! The workbench driven without a window: egui on raw input, painted
+//! offscreen on the headless device. Pointer and key events stand in for
+//! the user; widgets are found by their accessibility labels.
+
+mod common;
+
+use common::snapshot::assert_snapshot;
+use image::RgbaImage;
+use myofatigue::app::{ColorChoice, HeadlessUi, NoticeKind, RunsShown, Tab, Workbench};
+use myofatigue::sim::SimConfig;
+
+/// Size of the UI snapshots [px]: small, so they stay light in git.
+const SMALL: [u32; 2] = [800, 500];
+
+/// A 20 s isometric trial at 50 % on the built-in arm.
+fn workbench() -> Workbench {
+    Workbench::new(SimConfig::elbow_isometric(50.0, 20.0)).expect("set-up")
+}
+
+/// A headless UI with the workbench attached; the status line names a
+/// fixed adapter so snapshots do not depend on the machine.
+fn headless(wb: &mut Workbench, size: [u32; 2]) -> HeadlessUi {
+    let ui = HeadlessUi::new(size, 1.0).unwrap_or_else(|e| panic!("no headless UI: {e}"));
+    eprintln!("adapter: {}", ui.gpu.summary);
+    ui.attach(wb);
+    wb.set_adapter_name("headless test");
+    ui
+}
+
+/// Pixels whose largest channel difference exceeds 40 within the rows
+/// `from_row..to_row`.
+fn changed_pixels(a: &RgbaImage, b: &RgbaImage, from_row: u32, to_row: u32) -> usize {
+    let mut n = 0;
+    for y in from_row..to_row.min(a.height()) {
+        for x in 0..a.width() {
+            let (p, q) = (a.get_pixel(x, y), b.get_pixel(x, y));
+            if (0..3).any(|k| p.0[k].abs_diff(q.0[k]) > 40) {
+                n += 1;
+            }
+        }
+    }
+    n
+}
+
+/// Clicking "Step ×100" takes 100 steps and the plots redraw: the curves
+/// grow to the right, so pixels in the plot panel change.
+#[test]
+fn stepping_changes_the_plotted_curves() {
+    let mut wb = workbench();
+    let mut ui = headless(&mut wb, SMALL);
+    let before = ui.render(&mut wb, 3).expect("frame");
+    assert_eq!(wb.history().len(), 1);
+    assert!(
+        ui.click_widget(&mut wb, "Step ×100").expect("frame"),
+        "no Step ×100 button"
+    );
+    let after = ui.render(&mut wb, 2).expect("frame");
+    assert_eq!(wb.history().len(), 101);
+    assert!(ui.shows_text("t =    1.00 s"), "{:?}", ui.texts());
+    // The lower panel holds the plots (below the viewport, above the status line).
+    let changed = changed_pixels(&before, &after, SMALL[1] / 2, SMALL[1] - 30);
+    assert!(changed > 500, "only {changed} plot pixels changed");
+}
+
+/// Space runs and pauses, the right arrow takes one step and R resets to
+/// t = 0, as the toolbar buttons do.
+#[test]
+fn keyboard_shortcuts_step_run_and_reset() {
+    let mut wb = workbench();
+    let mut ui = headless(&mut wb, SMALL);
+    ui.run_frame(&mut wb).expect("frame");
+    ui.key(&mut wb, egui::Key::ArrowRight).expect("frame");
+    assert_eq!(wb.history().len(), 2);
+    ui.key(&mut wb, egui::Key::Space).expect("frame");
+    assert!(wb.is_running());
+    for _ in 0..3 {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+        ui.run_frame(&mut wb).expect("frame");
+    }
+    assert!(wb.history().len() > 2, "running did not step");
+    ui.key(&mut wb, egui::Key::Space).expect("frame");
+    assert!(!wb.is_running());
+    let n = wb.history().len();
+    ui.run_frame(&mut wb).expect("frame");
+    assert_eq!(wb.history().len(), n, "paused but still stepping");
+    ui.key(&mut wb, egui::Key::R).expect("frame");
+    assert_eq!(wb.history().len(), 1);
+}
+
+/// Hovering a muscle in the 3D view shows its name, region and values;
+/// clicking selects it, the viewport draws it highlighted and the plots
+/// add it (bold) to their muscles.
+#[test]
+fn hovering_and_clicking_a_muscle_inspects_and_highlights_it() {
+    let mut wb = workbench();
+    wb.step_now(200).expect("steps");
+    let mut ui = headless(&mut wb, [1280, 720]);
+    ui.render(&mut wb, 2).expect("frame");
+    let bra = wb.history().muscle_index("BRA").expect("BRA");
+    let pos = wb.viewport().muscle_screen_pos(bra).expect("BRA on screen");
+    let plain = ui.viewport_image().expect("viewport");
+    ui.move_pointer(pos);
+    ui.run_frame(&mut wb).expect("frame");
+    assert_eq!(wb.viewport().hovered, Some(bra));
+    for text in ["BRA", "arm_flexor", "F_cem/F_max", "activity"] {
+        assert!(
+            ui.shows_text(text),
+            "tooltip lacks {text}: {:?}",
+            ui.texts()
+        );
+    }
+    ui.click(&mut wb, pos).expect("click");
+    assert_eq!(wb.selected_muscle(), Some(bra));
+    assert_eq!(wb.view().selected_muscle.as_deref(), Some("BRA"));
+    // Move away so the hover highlight is not what is seen.
+    ui.move_pointer(egui::pos2(5.0, 700.0));
+    ui.render(&mut wb, 2).expect("frame");
+    let highlighted: Vec<&str> = wb
+        .viewport()
+        .scenes()
+        .flat_map(|(_, s)| {
+            s.muscles
+                .iter()
+                .filter(|m| m.highlighted)
+                .map(|m| m.name.as_str())
+        })
+        .collect();
+    assert_eq!(highlighted, ["BRA"]);
+    let lit = ui.viewport_image().expect("viewport");
+    assert!(
+        changed_pixels(&plain, &lit, 0, lit.height()) > 30,
+        "the highlight changed no pixels"
+    );
+    // Clicking empty background clears the selection.
+    let rect = wb.viewport().pane_rect().expect("pane");
+    ui.click(&mut wb, rect.left_bottom() + egui::vec2(20.0, -40.0))
+        .expect("click");
+    assert_eq!(wb.selected_muscle(), None);
+}
+
+/// Loading a broken session file from the File menu shows an error that
+/// names the file, and the running session is unchanged.
+#[test]
+fn loading_a_broken_session_shows_an_error() {
+    let dir = std::env::temp_dir().join(format!("myofatigue-app-ui-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let bad = dir.join("broken-session.json");
+    std::fs::write(
+        &bad,
+        "{\"format\": \"myofatigue-session\", \"version\": 1, \"config\": ",
+    )
+    .expect("write");
+    let mut wb = workbench();
+    wb.step_now(10).expect("steps");
+    let mut ui = headless(&mut wb, SMALL);
+    ui.run_frame(&mut wb).expect("frame");
+    let before = wb.session();
+    wb.set_session_path(bad.display().to_string());
+    assert!(
+        ui.click_widget(&mut wb, "File").expect("frame"),
+        "no File menu"
+    );
+    assert!(
+        ui.click_widget(&mut wb, "Load session").expect("frame"),
+        "no Load session button"
+    );
+    ui.run_frame(&mut wb).expect("frame");
+    assert_eq!(wb.notice().map(|n| n.kind), Some(NoticeKind::Error));
+    assert!(
+        ui.texts()
+            .iter()
+            .any(|t| t.starts_with("Error:") && t.contains("broken-session.json")),
+        "no error shown: {:?}",
+        ui.texts()
+    );
+    assert!(wb.session() == before, "the session changed");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Editing the subject rebuilds the simulation from t = 0 and the
+/// skeleton in the viewport is the new subject's: a taller subject's arm
+/// reaches further.
+#[test]
+fn changing_the_subject_rebuilds_and_rescales_the_model() {
+    let mut wb = workbench();
+    wb.step_now(30).expect("steps");
+    let mut ui = headless(&mut wb, SMALL);
+    ui.render(&mut wb, 2).expect("frame");
+    let span = |wb: &Workbench| {
+        let (_, s) = wb.viewport().scenes().next().expect("scene");
+        let b = s.compute_bounds();
+        b.max.x - b.min.x
+    };
+    let short = span(&wb);
+    wb.draft_mut().subject.height_m = 1.95;
+    ui.render(&mut wb, 2).expect("frame");
+    assert_eq!(wb.config().subject.height_m, 1.95);
+    assert_eq!(wb.history().len(), 1, "a new set-up starts at t = 0");
+    let tall = span(&wb);
+    assert!(tall > short * 1.05, "span {short} -> {tall}");
+    // An impossible set-up is refused and the old one keeps running.
+    wb.draft_mut().dt_s = 5.0;
+    ui.render(&mut wb, 2).expect("frame");
+    assert_eq!(wb.config().dt_s, 0.01);
+    assert!(
+        wb.setup_error().is_some_and(|e| e.contains("time step")),
+        "{:?}",
+        wb.setup_error()
+    );
+    assert!(ui.shows_text("Not applied"), "{:?}", ui.texts());
+}
+
+/// The whole workbench at 5 s into the default trial.
+#[test]
+fn snapshot_of_the_workbench_mid_exercise() {
+    let mut wb = workbench();
+    wb.step_now(500).expect("steps");
+    let mut ui = headless(&mut wb, SMALL);
+    let img = ui.render(&mut wb, 3).expect("frame");
+    assert_snapshot("app_workbench_800x500", &img);
+}
+
+/// Fatigued and control runs side by side, coloured by strength, with a
+/// selected muscle, at 15 s.
+#[test]
+fn snapshot_of_fatigued_and_control_side_by_side() {
+    let mut wb = workbench();
+    wb.step_now(1500).expect("steps");
+    assert!(wb.select_muscle_by_name("BIClong"));
+    wb.view_mut().runs = RunsShown::SideBySide;
+    wb.view_mut().color = ColorChoice::Strength;
+    let mut ui = headless(&mut wb, SMALL);
+    let img = ui.render(&mut wb, 3).expect("frame");
+    assert_snapshot("app_side_by_side_strength_800x500", &img);
+}
+
+/// The fatigue-model comparison on the same task, curves and table.
+#[test]
+fn snapshot_of_the_fatigue_model_comparison() {
+    let mut wb = Workbench::new(SimConfig::elbow_isometric(50.0, 10.0)).expect("set-up");
+    wb.compare_now(usize::MAX).expect("compare");
+    assert!(wb.compare_state().is_done());
+    assert!(wb.select_muscle_by_name("BIClong"));
+    wb.view_mut().tab = Tab::Compare;
+    let mut ui = headless(&mut wb, SMALL);
+    let img = ui.render(&mut wb, 3).expect("frame");
+    for model in ["study (EMG-based)", "Ma 2009", "3CC-r"] {
+        assert!(ui.texts().iter().any(|t| t.contains(model)), "no {model}");
+    }
+    assert_snapshot("app_compare_800x500", &img);
+}
+
+/// The EMG view on a real biceps recording: raw signal, RMS and MPF with
+/// regression lines and the Luttmann class.
+#[test]
+fn snapshot_of_the_emg_view() {
+    let path = std::path::Path::new("../shared/data/emg/Carl_2.txt");
+    if !path.exists() {
+        eprintln!("skipped: {} is absent", path.display());
+        return;
+    }
+    let mut wb = workbench();
+    wb.open_emg(path, 1000.0);
+    wb.view_mut().tab = Tab::Emg;
+    let mut ui = headless(&mut wb, SMALL);
+    let img = ui.render(&mut wb, 3).expect("frame");
+    let analysis = wb.emg_state().current().cloned().expect("analysis");
+    assert!(analysis.series.len() > 100);
+    assert!(ui.shows_text("MPF slope"), "{:?}", ui.texts());
+    assert_snapshot("app_emg_800x500", &img);
+}
