@@ -57,6 +57,31 @@ pub struct WindowOptions {
     pub smoke_test: Option<SmokeTest>,
 }
 
+/// Smallest spread (standard deviation) of luma, 0..255, a smoke-test
+/// screenshot must have: a blank or single-colour frame has about 0, the
+/// workbench with text, plots and the model about 50.
+pub const SMOKE_MIN_LUMA_SPREAD: f64 = 15.0;
+
+/// Refuses a frame that is blank (one colour, or nearly).
+fn check_not_blank(img: image::RgbaImage) -> Result<image::RgbaImage, RenderError> {
+    let luma: Vec<f64> = img
+        .pixels()
+        .map(|p| {
+            0.2126 * f64::from(p.0[0]) + 0.7152 * f64::from(p.0[1]) + 0.0722 * f64::from(p.0[2])
+        })
+        .collect();
+    let n = luma.len().max(1) as f64;
+    let mean = luma.iter().sum::<f64>() / n;
+    let spread = (luma.iter().map(|l| (l - mean).powi(2)).sum::<f64>() / n).sqrt();
+    if spread < SMOKE_MIN_LUMA_SPREAD {
+        return Err(RenderError::Readback(format!(
+            "the window's frame is blank (luma spread {spread:.1} < {SMOKE_MIN_LUMA_SPREAD})"
+        )));
+    }
+    eprintln!("myofatigue: smoke test frame luma mean {mean:.0}, spread {spread:.1}");
+    Ok(img)
+}
+
 /// Whether a display server is named in the environment.
 pub fn display_available() -> bool {
     ["DISPLAY", "WAYLAND_DISPLAY"]
@@ -257,6 +282,10 @@ impl App {
             let img = match (&capture, req.kind) {
                 (Some(t), _) => read_texture(&r.gpu.device, &r.gpu.queue, t),
                 (None, _) => r.painter.pane_image(&r.gpu.device, &r.gpu.queue, 0),
+            };
+            let img = match (img, smoke_shot.is_some()) {
+                (Ok(img), true) => check_not_blank(img),
+                (other, _) => other,
             };
             let result = img.and_then(|img| write_png_atomic(&img, &req.path));
             match (&result, smoke_shot.is_some()) {
