@@ -269,3 +269,132 @@ fn snapshot_of_the_emg_view() {
     assert!(ui.shows_text("MPF slope"), "{:?}", ui.texts());
     assert_snapshot("app_emg_800x500", &img);
 }
+
+/// Dragging the replay slider to its start shows an earlier instant in
+/// the viewport (the pose's muscle values of that record) and the plots'
+/// cursor; "Live" follows the newest step again.
+#[test]
+fn the_scrubber_replays_a_recorded_instant() {
+    let mut wb = workbench();
+    wb.step_now(1000).expect("steps");
+    wb.view_mut().color = ColorChoice::Strength;
+    let mut ui = headless(&mut wb, SMALL);
+    ui.render(&mut wb, 2).expect("frame");
+    let latest: Vec<f32> = wb
+        .viewport()
+        .scenes()
+        .next()
+        .expect("scene")
+        .1
+        .muscles
+        .iter()
+        .map(|m| m.value)
+        .collect();
+    // The slider's handle sits at its right end, just left of its label;
+    // drag it to the far left.
+    let label = ui.find_widget("replay").expect("replay slider label");
+    let handle = label.rect.left_center() - egui::vec2(12.0, 0.0);
+    ui.drag(&mut wb, handle, egui::pos2(0.0, handle.y), 6)
+        .expect("drag");
+    let t = wb.shown_time_s().expect("time");
+    assert!(t < 1.0, "scrubbed to {t}");
+    ui.render(&mut wb, 1).expect("frame");
+    let rec = wb.shown_record().expect("record").clone();
+    let shown: Vec<f32> = wb
+        .viewport()
+        .scenes()
+        .next()
+        .expect("scene")
+        .1
+        .muscles
+        .iter()
+        .map(|m| m.value)
+        .collect();
+    let expected = myofatigue::scene::record_values(
+        wb.history(),
+        &rec,
+        myofatigue::sim::RunKind::Fatigued,
+        myofatigue::scene::ColorMode::Strength,
+    );
+    assert_eq!(shown, expected);
+    assert_ne!(shown, latest, "an earlier instant shows other strengths");
+    assert!(ui.click_widget(&mut wb, "Live").expect("frame"));
+    assert_eq!(wb.shown_time_s(), Some(10.0));
+}
+
+/// Screenshots requested from the File menu are written by the host after
+/// the frame: the whole UI at the frame size, the viewport at its pane size.
+#[test]
+fn screenshots_of_the_ui_and_of_the_viewport_are_written() {
+    let dir = std::env::temp_dir().join(format!("myofatigue-app-shot-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let mut wb = workbench();
+    let mut ui = headless(&mut wb, SMALL);
+    ui.run_frame(&mut wb).expect("frame");
+    let whole = dir.join("whole.png");
+    wb.request_screenshot(myofatigue::app::ScreenshotKind::WholeUi, whole.clone());
+    ui.run_frame(&mut wb).expect("frame");
+    let view = dir.join("view.png");
+    wb.request_screenshot(myofatigue::app::ScreenshotKind::Viewport, view.clone());
+    ui.run_frame(&mut wb).expect("frame");
+    let img = image::open(&whole).expect("whole UI PNG").to_rgba8();
+    assert_eq!(img.dimensions(), (SMALL[0], SMALL[1]));
+    let pane = wb.viewport().pane_rect().expect("pane");
+    let img = image::open(&view).expect("viewport PNG").to_rgba8();
+    assert_eq!(
+        img.dimensions(),
+        (pane.width().round() as u32, pane.height().round() as u32)
+    );
+    assert_eq!(wb.notice().map(|n| n.kind), Some(NoticeKind::Info));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// At 2 pixels per point (a high-DPI screen) the frame has twice the
+/// pixels and the viewport is rendered at its physical size, not scaled up.
+#[test]
+fn high_dpi_frames_render_the_viewport_at_physical_resolution() {
+    let mut wb = workbench();
+    let mut ui =
+        HeadlessUi::new([1200, 800], 2.0).unwrap_or_else(|e| panic!("no headless UI: {e}"));
+    ui.attach(&mut wb);
+    let img = ui.render(&mut wb, 2).expect("frame");
+    assert_eq!(img.dimensions(), (1200, 800));
+    assert_eq!(ui.size_points(), egui::vec2(600.0, 400.0));
+    let pane = wb.viewport().pane_rect().expect("pane");
+    let view = ui.viewport_image().expect("viewport");
+    assert_eq!(
+        view.dimensions(),
+        (
+            (pane.width() * 2.0).round() as u32,
+            (pane.height() * 2.0).round() as u32
+        )
+    );
+}
+
+/// Two typed trials at 40 % with an RMS slope of 0.13 %/s fit a =
+/// 0.13 / 40 = 0.00325 (through the origin, exact to 1e-12); "Use a in the
+/// simulation" makes it the study model's rate for every muscle and resets.
+#[test]
+fn a_fitted_rate_is_applied_to_the_simulation() {
+    let mut wb = workbench();
+    wb.step_now(10).expect("steps");
+    wb.view_mut().tab = Tab::Emg;
+    let mut ui = headless(&mut wb, [1280, 720]);
+    ui.run_frame(&mut wb).expect("frame");
+    assert!(ui.click_widget(&mut wb, "Add row").expect("frame"));
+    assert!(ui.click_widget(&mut wb, "Add row").expect("frame"));
+    assert!(ui.click_widget(&mut wb, "Fit a").expect("frame"));
+    let a = match &wb.emg_state().fit {
+        Some(Ok(f)) => f.a,
+        other => panic!("no fit: {other:?}"),
+    };
+    assert!((a - 0.00325).abs() < 1e-12, "a = {a}");
+    assert!(ui
+        .click_widget(&mut wb, "Use a in the simulation")
+        .expect("frame"));
+    match &wb.config().fatigue {
+        myofatigue::fatigue::FatigueModelKind::Study(p) => assert_eq!(p.rate_override, Some(a)),
+        other => panic!("fatigue model {other:?}"),
+    }
+    assert_eq!(wb.history().len(), 1);
+}

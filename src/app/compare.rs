@@ -33,6 +33,8 @@ pub struct CompareState {
     pub muscle: Option<String>,
     /// Why the last comparison stopped, if it failed.
     pub error: Option<String>,
+    /// Steps each run stops at (`None`: the protocol's end).
+    pub step_limit: Option<usize>,
 }
 
 /// The models compared: the set-up's own parameters for its model, the
@@ -68,18 +70,30 @@ impl CompareState {
         }
         self.runs = runs;
         self.error = None;
+        self.step_limit = None;
         Ok(())
     }
 
-    /// Whether every run reached the protocol's end.
+    /// Whether a run reached the protocol's end or the step limit.
+    fn run_done(&self, run: &CompareRun) -> bool {
+        run.sim.is_finished()
+            || self
+                .step_limit
+                .is_some_and(|n| run.sim.history().len() >= n)
+    }
+
+    /// Whether every run reached the protocol's end (or the step limit).
     pub fn is_done(&self) -> bool {
-        self.runs.iter().all(|r| r.sim.is_finished())
+        self.runs.iter().all(|r| self.run_done(r))
     }
 
     /// Fraction of all steps taken, 0..1.
     pub fn progress(&self) -> f64 {
         let (done, total) = self.runs.iter().fold((0, 0), |(d, t), r| {
-            (d + r.sim.history().len(), t + r.sim.total_steps())
+            let total = self
+                .step_limit
+                .map_or(r.sim.total_steps(), |n| n.min(r.sim.total_steps()));
+            (d + r.sim.history().len().min(total), t + total)
         });
         if total == 0 {
             1.0
@@ -95,8 +109,10 @@ impl CompareState {
         }
         let start = Instant::now();
         while start.elapsed() < budget && !self.is_done() {
+            let limit = self.step_limit.unwrap_or(usize::MAX);
             for run in &mut self.runs {
-                if let Err(e) = run.sim.step_n(16) {
+                let n = limit.saturating_sub(run.sim.history().len()).min(16);
+                if let Err(e) = run.sim.step_n(n) {
                     self.error = Some(format!("{}: {e}", run.kind.name()));
                     return;
                 }
@@ -109,10 +125,13 @@ impl CompareState {
         self.run_steps(usize::MAX)
     }
 
-    /// Takes up to `steps` steps of every model now.
+    /// Runs every model up to `steps` recorded steps now and stops there
+    /// (frames do not step it further).
     pub fn run_steps(&mut self, steps: usize) -> Result<(), SimError> {
+        self.step_limit = (steps != usize::MAX).then_some(steps);
         for run in &mut self.runs {
-            run.sim.step_n(steps)?;
+            let n = steps.saturating_sub(run.sim.history().len());
+            run.sim.step_n(n)?;
         }
         Ok(())
     }
@@ -203,7 +222,7 @@ pub fn compare_ui(
         let h = (cols[0].available_height() - 4.0).max(80.0);
         Plot::new("compare_plot")
             .height(h)
-            .legend(Legend::default().position(egui_plot::Corner::RightTop))
+            .legend(Legend::default().position(egui_plot::Corner::LeftBottom))
             .x_axis_label("t [s]")
             .y_axis_label("F_cem/F_max")
             .include_y(1.0)

@@ -470,7 +470,7 @@ fn fit_section(state: &mut EmgState, ui: &mut egui::Ui) -> Option<f64> {
                             .max_decimals(4),
                     )
                     .changed();
-                if ui.small_button("✕").clicked() {
+                if ui.small_button("×").clicked() {
                     remove = Some(k);
                 }
                 if a || b {

@@ -130,6 +130,34 @@ impl HeadlessUi {
         self.run_frame(wb)
     }
 
+    /// Drags with the primary button from `from` to `to` in `steps` moves,
+    /// a frame each.
+    pub fn drag(
+        &mut self,
+        wb: &mut Workbench,
+        from: Pos2,
+        to: Pos2,
+        steps: usize,
+    ) -> Result<(), RenderError> {
+        self.move_pointer(from);
+        self.run_frame(wb)?;
+        let button = |pos, pressed| Event::PointerButton {
+            pos,
+            button: PointerButton::Primary,
+            pressed,
+            modifiers: Modifiers::NONE,
+        };
+        self.events.push(button(from, true));
+        self.run_frame(wb)?;
+        let steps = steps.max(1);
+        for k in 1..=steps {
+            self.move_pointer(from + (to - from) * (k as f32 / steps as f32));
+            self.run_frame(wb)?;
+        }
+        self.events.push(button(to, false));
+        self.run_frame(wb)
+    }
+
     /// Presses and releases a key in one frame.
     pub fn key(&mut self, wb: &mut Workbench, key: egui::Key) -> Result<(), RenderError> {
         for pressed in [true, false] {
@@ -158,6 +186,15 @@ impl HeadlessUi {
     /// Widgets of the last frame whose label equals `label`.
     pub fn find_widget(&self, label: &str) -> Option<Widget> {
         self.widgets.iter().find(|w| w.label == label).cloned()
+    }
+
+    /// Every widget of the last frame whose label equals `label`.
+    pub fn find_widgets(&self, label: &str) -> Vec<Widget> {
+        self.widgets
+            .iter()
+            .filter(|w| w.label == label)
+            .cloned()
+            .collect()
     }
 
     /// Every text painted in the last frame.

@@ -25,7 +25,7 @@ fn selected_ui(wb: &mut Workbench, ui: &mut egui::Ui) {
     ui.horizontal(|ui| {
         ui.strong(RichText::new(&name).size(15.0));
         if ui
-            .small_button("✕")
+            .small_button("×")
             .on_hover_text("clear the selection")
             .clicked()
         {

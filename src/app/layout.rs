@@ -204,7 +204,7 @@ fn status_ui(wb: &mut Workbench, ui: &mut egui::Ui) {
                 NoticeKind::Error => "Error: ",
             };
             ui.colored_label(color, format!("{prefix}{}", n.text));
-            if ui.small_button("✕").clicked() {
+            if ui.small_button("×").clicked() {
                 wb.notice = None;
             }
         } else if wb.replay.is_some() {

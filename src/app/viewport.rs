@@ -132,7 +132,7 @@ fn runs_of(runs: RunsShown) -> Vec<RunKind> {
 }
 
 /// Width of the legend strip at the right of the viewport [points].
-pub const LEGEND_STRIP_W: f32 = 100.0;
+pub const LEGEND_STRIP_W: f32 = 112.0;
 
 /// Share of a force arrow the camera fit keeps in view: the body fills the
 /// view and the arrow's tail end may leave it.
