@@ -24,6 +24,7 @@ pub mod picking;
 pub mod playback;
 pub mod plots;
 pub mod session;
+mod setup_fatigue;
 pub mod setup_panel;
 pub mod style;
 pub mod view;

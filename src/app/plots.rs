@@ -98,7 +98,8 @@ pub fn plotted_muscles(wb: &Workbench) -> Vec<usize> {
         if let Some(last) = h.last() {
             let mut order: Vec<usize> = (0..h.muscle_names.len()).collect();
             order.sort_by(|&a, &b| {
-                let (x, y) = (last.control.activity[a], last.control.activity[b]);
+                let act = |i: usize| last.control.activity.get(i).copied().unwrap_or(0.0);
+                let (x, y) = (act(a), act(b));
                 y.total_cmp(&x)
             });
             out.extend(order.into_iter().take(AUTO_PLOTTED));

@@ -323,8 +323,14 @@ pub fn viewport_ui(wb: &mut Workbench, ui: &mut egui::Ui) {
             rect: *pr,
             scene_index: k,
         });
+        let texture = wb
+            .viewport
+            .textures
+            .get(k)
+            .copied()
+            .unwrap_or(egui::TextureId::Managed(0));
         ui.painter().image(
-            wb.viewport.textures[k],
+            texture,
             *pr,
             Rect::from_min_max(Pos2::ZERO, Pos2::new(1.0, 1.0)),
             Color32::WHITE,

@@ -105,6 +105,8 @@ struct App {
     error: Option<WindowError>,
     frames: u64,
     smoke_done: bool,
+    /// When egui asked to be repainted (animations, tooltips), if later.
+    repaint_at: Option<std::time::Instant>,
 }
 
 fn surface_format(caps: &wgpu::SurfaceCapabilities) -> Option<wgpu::TextureFormat> {
@@ -311,12 +313,20 @@ impl App {
                 (Err(e), false) => self.wb.error(format!("screenshot: {e}")),
             }
         }
-        let repaint = output
+        let delay = output
             .viewport_output
             .get(&egui::ViewportId::ROOT)
-            .is_some_and(|v| v.repaint_delay.is_zero());
-        if repaint || self.options.smoke_test.is_some() {
-            r.window.request_redraw();
+            .map(|v| v.repaint_delay);
+        self.repaint_at = None;
+        match delay {
+            _ if self.options.smoke_test.is_some() => r.window.request_redraw(),
+            Some(d) if d.is_zero() => r.window.request_redraw(),
+            // egui says "never" with a delay of years; anything within a
+            // minute is an animation or a tooltip worth waking up for.
+            Some(d) if d < std::time::Duration::from_secs(60) => {
+                self.repaint_at = Some(std::time::Instant::now() + d);
+            }
+            _ => {}
         }
         Ok(())
     }
@@ -365,7 +375,17 @@ impl ApplicationHandler for App {
     }
 
     fn about_to_wait(&mut self, event_loop: &ActiveEventLoop) {
-        event_loop.set_control_flow(ControlFlow::Wait);
+        match self.repaint_at {
+            Some(t) if t <= std::time::Instant::now() => {
+                self.repaint_at = None;
+                if let Some(r) = &self.running {
+                    r.window.request_redraw();
+                }
+                event_loop.set_control_flow(ControlFlow::Wait);
+            }
+            Some(t) => event_loop.set_control_flow(ControlFlow::WaitUntil(t)),
+            None => event_loop.set_control_flow(ControlFlow::Wait),
+        }
     }
 }
 
@@ -383,6 +403,7 @@ pub fn run(config: SimConfig, options: WindowOptions) -> Result<(), WindowError>
         error: None,
         frames: 0,
         smoke_done: false,
+        repaint_at: None,
     };
     event_loop
         .run_app(&mut app)
