@@ -411,7 +411,10 @@ impl Workbench {
                 let files = std::mem::take(&mut self.files);
                 let generation = self.generation + 1;
                 let textures = self.viewport.textures;
+                // The EMG view is not part of a session: keep what is open.
+                let emg = std::mem::take(&mut self.emg);
                 *self = Workbench::from_session(session, sim);
+                self.emg = emg;
                 self.adapter = adapter;
                 self.files = files;
                 self.generation = generation;
