@@ -7,14 +7,15 @@
 #
 # Needs Xvfb (Debian package xvfb), xwd (x11-apps) for the screen grab and
 # a Vulkan or OpenGL driver (mesa-vulkan-drivers); .ci/run installs them.
-# Output: target/xvfb-smoke/{window.png,screen.xwd}.
+# Output: target/xvfb-smoke/{window.png,screen.xwd} (under $CARGO_TARGET_DIR when set).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-out=target/xvfb-smoke
+target_dir=${CARGO_TARGET_DIR:-target}
+out=$target_dir/xvfb-smoke
 mkdir -p "$out"
 rm -f "$out/window.png" "$out/screen.xwd"
 cargo build --release --quiet
-bin=target/release/myofatigue
+bin=$target_dir/release/myofatigue
 
 display_number=97
 while [ -e "/tmp/.X11-unix/X$display_number" ]; do display_number=$((display_number + 1)); done
