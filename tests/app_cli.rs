@@ -112,3 +112,26 @@ fn without_a_display_the_workbench_points_to_the_offscreen_commands() {
         assert!(lines[0].contains(needle), "{stderr}");
     }
 }
+
+/// The trunk trial as flags, with `--supported ""` (the trunk rig supports
+/// nothing): the snapshot reaches the requested time instead of the UI
+/// finding a different set-up and starting again from t = 0.
+#[test]
+fn snapshot_of_the_trunk_trial_reaches_its_time() {
+    let dir = temp_dir("trunk");
+    let out = dir.join("ui.png");
+    let result = bin()
+        .args(["snapshot", "--model", "trunk", "--protocol", "isometric"])
+        .args(["--coordinate", "trunk_flexion", "--node", "force_pad"])
+        .args(["--resist", "extension", "--angle", "12.5", "--load", "50"])
+        .args(["--duration", "4", "--supported", "", "--dt", "0.05"])
+        .args(["--time", "2", "--size", "800x500", "--out"])
+        .arg(&out)
+        .output()
+        .expect("run binary");
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    let stdout = String::from_utf8_lossy(&result.stdout);
+    assert!(result.status.success(), "failed: {stderr}");
+    assert!(stdout.contains("t = 2.00 s"), "{stdout}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

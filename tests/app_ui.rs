@@ -398,3 +398,80 @@ fn a_fitted_rate_is_applied_to_the_simulation() {
     }
     assert_eq!(wb.history().len(), 1);
 }
+
+/// Picking the trunk trial in the set-up panel's "study trial" list loads
+/// the built-in trunk with the study's rig (trunk_flexion, pad node,
+/// extensors resisting) and subject; stepping it fills the region plot with
+/// the back and abdominal regions and the two ratios.
+#[test]
+fn the_trunk_study_trial_is_one_click_away() {
+    use myofatigue::app::presets::StudyTrial;
+    let mut wb = workbench();
+    let mut ui = headless(&mut wb, [1600, 1000]);
+    ui.render(&mut wb, 2).expect("frame");
+    assert!(
+        ui.click_widget(&mut wb, "custom").expect("frame"),
+        "no study-trial list: {:?}",
+        ui.texts()
+    );
+    ui.render(&mut wb, 1).expect("frame");
+    assert!(
+        ui.click_widget(&mut wb, StudyTrial::TrunkIsometric.label())
+            .expect("frame"),
+        "no trunk trial in the list: {:?}",
+        ui.texts()
+    );
+    ui.render(&mut wb, 2).expect("frame");
+    assert_eq!(wb.setup_error(), None);
+    assert_eq!(wb.config().model, "trunk");
+    assert_eq!(wb.config().protocol.coordinate, "trunk_flexion");
+    assert_eq!(wb.config().protocol.node, "force_pad");
+    assert_eq!(wb.config().subject.strength_factor, 1.22);
+    assert_eq!(
+        StudyTrial::of(wb.config()),
+        Some(StudyTrial::TrunkIsometric)
+    );
+    assert!(ui.shows_text(StudyTrial::TrunkIsometric.label()));
+    wb.step_now(50).expect("steps");
+    ui.render(&mut wb, 2).expect("frame");
+    for want in [
+        "upper_back",
+        "lower_back",
+        "abdomen",
+        "transversus",
+        "upper/lower back",
+    ] {
+        assert!(
+            ui.texts().iter().any(|t| t.contains(want)),
+            "{want} not shown: {:?}",
+            ui.texts()
+        );
+    }
+}
+
+/// Switching the built-in model from the arm to the trunk swaps in the
+/// trunk's own protocol (the elbow's coordinate and node do not exist on
+/// it) and keeps the subject, so the new set-up applies at once.
+#[test]
+fn switching_to_the_trunk_model_brings_its_protocol() {
+    let mut wb = workbench();
+    let mut ui = headless(&mut wb, [1600, 1000]);
+    wb.draft_mut().subject.height_m = 1.85;
+    ui.render(&mut wb, 2).expect("frame");
+    assert!(
+        ui.click_widget(&mut wb, "arm").expect("frame"),
+        "no model list"
+    );
+    ui.render(&mut wb, 1).expect("frame");
+    let trunk = ui
+        .find_widgets("trunk")
+        .into_iter()
+        .next()
+        .expect("trunk in the model list");
+    ui.click(&mut wb, trunk.rect.center()).expect("frame");
+    ui.render(&mut wb, 2).expect("frame");
+    assert_eq!(wb.setup_error(), None);
+    assert_eq!(wb.config().model, "trunk");
+    assert_eq!(wb.config().protocol.coordinate, "trunk_flexion");
+    assert_eq!(wb.config().subject.height_m, 1.85);
+}

@@ -5,6 +5,7 @@
 
 use egui::{DragValue, Ui};
 
+use super::presets::StudyTrial;
 use super::setup_fatigue::{fatigue_ui, recruitment_ui};
 use super::workbench::Workbench;
 use crate::model::{builtin_names, Sex};
@@ -78,8 +79,29 @@ fn optional_length(ui: &mut Ui, value: &mut Option<f64>, default_m: f64) {
 }
 
 fn model_ui(ui: &mut Ui, config: &mut SimConfig, fields: &mut SetupFields) {
+    let current_trial = StudyTrial::of(config);
+    ui.horizontal(|ui| {
+        ui.label("study trial");
+        egui::ComboBox::from_id_salt("study_trial")
+            .selected_text(current_trial.map_or("custom", StudyTrial::label))
+            .show_ui(ui, |ui| {
+                for trial in StudyTrial::ALL {
+                    if ui
+                        .selectable_label(current_trial == Some(trial), trial.label())
+                        .on_hover_text(format!(
+                            "the study's mean subject and protocol on the built-in {} model",
+                            trial.model()
+                        ))
+                        .clicked()
+                    {
+                        *config = trial.config(config.dt_s);
+                    }
+                }
+            });
+    });
     let builtins = builtin_names();
     let is_builtin = builtins.contains(&config.model.as_str());
+    let model_before = config.model.clone();
     egui::ComboBox::from_id_salt("model_choice")
         .selected_text(if is_builtin {
             config.model.clone()
@@ -95,6 +117,14 @@ fn model_ui(ui: &mut Ui, config: &mut SimConfig, fields: &mut SetupFields) {
                 egui::Button::selectable(!is_builtin, "model file (type a path below)"),
             );
         });
+    if config.model != model_before {
+        // Another built-in model: its own study protocol (the rig's
+        // coordinate, pad node and direction), keeping subject, fatigue
+        // model, recruitment and time step.
+        if let Some(trial) = StudyTrial::default_for_model(&config.model) {
+            config.protocol = trial.config(config.dt_s).protocol;
+        }
+    }
     ui.horizontal(|ui| {
         ui.add(
             egui::TextEdit::singleline(&mut fields.model_file)

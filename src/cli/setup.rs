@@ -165,7 +165,14 @@ impl SetupArgs {
             node: self.node.clone(),
             resist,
             fixed_deg: vec![],
-            supported: self.supported.clone(),
+            // `--supported ""` (nothing supported) arrives as one empty name.
+            supported: self
+                .supported
+                .iter()
+                .map(|s| s.trim())
+                .filter(|s| !s.is_empty())
+                .map(str::to_string)
+                .collect(),
         };
         let mut fatigue: FatigueModelKind = self.fatigue.parse()?;
         if let Some(p) = &self.params {
