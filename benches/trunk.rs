@@ -3,8 +3,10 @@
 //! whole study trial: 120 s isometric at 50 % and dt = 0.01 s (12001 steps).
 //! Goal: the whole trial in under 10 s on this machine. Also the per-step
 //! time of the other recruitment criteria (p = 2, p = 5, min/max), which
-//! shows where the time goes: p = 2 and p = 3 take the warm-started dual
-//! Newton path, p = 5 and min/max an interior-point solve every step.
+//! shows where the time goes: the polynomial criteria take the
+//! warm-started dual Newton path (p = 5 since its stopping test is relative
+//! to the equations' terms: before, about 57 ms per step), min/max an
+//! interior-point solve every step.
 //!
 //! Run: `cargo bench --bench trunk`
 
@@ -74,7 +76,7 @@ fn bench(c: &mut Criterion) {
     for (label, criterion, n) in [
         ("p = 2", Recruitment::Polynomial { p: 2.0 }, 200),
         ("p = 3", p3, 200),
-        ("p = 5", Recruitment::Polynomial { p: 5.0 }, 10),
+        ("p = 5", Recruitment::Polynomial { p: 5.0 }, 100),
         ("min/max", Recruitment::MinMax, 40),
     ] {
         let s = per_step(criterion, 3, n);

@@ -10,7 +10,9 @@ use myofatigue::model::scaling::scale_model;
 use myofatigue::model::{
     load_builtin, moment_arms, LoadFrame, Model, NodeLoad, Pose, Subject, SubjectLengths,
 };
-use myofatigue::recruitment::{solve, Criterion, RecruitmentOptions, RecruitmentProblem};
+use myofatigue::recruitment::{
+    solve, Criterion, Recruiter, RecruitmentOptions, RecruitmentProblem, RecruitmentSolution,
+};
 
 const DRIVERS: [&str; 3] = [
     "trunk_flexion",
@@ -381,6 +383,69 @@ fn every_coordinate_balances_in_both_directions() {
                 }
             }
         }
+    }
+}
+
+/// A reused `Recruiter` on the trunk (15 rows, 222 muscles) takes the
+/// warm-started path at p = 2, 3 and 5 while the pad load grows and the
+/// muscles weaken step by step (as in a fatigue trial), and every step
+/// equals a fresh solve to 1e-8 of the largest force. (At p = 5 Newton's
+/// method stalls near 1e-12 of the equations' terms; an absolute stopping
+/// bound once sent every such step to the interior-point solver.)
+#[test]
+fn warm_starts_follow_a_fatiguing_trunk_at_high_exponents() {
+    let m = trunk();
+    let pad = m.node_index("force_pad").unwrap();
+    let q = pose_deg(&m, &[("trunk_flexion", 12.5)]);
+    for p in [2.0, 3.0, 5.0] {
+        let options = RecruitmentOptions {
+            criterion: Criterion::Polynomial { p },
+            ..RecruitmentOptions::default()
+        };
+        let mut recruiter = Recruiter::new(options.clone()).expect("options");
+        let mut solution = RecruitmentSolution::default();
+        let steps = 12;
+        let mut warm = 0;
+        for step in 0..steps {
+            let load = NodeLoad {
+                node: pad,
+                force_n: DVec3::new(150.0 + 5.0 * step as f64, 0.0, 0.0),
+                torque_n_m: DVec3::ZERO,
+                frame: LoadFrame::Global,
+            };
+            let eq = equilibrium(&m, &MotionState::at_rest(q.clone()), &[load]).unwrap();
+            let strengths: Vec<f64> = m
+                .muscles
+                .iter()
+                .enumerate()
+                .map(|(i, mu)| mu.strength_n * (1.0 - 0.004 * step as f64 * (1 + i % 3) as f64))
+                .collect();
+            let problem = RecruitmentProblem {
+                coordinate_names: &eq.coordinate_names,
+                muscle_names: &eq.muscle_names,
+                moment_arms_m: &eq.moment_arms_m,
+                required_n_m: &eq.required_n_m,
+                strengths_n: &strengths,
+            };
+            recruiter
+                .solve_into(&problem, &mut solution)
+                .unwrap_or_else(|e| panic!("p {p} step {step}: {e}"));
+            warm += usize::from(solution.warm_started);
+            let fresh = solve(&problem, &options).expect("fresh solve");
+            let scale = fresh.forces_n.iter().fold(1.0f64, |a, f| a.max(*f));
+            for (i, (a, b)) in solution.forces_n.iter().zip(&fresh.forces_n).enumerate() {
+                assert!(
+                    (a - b).abs() <= 1e-8 * scale,
+                    "p {p} step {step} {}: {a} vs {b}",
+                    eq.muscle_names[i]
+                );
+            }
+            assert!(solution.residual_rel < 1e-8, "p {p} step {step}");
+        }
+        assert!(
+            warm >= steps - 2,
+            "p {p}: only {warm} of {steps} steps warm-started"
+        );
     }
 }
 

@@ -302,10 +302,30 @@ impl Refiner {
             if !improved {
                 self.y.clone_from(&self.trial_y);
                 self.evaluate(matrix, n_u, p);
-                return norm <= 1e-13;
+                return norm <= self.rounding_tolerance(matrix, n_u, p);
             }
         }
-        norm <= 1e-13
+        norm <= self.rounding_tolerance(matrix, n_u, p)
+    }
+
+    /// The residual norm at which a stalled Newton iteration counts as
+    /// converged: 1e-13, or 1e-11 of the terms the equations sum
+    /// (`|M_ak u_k|` and the target), whichever is larger. For a large `p`
+    /// the free activities `(g/p)^(1/(p-1))` of nearly slack muscles have
+    /// steep derivatives, the Jacobian is ill-conditioned and the
+    /// backtracking stalls at about 1e-12 of the terms; an absolute 1e-13
+    /// alone rejected every warm start of the 222-muscle trunk at p = 5 (the
+    /// interior-point fallback is accurate only to about 1e-8).
+    fn rounding_tolerance(&self, matrix: &[f64], n_u: usize, p: f64) -> f64 {
+        let mut sum_squares = 0.0;
+        for (a, t) in self.target.iter().enumerate() {
+            let mut magnitude = t.abs();
+            for k in (0..n_u).filter(|&k| self.sets[k] == Set::Free) {
+                magnitude += (matrix[a * n_u + k] * extended_activity(self.g[k], p)).abs();
+            }
+            sum_squares += magnitude * magnitude;
+        }
+        (1e-11 * sum_squares.sqrt()).max(1e-13)
     }
 
     /// Sets `g = M' y` and `equation = M_F u_F(y) - target`; returns its norm.

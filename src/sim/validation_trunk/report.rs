@@ -4,9 +4,10 @@
 //! difference.
 
 use super::{
-    dynamic_loss_without_recovery, run_coactivation_scan, run_trunk_validation, CoactivationResult,
-    TrunkTrialResult, TRUNK_DYNAMIC_LOADS,
+    dynamic_loss_without_recovery, run_coactivation_scan, run_trunk_config, run_trunk_validation,
+    trunk_trial_config, CoactivationResult, TrunkTrialResult, TRUNK_DYNAMIC_LOADS,
 };
+use crate::fatigue::StudyParams;
 use crate::protocol::Protocol;
 use crate::recruitment::Criterion;
 use crate::sim::error::SimError;
@@ -23,11 +24,22 @@ pub struct TrunkValidation {
     pub scan_dt_s: f64,
     pub scan_load_percent: f64,
     pub scan: Vec<CoactivationResult>,
+    /// The dynamic trial at [`STRENGTH_SCAN_LOAD_PERCENT`] with the larger
+    /// strength factors of [`STRENGTH_SCAN_FACTORS`].
+    pub strength_scan: Vec<(f64, TrunkTrialResult)>,
 }
 
-/// Time step of the co-activation scan: p = 5 and min/max have no fast
-/// warm-started path on this model (see the report), so the scan runs
-/// coarser; whether a muscle activates does not hinge on it.
+/// Strength factors beside the study's 1.22 at which the dynamic trial is
+/// repeated: how much of its capacity loss comes from the model's strength
+/// relative to the body's weight (3 brings the model's maximum extension
+/// torque to about 330 N m).
+pub const STRENGTH_SCAN_FACTORS: [f64; 2] = [2.0, 3.0];
+/// Load of the strength scan (the study's middle dynamic load).
+pub const STRENGTH_SCAN_LOAD_PERCENT: f64 = 35.0;
+
+/// Time step of the co-activation scan: min/max has no fast warm-started
+/// path (an interior-point solve every step, about 30 ms on this model), so
+/// the scan runs coarser; whether a muscle activates does not hinge on it.
 pub const COACTIVATION_SCAN_DT_S: f64 = 1.0;
 
 /// Run every trunk trial, the no-recovery comparison and the criterion scan.
@@ -46,6 +58,17 @@ pub fn run_trunk_report(dt_s: f64) -> Result<TrunkValidation, SimError> {
         Protocol::TRUNK_TRIAL_DURATION_S,
         COACTIVATION_SCAN_DT_S,
     )?;
+    let mut strength_scan = Vec::new();
+    for factor in STRENGTH_SCAN_FACTORS {
+        let mut config = trunk_trial_config(
+            true,
+            STRENGTH_SCAN_LOAD_PERCENT,
+            Protocol::TRUNK_TRIAL_DURATION_S,
+            dt_s,
+        );
+        config.subject.strength_factor = factor;
+        strength_scan.push((factor, run_trunk_config(config)?));
+    }
     Ok(TrunkValidation {
         dt_s,
         trials,
@@ -53,6 +76,7 @@ pub fn run_trunk_report(dt_s: f64) -> Result<TrunkValidation, SimError> {
         scan_dt_s: COACTIVATION_SCAN_DT_S,
         scan_load_percent,
         scan,
+        strength_scan,
     })
 }
 
@@ -155,6 +179,30 @@ pub fn trunk_markdown(v: &TrunkValidation) -> String {
         ));
     }
     s.push_str("| published | no recruitment change | no recruitment change | falls only slightly | | partly restored by recovery | | |\n\n");
+    if !v.strength_scan.is_empty() {
+        s.push_str(&format!(
+            "Dynamic {:.0} % with stronger subjects (every muscle's F0 times the strength factor; the study's is 1.22):\n\n| strength factor | max. torque | erector spinae capacity loss: mean (largest) | elements whose F_cem rises in unloaded phases |\n|---|---|---|---|\n",
+            STRENGTH_SCAN_LOAD_PERCENT
+        ));
+        let study = dynamic
+            .iter()
+            .find(|r| (r.load_percent - STRENGTH_SCAN_LOAD_PERCENT).abs() < 1e-9)
+            .map(|r| (1.22, *r));
+        for (factor, r) in study
+            .into_iter()
+            .chain(v.strength_scan.iter().map(|(f, r)| (*f, r)))
+        {
+            s.push_str(&format!(
+                "| {factor} | {:.0} N m | -{:.1} % (-{:.1} %) | {} of {} |\n",
+                r.max_torque_n_m,
+                r.erector_capacity_loss * 100.0,
+                r.erector_capacity_loss_max * 100.0,
+                r.erector_recovering.len(),
+                r.erector_count
+            ));
+        }
+        s.push('\n');
+    }
     s.push_str(&format!(
         "### Abdominal co-activation under other criteria (isometric {:.0} %, {:.0} s, dt = {} s)\n\n",
         v.scan_load_percent,
@@ -346,12 +394,34 @@ fn trunk_differences(v: &TrunkValidation) -> String {
             .collect();
         let (m0, m1) = span(&moments);
         s.push_str(&format!(
-            "- Dynamic capacity: the erector spinae lose {:.1}-{:.1} % of their capacity (weighted mean), against {:.1}-{:.1} % with recovery switched off, so recovery restores part of it, as published; but the loss is not slight. Recovery (E12) needs an activity below 5 %, and in the unloaded flexion phase the back muscles still hold the upper body's weight: {m0:.0}-{m1:.0} N m of extension about L5/S1 between 5 and 25 deg, against a maximum external torque of {max_t:.0} N m (the model with the study's strength factor 1.22). Only {recovering_min}-{recovering} of the {total} erector spinae elements drop below the threshold there and regain capacity (the summed erector F_cem still falls in every unloaded phase, by less each cycle); a stronger model, or a larger strength factor, would leave more of them below it.\n",
+            "- Dynamic capacity: the erector spinae lose {:.1}-{:.1} % of their capacity (weighted mean), against {:.1}-{:.1} % with recovery switched off, so recovery restores part of it, as published; but the loss is not slight. Recovery (E12) needs an activity below 5 %, and in the unloaded flexion phase the back muscles still hold the upper body's weight: {m0:.0}-{m1:.0} N m of extension about L5/S1 between 5 and 25 deg, against a maximum external torque of {max_t:.0} N m (the model with the study's strength factor 1.22). Only {recovering_min}-{recovering} of the {total} erector spinae elements drop below the threshold there and regain capacity (the summed erector F_cem still falls in every unloaded phase, by less each cycle).\n",
             l0 * 100.0,
             l1 * 100.0,
             n0 * 100.0,
             n1 * 100.0
         ));
+        if let (Some((f_strong, strong)), Some(r35)) = (
+            v.strength_scan.last(),
+            dynamic
+                .iter()
+                .find(|r| (r.load_percent - STRENGTH_SCAN_LOAD_PERCENT).abs() < 1e-9),
+        ) {
+            // E11 while loaded: dF/F = -(a L / 100) dt, for half of every cycle.
+            let a = StudyParams::default().trunk_rate_per_percent;
+            let loaded_bound = a * STRENGTH_SCAN_LOAD_PERCENT * r35.duration_s / 2.0 / 100.0;
+            s.push_str(&format!(
+                "- Dynamic capacity and strength: a stronger subject carries the body's weight with a smaller share of its strength, and more erector elements rest below 5 % in flexion: at strength factor {f_strong} (maximum torque {:.0} N m) the {:.0} % trial costs {:.1} % ({} of {} elements recover) instead of {:.1} %. It stays above 5 % because fatigue while loaded does not depend on strength: E11 takes a L / 100 per second, and at an activity near the load, {:.0} %, over the loaded half of {:.0} s that alone is {:.1} %, which recovery (E12, R = 0.04 1/s in the 2 s flexion phases) only partly gives back. A loss below 5 % needs a shorter trial than ours (the study gives no duration), activities below the load, or both.\n",
+                strong.max_torque_n_m,
+                STRENGTH_SCAN_LOAD_PERCENT,
+                strong.erector_capacity_loss * 100.0,
+                strong.erector_recovering.len(),
+                strong.erector_count,
+                r35.erector_capacity_loss * 100.0,
+                STRENGTH_SCAN_LOAD_PERCENT,
+                r35.duration_s,
+                loaded_bound * 100.0
+            ));
+        }
     }
     if !v.scan.is_empty() {
         let with: Vec<String> = v
