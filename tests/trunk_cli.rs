@@ -98,3 +98,49 @@ fn solve_on_the_trunk_loads_the_back_extensors() {
     assert!(force("IL_") + force("LTpT_") + force("LTpL_") > 200.0);
     assert_eq!(force("rect_abd"), 0.0);
 }
+
+/// The text output of `simulate` on the trunk ends with the region
+/// analysis: every region normalised to control, the two ratios and the
+/// watched abdominal groups.
+#[test]
+fn simulate_text_ends_with_the_region_analysis() {
+    let (ok, out, err) = run(&[
+        "simulate",
+        "--model",
+        "trunk",
+        "--protocol",
+        "isometric",
+        "--coordinate",
+        "trunk_flexion",
+        "--node",
+        "force_pad",
+        "--resist",
+        "extension",
+        "--angle",
+        "12.5",
+        "--supported",
+        "",
+        "--load",
+        "50",
+        "--duration",
+        "2",
+        "--dt",
+        "0.05",
+    ]);
+    assert!(ok, "{err}");
+    let tail = out
+        .split("region force, fatigued / control")
+        .nth(1)
+        .unwrap_or_else(|| panic!("no region analysis in:\n{out}"));
+    for want in [
+        "upper_back ",
+        "lower_back ",
+        "transversus ",
+        "upper_back / lower_back",
+        "abdomen / lower_back",
+        "rectus_abdominis",
+        "obliquus_externus",
+    ] {
+        assert!(tail.contains(want), "{want} missing:\n{tail}");
+    }
+}

@@ -139,5 +139,56 @@ pub fn run(args: Args) -> Result<()> {
         .filter(|m| m.start_activity <= 0.005 && m.end_activity <= 0.005)
         .count();
     println!("({silent} muscles with activity below 0.5 % not shown)");
+    if let Some(analysis) = RegionAnalysis::of(sim.history()) {
+        print_regions(&analysis);
+    }
     Ok(())
+}
+
+/// The recruitment analysis as text: each region's summed force normalised
+/// to the control run over the first and last tenth, the region ratios and
+/// the watched muscle groups (shown for models with more than one region).
+fn print_regions(a: &RegionAnalysis) {
+    if a.regions.len() < 2 {
+        return;
+    }
+    println!(
+        "\nregion force, fatigued / control, mean over t <= {:.2} s -> t >= {:.2} s:",
+        a.first_window_end_s, a.last_window_start_s
+    );
+    for r in &a.regions {
+        println!(
+            "  {:<24} {:>7.4} -> {:>7.4}   ({:.1} N -> {:.1} N fatigued)",
+            r.region,
+            r.first_window.normalised,
+            r.last_window.normalised,
+            r.first_window.fatigued,
+            r.last_window.fatigued
+        );
+    }
+    for q in &a.ratios {
+        println!(
+            "  {:<24} {:>7.4} -> {:>7.4}   (ratio fatigued / ratio control)",
+            format!("{} / {}", q.numerator, q.denominator),
+            q.first_window.normalised,
+            q.last_window.normalised
+        );
+    }
+    for g in &a.groups {
+        println!(
+            "  {:<24} peak activity {:.1} % fatigued, {:.1} % control: {}",
+            g.group,
+            g.peak_activity_fatigued * 100.0,
+            g.peak_activity_control * 100.0,
+            if g.active_fatigued || g.active_control {
+                format!(
+                    "active (> {:.0} %): {}",
+                    a.active_threshold * 100.0,
+                    g.active_muscles.join(", ")
+                )
+            } else {
+                "inactive".to_string()
+            }
+        );
+    }
 }
