@@ -127,3 +127,18 @@ pub(crate) fn check_unit_interval(
         })
     }
 }
+
+/// Sets one parameter of a parameter set on a copy, checks the whole set
+/// and keeps the copy only if it passes: a refused value changes nothing.
+/// The `set_param` of every fatigue model's parameters.
+pub(crate) fn set_checked<T: Clone>(
+    params: &mut T,
+    assign: impl FnOnce(&mut T) -> Result<(), FatigueError>,
+    validate: impl FnOnce(&T) -> Result<(), FatigueError>,
+) -> Result<(), FatigueError> {
+    let mut next = params.clone();
+    assign(&mut next)?;
+    validate(&next)?;
+    *params = next;
+    Ok(())
+}

@@ -3,7 +3,8 @@
 use serde::{Deserialize, Serialize};
 
 use super::params::{
-    check_non_negative, check_positive, check_unit_interval, parse_number, SofReference,
+    check_non_negative, check_positive, check_unit_interval, parse_number, set_checked,
+    SofReference,
 };
 use super::recovery::recover_toward_max_n;
 use super::{
@@ -94,12 +95,7 @@ impl StudyParams {
     /// `a_arm`, `a_trunk`, `a_other`, `R`, `threshold`, `c`, `sof`
     /// (`current`|`max`). The value is range-checked; a refused one changes nothing.
     pub fn set_param(&mut self, key: &str, value: &str) -> Result<(), FatigueError> {
-        // Changed on a copy so that a refused value leaves the parameters as they were.
-        let mut next = self.clone();
-        next.assign(key, value)?;
-        next.validate()?;
-        *self = next;
-        Ok(())
+        set_checked(self, |p| p.assign(key, value), Self::validate)
     }
 
     fn assign(&mut self, key: &str, value: &str) -> Result<(), FatigueError> {

@@ -7,7 +7,8 @@ use std::str::FromStr;
 use serde::{Deserialize, Serialize};
 
 use super::params::{
-    check_non_negative, check_positive, check_unit_interval, parse_number, SofReference,
+    check_non_negative, check_positive, check_unit_interval, parse_number, set_checked,
+    SofReference,
 };
 use super::{
     accumulate_state_of_fatigue, usable_step, Compartments, FatigueError, FatigueModel, JointClass,
@@ -141,12 +142,7 @@ impl ThreeCompartmentParams {
     /// `rest_threshold`, `substep` (s), `c`, `sof` (`current`|`max`). Keys are
     /// case-sensitive (`R` and `r` differ). The value is range-checked; a refused one changes nothing.
     pub fn set_param(&mut self, key: &str, value: &str) -> Result<(), FatigueError> {
-        // Changed on a copy so that a refused value leaves the parameters as they were.
-        let mut next = self.clone();
-        next.assign(key, value)?;
-        next.validate()?;
-        *self = next;
-        Ok(())
+        set_checked(self, |p| p.assign(key, value), Self::validate)
     }
 
     fn assign(&mut self, key: &str, value: &str) -> Result<(), FatigueError> {

@@ -267,6 +267,9 @@ pub(super) struct RawMoving {
     pub z: Option<RawMovingComponent>,
 }
 
+/// Repeats `RawCoupling`'s function keys rather than sharing a flattened
+/// struct: serde cannot combine `flatten` with `deny_unknown_fields`, and
+/// a misspelt key must stay an error naming its line.
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(super) struct RawMovingComponent {
