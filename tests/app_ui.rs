@@ -405,7 +405,7 @@ fn a_fitted_rate_is_applied_to_the_simulation() {
 /// the back and abdominal regions and the two ratios.
 #[test]
 fn the_trunk_study_trial_is_one_click_away() {
-    use myofatigue::app::presets::StudyTrial;
+    use myofatigue::sim::trials::StudyTrial;
     let mut wb = workbench();
     let mut ui = headless(&mut wb, [1600, 1000]);
     ui.render(&mut wb, 2).expect("frame");

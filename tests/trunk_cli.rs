@@ -144,3 +144,41 @@ fn simulate_text_ends_with_the_region_analysis() {
         assert!(tail.contains(want), "{want} missing:\n{tail}");
     }
 }
+
+/// `--trial trunk-dynamic` sets up the study's dynamic trunk trial (the
+/// built-in trunk, the rig's coordinate and pad, the trial's subject: its
+/// maximum torque at 5 deg is the validation's 118.1 N m) with --duration
+/// and --dt still applying; rig or subject flags beside it are refused,
+/// and an unknown trial names the known ones.
+#[test]
+fn trial_flag_sets_up_the_study_trial() {
+    let (ok, out, err) = run(&[
+        "simulate",
+        "--trial",
+        "trunk-dynamic",
+        "--duration",
+        "4",
+        "--dt",
+        "0.05",
+        "--json",
+    ]);
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).expect("JSON");
+    assert_eq!(v["model"], "trunk");
+    assert_eq!(v["steps"], 81);
+    let t = v["max_torque_n_m"].as_f64().expect("max torque");
+    assert!((t - 118.1).abs() < 0.1, "max torque {t}");
+    assert_eq!(v["protocol"]["type"], "dynamic", "{}", v["protocol"]);
+    assert_eq!(v["protocol"]["from_deg"], 5.0);
+    assert_eq!(v["protocol"]["loaded_phase"], "extension");
+
+    let (ok, _, err) = run(&["simulate", "--trial", "trunk-isometric", "--height", "1.9"]);
+    assert!(!ok);
+    assert!(err.contains("cannot be used with"), "{err}");
+    let (ok, _, err) = run(&["simulate", "--trial", "trunk"]);
+    assert!(!ok);
+    assert!(
+        err.contains("unknown --trial 'trunk'") && err.contains("trunk-isometric"),
+        "{err}"
+    );
+}

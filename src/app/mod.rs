@@ -23,7 +23,6 @@ mod layout;
 pub mod picking;
 pub mod playback;
 pub mod plots;
-pub mod presets;
 pub mod session;
 mod setup_fatigue;
 pub mod setup_panel;

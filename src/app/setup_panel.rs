@@ -5,11 +5,11 @@
 
 use egui::{DragValue, Ui};
 
-use super::presets::StudyTrial;
 use super::setup_fatigue::{fatigue_ui, recruitment_ui};
 use super::workbench::Workbench;
 use crate::model::{builtin_names, Sex};
 use crate::protocol::{LoadedPhase, MeasuredBoundary, ProtocolKind, ResistDirection};
+use crate::sim::trials::StudyTrial;
 use crate::sim::{MaxTorque, SimConfig};
 
 /// Text fields of the set-up panel that are not part of the config.

@@ -10,12 +10,27 @@ use myofatigue::model::{Sex, Subject, SubjectLengths};
 use myofatigue::protocol::{
     LoadedPhase, MeasuredBoundary, Protocol, ProtocolKind, ResistDirection,
 };
+use myofatigue::sim::trials::StudyTrial;
 use myofatigue::sim::{MaxTorque, SimConfig};
 use std::path::PathBuf;
 
 #[derive(ClapArgs, Debug, Clone)]
 pub struct SetupArgs {
-    /// Built-in model name (arm) or model file (.toml).
+    /// One of the study's trials, set up as `myofatigue validate` runs it
+    /// (model, subject, protocol): elbow-isometric, elbow-dynamic,
+    /// trunk-isometric or trunk-dynamic. --duration, --dt, --fatigue,
+    /// --params, --criterion and --upper-bound still apply.
+    #[arg(
+        long,
+        conflicts_with_all = [
+            "model", "protocol", "load", "loads", "phase", "angle", "range", "velocity",
+            "loaded_phase", "unloaded_torque", "bc", "resist", "coordinate", "node",
+            "supported", "mvc_torque", "sex", "height", "mass", "strength_factor",
+            "upper_arm", "forearm", "thorax",
+        ]
+    )]
+    pub trial: Option<String>,
+    /// Built-in model name (arm, trunk) or model file (.toml, MJCF .xml or folder, .mjcf.toml, .osim).
     #[arg(long, default_value = "arm")]
     pub model: String,
     /// Protocol: isometric, alternating, dynamic or measured (with --bc FILE).
@@ -67,9 +82,9 @@ pub struct SetupArgs {
     /// Measured maximum torque (N m); default: computed from the model.
     #[arg(long)]
     pub mvc_torque: Option<f64>,
-    /// Duration (s); measured protocols default to the file's length.
-    #[arg(long, default_value_t = 92.0)]
-    pub duration: f64,
+    /// Duration (s) [default: 92, a --trial's own; measured protocols: the file's length].
+    #[arg(long)]
+    pub duration: Option<f64>,
     /// Fatigue model: study, ma2009, 3cc-r or none.
     #[arg(long, default_value = "study")]
     pub fatigue: String,
@@ -108,14 +123,38 @@ pub struct SetupArgs {
     pub thorax: Option<f64>,
 }
 
+/// Duration without --duration or --trial (s).
+const DEFAULT_DURATION_S: f64 = 92.0;
+
 impl SetupArgs {
+    /// --fatigue with its --params.
+    fn fatigue_model(&self) -> Result<FatigueModelKind> {
+        let mut fatigue: FatigueModelKind = self.fatigue.parse()?;
+        if let Some(p) = &self.params {
+            fatigue.apply_params(p)?;
+        }
+        Ok(fatigue)
+    }
+
     pub fn to_config(&self) -> Result<SimConfig> {
+        if let Some(name) = &self.trial {
+            let trial = StudyTrial::from_name(name)
+                .with_context(|| format!("unknown --trial '{name}' ({})", StudyTrial::names()))?;
+            let mut config = trial.config(self.dt);
+            if let Some(d) = self.duration {
+                config.protocol.duration_s = d;
+            }
+            config.fatigue = self.fatigue_model()?;
+            config.criterion = parse_criterion(&self.criterion)?;
+            config.upper_bound = self.upper_bound;
+            return Ok(config);
+        }
         let resist = match self.resist.as_str() {
             "flexion" => ResistDirection::Flexion,
             "extension" => ResistDirection::Extension,
             other => bail!("unknown --resist '{other}' (flexion or extension)"),
         };
-        let mut duration = self.duration;
+        let mut duration = self.duration.unwrap_or(DEFAULT_DURATION_S);
         let kind = match self.protocol.as_str() {
             "isometric" => ProtocolKind::Isometric {
                 angle_deg: self.angle,
@@ -174,10 +213,7 @@ impl SetupArgs {
                 .map(str::to_string)
                 .collect(),
         };
-        let mut fatigue: FatigueModelKind = self.fatigue.parse()?;
-        if let Some(p) = &self.params {
-            fatigue.apply_params(p)?;
-        }
+        let fatigue = self.fatigue_model()?;
         let sex: Sex = self.sex.parse().map_err(anyhow::Error::msg)?;
         let subject = Subject {
             sex,

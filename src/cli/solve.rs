@@ -11,7 +11,7 @@ use myofatigue::recruitment::{solve, RecruitmentOptions, RecruitmentProblem};
 /// Solve the muscle recruitment at one static pose under node loads.
 #[derive(ClapArgs, Debug, Clone)]
 pub struct Args {
-    /// Built-in model name (arm) or model file (.toml).
+    /// Built-in model name (arm, trunk) or model file (.toml, MJCF .xml or folder, .mjcf.toml, .osim).
     #[arg(long, default_value = "arm")]
     pub model: String,
     /// Coordinate values in degrees, NAME=DEG[,NAME=DEG...]; others keep their defaults.

@@ -24,5 +24,6 @@ pub use regions::{
 };
 pub use simulation::Simulation;
 pub use summary::{MuscleSummary, RunSummary};
+pub mod trials;
 pub mod validation;
 pub mod validation_trunk;

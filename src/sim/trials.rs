@@ -1,12 +1,13 @@
-//! The study's trials as one-click set-ups: model, subject, protocol,
-//! fatigue model and recruitment exactly as `myofatigue validate` runs
-//! them, so a student can open the trunk trial without knowing its rig
-//! coordinate, pad node or resisted direction.
+//! The study's trials as named set-ups: model, subject, protocol, fatigue
+//! model and recruitment exactly as `myofatigue validate` runs them, so a
+//! student can open the trunk trial (in the workbench's set-up panel, or
+//! with `--trial trunk-isometric`) without knowing its rig coordinate, pad
+//! node or resisted direction.
 
+use super::config::SimConfig;
+use super::validation::{elbow_trial_config, ElbowGroup};
+use super::validation_trunk::trunk_trial_config;
 use crate::protocol::Protocol;
-use crate::sim::validation::{elbow_trial_config, ElbowGroup};
-use crate::sim::validation_trunk::trunk_trial_config;
-use crate::sim::SimConfig;
 
 /// A study trial the set-up panel offers.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -29,6 +30,26 @@ impl StudyTrial {
         StudyTrial::TrunkDynamic,
     ];
 
+    /// Name on the command line (`--trial NAME`).
+    pub fn name(self) -> &'static str {
+        match self {
+            StudyTrial::ElbowIsometric => "elbow-isometric",
+            StudyTrial::ElbowDynamic => "elbow-dynamic",
+            StudyTrial::TrunkIsometric => "trunk-isometric",
+            StudyTrial::TrunkDynamic => "trunk-dynamic",
+        }
+    }
+
+    /// The trial of a command-line name.
+    pub fn from_name(name: &str) -> Option<StudyTrial> {
+        Self::ALL.into_iter().find(|t| t.name() == name.trim())
+    }
+
+    /// Every name, comma-separated (for messages).
+    pub fn names() -> String {
+        Self::ALL.map(StudyTrial::name).join(", ")
+    }
+
     /// Label in the set-up panel.
     pub fn label(self) -> &'static str {
         match self {
@@ -48,7 +69,7 @@ impl StudyTrial {
     }
 
     /// The trial's set-up (the study's mean subject of that group), at the
-    /// given time step.
+    /// given time step, for the trial's own duration.
     pub fn config(self, dt_s: f64) -> SimConfig {
         // The biceps group's published mean endurance time at 50 %.
         let elbow_s = 1.53 * 60.0;
