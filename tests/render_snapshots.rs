@@ -51,56 +51,42 @@ fn spread(n: usize, lo: f32, hi: f32) -> Vec<f32> {
         .collect()
 }
 
+/// The built-in arm model at its default pose, muscles coloured with
+/// values spread over `lo..hi`, from `camera`, against snapshot `name`.
+fn assert_arm_snapshot(name: &str, mode: ColorMode, lo: f32, hi: f32, camera: CameraPreset) {
+    let mut r = renderer();
+    let model = load_builtin("arm").expect("built-in arm");
+    let q = model.default_coordinates();
+    let values = spread(model.muscles.len(), lo, hi);
+    let scene = build(&model, &q, &values, mode, &BuildOptions::default()).expect("scene");
+    let img = render(&mut r, &scene, camera, SIZE, &RenderStyle::default());
+    assert_snapshot(name, &img);
+}
+
 /// The built-in arm model at its default pose, muscles coloured by
 /// activity 0..1.2 (the last one overloaded), from the side.
 #[test]
 fn arm_model_activity_at_rest_matches_snapshot() {
-    let mut r = renderer();
-    let model = load_builtin("arm").expect("built-in arm");
-    let q = model.default_coordinates();
-    let values = spread(model.muscles.len(), 0.0, 1.2);
-    let scene = build(
-        &model,
-        &q,
-        &values,
+    assert_arm_snapshot(
+        "arm_model_activity_side",
         ColorMode::Activity,
-        &BuildOptions::default(),
-    )
-    .expect("scene");
-    let img = render(
-        &mut r,
-        &scene,
+        0.0,
+        1.2,
         CameraPreset::Side,
-        SIZE,
-        &RenderStyle::default(),
     );
-    assert_snapshot("arm_model_activity_side", &img);
 }
 
 /// The built-in arm model at its default pose, muscles coloured by
 /// strength F_cem/F_max 0.7..1, from the front.
 #[test]
 fn arm_model_strength_at_rest_matches_snapshot() {
-    let mut r = renderer();
-    let model = load_builtin("arm").expect("built-in arm");
-    let q = model.default_coordinates();
-    let values = spread(model.muscles.len(), 0.7, 1.0);
-    let scene = build(
-        &model,
-        &q,
-        &values,
+    assert_arm_snapshot(
+        "arm_model_strength_front",
         ColorMode::Strength,
-        &BuildOptions::default(),
-    )
-    .expect("scene");
-    let img = render(
-        &mut r,
-        &scene,
+        0.7,
+        1.0,
         CameraPreset::Front,
-        SIZE,
-        &RenderStyle::default(),
     );
-    assert_snapshot("arm_model_strength_front", &img);
 }
 
 /// The comparison catches what it must: a black frame and a frame shifted
