@@ -6,7 +6,8 @@
 //! shows where the time goes: the polynomial criteria take the
 //! warm-started dual Newton path (p = 5 since its stopping test is relative
 //! to the equations' terms: before, about 57 ms per step), min/max an
-//! interior-point solve every step.
+//! interior-point LP every step and its tie-break the warm path (before,
+//! a second interior-point solve: about 10.5 ms per step).
 //!
 //! Run: `cargo bench --bench trunk`
 

@@ -387,19 +387,30 @@ fn every_coordinate_balances_in_both_directions() {
 }
 
 /// A reused `Recruiter` on the trunk (15 rows, 222 muscles) takes the
-/// warm-started path at p = 2, 3 and 5 while the pad load grows and the
-/// muscles weaken step by step (as in a fatigue trial), and every step
-/// equals a fresh solve to 1e-8 of the largest force. (At p = 5 Newton's
-/// method stalls near 1e-12 of the equations' terms; an absolute stopping
-/// bound once sent every such step to the interior-point solver.)
+/// warm-started path at p = 2, 3 and 5 (all but two steps), and for
+/// min/max its tie-break stage (at least half of them), while the pad load grows and the muscles weaken step by step (as
+/// in a fatigue trial), and every step equals a fresh solve to 1e-8 of the
+/// largest force. (At p = 5 Newton's method stalls near 1e-12 of the
+/// equations' terms; an absolute stopping bound once sent every such step
+/// to the interior-point solver.)
 #[test]
 fn warm_starts_follow_a_fatiguing_trunk_at_high_exponents() {
     let m = trunk();
     let pad = m.node_index("force_pad").unwrap();
     let q = pose_deg(&m, &[("trunk_flexion", 12.5)]);
-    for p in [2.0, 3.0, 5.0] {
+    let criteria = [
+        Criterion::Polynomial { p: 2.0 },
+        Criterion::Polynomial { p: 3.0 },
+        Criterion::Polynomial { p: 5.0 },
+        Criterion::MinMax,
+    ];
+    for criterion in criteria {
+        let p = match criterion {
+            Criterion::Polynomial { p } => p,
+            Criterion::MinMax => f64::INFINITY,
+        };
         let options = RecruitmentOptions {
-            criterion: Criterion::Polynomial { p },
+            criterion,
             ..RecruitmentOptions::default()
         };
         let mut recruiter = Recruiter::new(options.clone()).expect("options");
@@ -430,7 +441,11 @@ fn warm_starts_follow_a_fatiguing_trunk_at_high_exponents() {
             recruiter
                 .solve_into(&problem, &mut solution)
                 .unwrap_or_else(|e| panic!("p {p} step {step}: {e}"));
-            warm += usize::from(solution.warm_started);
+            warm += usize::from(if p.is_finite() {
+                solution.warm_started
+            } else {
+                solution.tie_break_warm_started
+            });
             let fresh = solve(&problem, &options).expect("fresh solve");
             let scale = fresh.forces_n.iter().fold(1.0f64, |a, f| a.max(*f));
             for (i, (a, b)) in solution.forces_n.iter().zip(&fresh.forces_n).enumerate() {
@@ -442,8 +457,12 @@ fn warm_starts_follow_a_fatiguing_trunk_at_high_exponents() {
             }
             assert!(solution.residual_rel < 1e-8, "p {p} step {step}");
         }
+        // Min/max: the set of muscles at the maximum changes more often
+        // when every muscle weakens at its own rate.
+        let needed = if p.is_finite() { steps - 2 } else { steps / 2 };
+        eprintln!("p {p}: {warm} of {steps} steps warm-started");
         assert!(
-            warm >= steps - 2,
+            warm >= needed,
             "p {p}: only {warm} of {steps} steps warm-started"
         );
     }

@@ -23,7 +23,9 @@
 //!    accepted only if it passes the KKT conditions (`refine.rs`);
 //! 4. otherwise solve the conic programme with clarabel (`formulation.rs`):
 //!    QP for `p = 2`, power cones for other `p`, LP for min/max (plus a QP
-//!    tie-break stage), reusing the solver between calls of the same shape;
+//!    tie-break stage, which a reused `Recruiter` first tries by Newton's
+//!    method from the previous step's tie-break active set), reusing the
+//!    solver between calls of the same shape;
 //! 5. if the solver finds no solution, diagnose the coordinates that cannot be
 //!    balanced with a least-squares phase-1 problem (`phase1.rs`);
 //! 6. for the polynomial criterion, refine the interior-point optimum by

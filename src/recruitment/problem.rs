@@ -148,6 +148,10 @@ pub struct RecruitmentSolution {
     /// True when the step was solved from the previous step's active set
     /// without the interior-point solver (`RecruitmentOptions::warm_start`).
     pub warm_started: bool,
+    /// Min/max only: true when the tie-break stage (least squares among the
+    /// min/max optima) was solved from the previous step's active set
+    /// instead of a second interior-point solve.
+    pub tie_break_warm_started: bool,
     /// True when the solver's structure from an earlier call was reused (only
     /// the numbers were updated).
     pub reused_structure: bool,

@@ -124,6 +124,7 @@ impl Recruiter {
         solution.reused_structure = false;
         solution.refined = false;
         solution.warm_started = false;
+        solution.tie_break_warm_started = false;
         solution.setup_time_s = 0.0;
         solution.solve_time_s = 0.0;
         solution.polish_time_s = 0.0;
@@ -206,7 +207,14 @@ impl Recruiter {
             self.u_first_stage.clone_from(&self.u);
             solution.refined = false;
             solution.polish_time_s += polish_start.elapsed().as_secs_f64();
+            if same_shape && self.try_warm_tie_break(s_max, bound) {
+                solution.refined = true;
+                solution.tie_break_warm_started = true;
+            }
             for margin in TIE_BREAK_MARGINS {
+                if solution.tie_break_warm_started {
+                    break;
+                }
                 let mut limit = s_max * (1.0 + margin);
                 if let Some(b) = bound {
                     limit = limit.min(b.max(s_max));
@@ -274,6 +282,52 @@ impl Recruiter {
             bound,
             false,
         );
+        true
+    }
+
+    /// The min/max tie-break (least `sum u^2` with every activity at most
+    /// the first stage's maximum, plus the first margin) by Newton's method
+    /// from the previous step's active set, as `try_warm_start` does for the
+    /// polynomial criteria: in a simulation the set of muscles at the
+    /// maximum rarely changes between steps. The refiner's state is the
+    /// previous tie-break's (the min/max stage does not use the refiner).
+    /// Leaves `self.u` for the caller to overwrite when it fails.
+    fn try_warm_tie_break(&mut self, s_max: f64, bound: Option<f64>) -> bool {
+        if !(self.options.warm_start && self.options.polish) {
+            return false;
+        }
+        let mut limit = s_max * (1.0 + TIE_BREAK_MARGINS[0]);
+        if let Some(b) = bound {
+            limit = limit.min(b.max(s_max));
+        }
+        let reduction = &self.reduction;
+        self.u.clear();
+        self.u.resize(reduction.free_cols.len(), 0.0);
+        if !self.refiner.warm_start(
+            &reduction.matrix,
+            &reduction.load,
+            &mut self.u,
+            Some(limit),
+            2.0,
+        ) {
+            return false;
+        }
+        self.polisher.polish(
+            &reduction.matrix,
+            &reduction.load,
+            &mut self.u,
+            &[],
+            Some(limit),
+            false,
+        );
+        // The interior-point tie-break stays the fallback: a warm result
+        // must balance the load as well as the polished one would.
+        let load_norm = reduction.load.iter().map(|b| b * b).sum::<f64>().sqrt();
+        let residual = residual_norm(&reduction.matrix, &reduction.load, &self.u);
+        if !(residual <= 1e-10 * load_norm.max(f64::MIN_POSITIVE)) {
+            self.refiner.invalidate();
+            return false;
+        }
         true
     }
 

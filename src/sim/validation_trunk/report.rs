@@ -37,9 +37,10 @@ pub const STRENGTH_SCAN_FACTORS: [f64; 2] = [2.0, 3.0];
 /// Load of the strength scan (the study's middle dynamic load).
 pub const STRENGTH_SCAN_LOAD_PERCENT: f64 = 35.0;
 
-/// Time step of the co-activation scan: min/max has no fast warm-started
-/// path (an interior-point solve every step, about 30 ms on this model), so
-/// the scan runs coarser; whether a muscle activates does not hinge on it.
+/// Time step of the co-activation scan: min/max solves an interior-point
+/// LP every step (about 3.5 ms per step on this model, fatigued and
+/// control), so the eight-criterion scan runs coarser; whether a muscle
+/// activates does not hinge on it.
 pub const COACTIVATION_SCAN_DT_S: f64 = 1.0;
 
 /// Run every trunk trial, the no-recovery comparison and the criterion scan.
