@@ -262,6 +262,41 @@ impl Recruiter {
             Kind::Power { p } => p,
             Kind::MinMax => return false,
         };
+        self.warm_solve(bound, p)
+    }
+
+    /// The min/max tie-break (least `sum u^2` with every activity at most
+    /// the first stage's maximum, plus the first margin) by Newton's method
+    /// from the previous step's active set, as `try_warm_start` does for the
+    /// polynomial criteria: in a simulation the set of muscles at the
+    /// maximum rarely changes between steps. The refiner's state is the
+    /// previous tie-break's (the min/max stage does not use the refiner).
+    /// Leaves `self.u` for the caller to overwrite when it fails.
+    fn try_warm_tie_break(&mut self, s_max: f64, bound: Option<f64>) -> bool {
+        let mut limit = s_max * (1.0 + TIE_BREAK_MARGINS[0]);
+        if let Some(b) = bound {
+            limit = limit.min(b.max(s_max));
+        }
+        if !self.warm_solve(Some(limit), 2.0) {
+            return false;
+        }
+        // The interior-point tie-break stays the fallback: a warm result
+        // must balance the load as well as the polished one would.
+        let reduction = &self.reduction;
+        let load_norm = reduction.load.iter().map(|b| b * b).sum::<f64>().sqrt();
+        let residual = residual_norm(&reduction.matrix, &reduction.load, &self.u);
+        let balanced = residual <= 1e-10 * load_norm.max(f64::MIN_POSITIVE);
+        if !balanced {
+            self.refiner.invalidate();
+        }
+        balanced
+    }
+
+    /// Newton's method on the dual of `sum u^p` (bounded by `bound`) from
+    /// the refiner's last active set into `self.u`, then the feasibility
+    /// polish; false (and `self.u` to be overwritten) when it does not
+    /// settle or warm starts are off.
+    fn warm_solve(&mut self, bound: Option<f64>, p: f64) -> bool {
         if !(self.options.warm_start && self.options.polish) {
             return false;
         }
@@ -282,52 +317,6 @@ impl Recruiter {
             bound,
             false,
         );
-        true
-    }
-
-    /// The min/max tie-break (least `sum u^2` with every activity at most
-    /// the first stage's maximum, plus the first margin) by Newton's method
-    /// from the previous step's active set, as `try_warm_start` does for the
-    /// polynomial criteria: in a simulation the set of muscles at the
-    /// maximum rarely changes between steps. The refiner's state is the
-    /// previous tie-break's (the min/max stage does not use the refiner).
-    /// Leaves `self.u` for the caller to overwrite when it fails.
-    fn try_warm_tie_break(&mut self, s_max: f64, bound: Option<f64>) -> bool {
-        if !(self.options.warm_start && self.options.polish) {
-            return false;
-        }
-        let mut limit = s_max * (1.0 + TIE_BREAK_MARGINS[0]);
-        if let Some(b) = bound {
-            limit = limit.min(b.max(s_max));
-        }
-        let reduction = &self.reduction;
-        self.u.clear();
-        self.u.resize(reduction.free_cols.len(), 0.0);
-        if !self.refiner.warm_start(
-            &reduction.matrix,
-            &reduction.load,
-            &mut self.u,
-            Some(limit),
-            2.0,
-        ) {
-            return false;
-        }
-        self.polisher.polish(
-            &reduction.matrix,
-            &reduction.load,
-            &mut self.u,
-            &[],
-            Some(limit),
-            false,
-        );
-        // The interior-point tie-break stays the fallback: a warm result
-        // must balance the load as well as the polished one would.
-        let load_norm = reduction.load.iter().map(|b| b * b).sum::<f64>().sqrt();
-        let residual = residual_norm(&reduction.matrix, &reduction.load, &self.u);
-        if !(residual <= 1e-10 * load_norm.max(f64::MIN_POSITIVE)) {
-            self.refiner.invalidate();
-            return false;
-        }
         true
     }
 
