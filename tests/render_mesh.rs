@@ -100,28 +100,22 @@ fn stl_meshes_are_read_relative_to_the_model_file_and_scaled() {
 #[test]
 fn missing_or_broken_mesh_files_are_named() {
     let dir = temp_dir("stl-bad");
-    let model = load_model_file(&model_with_mesh(&dir, "nope.stl", "[1, 1, 1]")).unwrap();
-    let e = build(
-        &model,
-        &[0.0],
-        &[],
-        ColorMode::Activity,
-        &BuildOptions::default(),
-    )
-    .unwrap_err()
-    .to_string();
+    let scene_error = |file: &str| {
+        let model = load_model_file(&model_with_mesh(&dir, file, "[1, 1, 1]")).unwrap();
+        build(
+            &model,
+            &[0.0],
+            &[],
+            ColorMode::Activity,
+            &BuildOptions::default(),
+        )
+        .unwrap_err()
+        .to_string()
+    };
+    let e = scene_error("nope.stl");
     assert!(e.contains("nope.stl"), "{e}");
     std::fs::write(dir.join("bad.stl"), "solid x\nfacet garbage\n").unwrap();
-    let model = load_model_file(&model_with_mesh(&dir, "bad.stl", "[1, 1, 1]")).unwrap();
-    let e = build(
-        &model,
-        &[0.0],
-        &[],
-        ColorMode::Activity,
-        &BuildOptions::default(),
-    )
-    .unwrap_err()
-    .to_string();
+    let e = scene_error("bad.stl");
     assert!(e.contains("bad.stl"), "{e}");
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -13,35 +13,33 @@ use myofatigue::scene::{build, demo, BuildOptions, ColorMode};
 
 const SIZE: (u32, u32) = (320, 240);
 
+/// The test scene in colour mode `mode` from `camera`, against snapshot `name`.
+fn assert_demo_snapshot(name: &str, mode: ColorMode, camera: CameraPreset) {
+    let mut r = renderer();
+    let scene = demo::arm_scene(mode);
+    let img = render(&mut r, &scene, camera, SIZE, &RenderStyle::default());
+    assert_snapshot(name, &img);
+}
+
 /// The test scene (muscles at activity 0, 0.25, 0.5, 1 and 1.3, a force
 /// arrow, grid and legend) from the side matches its snapshot.
 #[test]
 fn test_scene_activity_matches_snapshot() {
-    let mut r = renderer();
-    let scene = demo::arm_scene(ColorMode::Activity);
-    let img = render(
-        &mut r,
-        &scene,
+    assert_demo_snapshot(
+        "test_scene_activity_side",
+        ColorMode::Activity,
         CameraPreset::Side,
-        SIZE,
-        &RenderStyle::default(),
     );
-    assert_snapshot("test_scene_activity_side", &img);
 }
 
 /// The test scene in strength mode from the front matches its snapshot.
 #[test]
 fn test_scene_strength_matches_snapshot() {
-    let mut r = renderer();
-    let scene = demo::arm_scene(ColorMode::Strength);
-    let img = render(
-        &mut r,
-        &scene,
+    assert_demo_snapshot(
+        "test_scene_strength_front",
+        ColorMode::Strength,
         CameraPreset::Front,
-        SIZE,
-        &RenderStyle::default(),
     );
-    assert_snapshot("test_scene_strength_front", &img);
 }
 
 /// Values spread over a colour mode's range, one per muscle.

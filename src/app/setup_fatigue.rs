@@ -67,21 +67,7 @@ pub(crate) fn fatigue_ui(ui: &mut Ui, kind: &mut FatigueModelKind) {
                         );
                     }
                 });
-                row(ui, "recovery R", |ui| {
-                    ui.add(
-                        DragValue::new(&mut p.recovery_rate_per_s)
-                            .range(0.0..=1.0)
-                            .speed(0.001)
-                            .suffix(" 1/s"),
-                    );
-                });
-                row(ui, "recovery below", |ui| {
-                    ui.add(
-                        DragValue::new(&mut p.recovery_threshold)
-                            .range(0.0..=1.0)
-                            .speed(0.001),
-                    );
-                });
+                recovery_rows(ui, &mut p.recovery_rate_per_s, &mut p.recovery_threshold);
                 sof_row(ui, &mut p.sof_reference);
             }
             FatigueModelKind::Ma2009(p) => {
@@ -93,21 +79,7 @@ pub(crate) fn fatigue_ui(ui: &mut Ui, kind: &mut FatigueModelKind) {
                             .suffix(" 1/min"),
                     );
                 });
-                row(ui, "recovery R", |ui| {
-                    ui.add(
-                        DragValue::new(&mut p.recovery_rate_per_s)
-                            .range(0.0..=1.0)
-                            .speed(0.001)
-                            .suffix(" 1/s"),
-                    );
-                });
-                row(ui, "recovery below", |ui| {
-                    ui.add(
-                        DragValue::new(&mut p.recovery_threshold)
-                            .range(0.0..=1.0)
-                            .speed(0.001),
-                    );
-                });
+                recovery_rows(ui, &mut p.recovery_rate_per_s, &mut p.recovery_threshold);
                 sof_row(ui, &mut p.sof_reference);
             }
             FatigueModelKind::ThreeCompartment(p) => {
@@ -219,4 +191,20 @@ pub(crate) fn recruitment_ui(ui: &mut Ui, config: &mut SimConfig) {
                 );
             });
         });
+}
+
+/// The recovery rate R and the activity below which it applies (E12),
+/// shared by the study model and Ma 2009.
+fn recovery_rows(ui: &mut Ui, rate_per_s: &mut f64, threshold: &mut f64) {
+    row(ui, "recovery R", |ui| {
+        ui.add(
+            DragValue::new(rate_per_s)
+                .range(0.0..=1.0)
+                .speed(0.001)
+                .suffix(" 1/s"),
+        );
+    });
+    row(ui, "recovery below", |ui| {
+        ui.add(DragValue::new(threshold).range(0.0..=1.0).speed(0.001));
+    });
 }
