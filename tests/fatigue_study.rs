@@ -328,3 +328,56 @@ fn study_endurance_time_under_constant_target_is_linear_decay_time() {
         assert!((last.activity - 1.0).abs() <= 1e-12 && last.force_n < target * m.f_max_n);
     }
 }
+
+/// Alternating a constant force (35 % or 60 % of F_max for 2 s) with rest
+/// (2 s, 4 s) settles to the fixed point of
+/// [`StudyParams::cyclic_steady_deficit`]: after 150 cycles at dt = 0.01 s
+/// the stepped deficit at the end of the rest and at the end of the loaded
+/// phase agree with it within 0.5 % relative (E11's step differs from
+/// `dF_cem/dt = -a F` by a relative O(a Act dt)). For the trunk rate at
+/// 35 % and 2 s + 2 s the deficit is about 2.3 % — what recovery holds a
+/// dynamic trial to when the muscle rests in every unloaded phase. Without
+/// recovery there is no fixed point.
+#[test]
+fn study_alternating_load_and_rest_settles_to_the_cyclic_fixed_point() {
+    let m = erector();
+    let model = StudyParams::default();
+    let dt_s = 0.01;
+    for (activity, loaded_s, rest_s) in [(0.35, 2.0, 2.0), (0.6, 2.0, 4.0)] {
+        let (rest_end, loaded_end) =
+            model.cyclic_steady_deficit(0.00272, activity, loaded_s, rest_s);
+        let mut state = model.initial_state(&m);
+        let (loaded_steps, rest_steps) = (
+            (loaded_s / dt_s).round() as usize,
+            (rest_s / dt_s).round() as usize,
+        );
+        let (mut got_loaded, mut got_rest) = (0.0, 0.0);
+        for _ in 0..150 {
+            for _ in 0..loaded_steps {
+                model.step(&m, &mut state, activity * m.f_max_n, dt_s);
+            }
+            got_loaded = 1.0 - state.f_cem_n / m.f_max_n;
+            for _ in 0..rest_steps {
+                model.step(&m, &mut state, 0.0, dt_s);
+            }
+            got_rest = 1.0 - state.f_cem_n / m.f_max_n;
+        }
+        for (got, expected) in [(got_rest, rest_end), (got_loaded, loaded_end)] {
+            assert!(
+                (got - expected).abs() <= 5e-3 * expected,
+                "Act {activity}, {loaded_s} s + {rest_s} s: {got} vs {expected}"
+            );
+        }
+        if activity == 0.35 {
+            assert!((0.022..0.024).contains(&rest_end), "{rest_end}");
+        }
+    }
+    let no_recovery = StudyParams {
+        recovery_rate_per_s: 0.0,
+        ..StudyParams::default()
+    };
+    assert!(no_recovery
+        .cyclic_steady_deficit(0.00272, 0.35, 2.0, 2.0)
+        .0
+        .is_infinite());
+}

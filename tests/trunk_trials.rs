@@ -2,9 +2,11 @@
 //! 5 and 6): the recruitment shift under fatigue in the isometric trial and
 //! the unchanged recruitment with partial recovery in the dynamic trial.
 
+use myofatigue::fatigue::StudyParams;
 use myofatigue::protocol::{LoadDemand, Protocol};
 use myofatigue::sim::validation_trunk::{
-    dynamic_loss_without_recovery, is_erector_spinae, run_trunk_trial, trunk_trial_config,
+    dynamic_loss_without_recovery, is_erector_spinae, run_trunk_config_on, run_trunk_trial,
+    trunk_trial_config, weight_supported_trunk,
 };
 use myofatigue::sim::{RunSummary, Simulation};
 
@@ -47,10 +49,11 @@ fn isometric_fifty_percent_raises_the_upper_back_share_as_the_lower_back_tires()
 /// abdomen / lower back force ratios stay within 5 % of the control run's
 /// in the first and the last tenth (no recruitment change, as published),
 /// and the erector spinae lose less capacity than in the isometric 50 %
-/// trial of the same length. (The issue's bound of 5 % capacity loss is not
-/// met: the model's erector spinae lose about 12 %, because the unloaded
-/// flexion phase still holds the upper body's weight above the 5 % recovery
-/// threshold; docs/validation.md gives the figures.)
+/// trial of the same length. (A loss below 5 % is not met on the study's
+/// rig: the model's erector spinae lose about 12 % over 120 s, because the
+/// unloaded flexion phase still holds the upper body's weight above the 5 %
+/// recovery threshold; see the weight-carried test below and
+/// docs/validation.md.)
 #[test]
 fn dynamic_thirty_five_percent_keeps_the_recruitment_of_the_control_run() {
     let dynamic = run_trunk_trial(true, 35.0, Protocol::TRUNK_TRIAL_DURATION_S, DT_S).unwrap();
@@ -128,6 +131,57 @@ fn dynamic_thirty_five_percent_recovers_erector_capacity_in_unloaded_phases() {
         with < without - 0.002,
         "erector spinae capacity loss with recovery {with:.4}, without {without:.4}"
     );
+}
+
+/// Dynamic, 35 % for 120 s with the body's weight carried by the rig
+/// (gravity off): the back muscles rest below the 5 % threshold in the
+/// flexion phases, and the erector spinae lose less than 5 % of their
+/// capacity, weighted over the loaded elements and summed over all of them,
+/// within 1 percentage point of the E11/E12 fixed point for 35 % for 2 s and
+/// rest for 2 s (2.3 %); most erector elements regain capacity in unloaded
+/// phases, and the loss is below the same trial's on the study's rig (with
+/// the weight on the back) and below the same weight-carried trial without
+/// recovery. This is the study's "falls only slightly, partly restored by
+/// recovery", and it shows that the weight is what keeps our study-rig
+/// figure above 5 %.
+#[test]
+fn dynamic_erector_loss_stays_below_five_percent_when_the_rig_carries_the_body_weight() {
+    let base = weight_supported_trunk().unwrap();
+    let config = trunk_trial_config(true, 35.0, Protocol::TRUNK_TRIAL_DURATION_S, DT_S);
+    let carried = run_trunk_config_on(config.clone(), &base).unwrap();
+    let params = StudyParams::default();
+    let (fixed_point, _) =
+        params.cyclic_steady_deficit(params.trunk_rate_per_percent, 0.35, 2.0, 2.0);
+    for loss in [
+        carried.erector_capacity_loss,
+        carried.erector_summed_capacity_loss,
+    ] {
+        assert!(loss > 0.0 && loss < 0.05, "erector spinae loss {loss:.4}");
+        assert!(
+            (loss - fixed_point).abs() < 0.01,
+            "loss {loss:.4} vs fixed point {fixed_point:.4}"
+        );
+    }
+    assert!(
+        2 * carried.erector_recovering.len() > carried.erector_count,
+        "{} of {} erector elements recover",
+        carried.erector_recovering.len(),
+        carried.erector_count
+    );
+    let mut no_recovery = config;
+    no_recovery.fatigue = myofatigue::fatigue::FatigueModelKind::Study(StudyParams {
+        recovery_rate_per_s: 0.0,
+        ..StudyParams::default()
+    });
+    let without = run_trunk_config_on(no_recovery, &base).unwrap();
+    assert!(
+        carried.erector_capacity_loss < 0.5 * without.erector_capacity_loss,
+        "with recovery {:.4}, without {:.4}",
+        carried.erector_capacity_loss,
+        without.erector_capacity_loss
+    );
+    let study_rig = run_trunk_trial(true, 35.0, Protocol::TRUNK_TRIAL_DURATION_S, DT_S).unwrap();
+    assert!(carried.erector_capacity_loss < study_rig.erector_capacity_loss);
 }
 
 /// The dynamic trunk protocol: from 5 deg flexion at 10 deg/s to 25 deg

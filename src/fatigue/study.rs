@@ -140,6 +140,35 @@ impl StudyParams {
         check_positive(MODEL, "c", self.elbow_c)
     }
 
+    /// The capacity deficit `1 - F_cem / F_max` a muscle settles to under
+    /// repeated cycles of `loaded_s` seconds at a constant force
+    /// `activity * F_max` followed by `rest_s` seconds below the recovery
+    /// threshold, with fatigue rate `rate_per_percent` (E9).
+    ///
+    /// In the small-step limit E11 is `dF_cem/dt = -a F`, so a loaded phase
+    /// adds `a activity loaded_s` to the deficit, and a rest (E12)
+    /// multiplies it by `exp(-R rest_s)`. The fixed point of the cycle is
+    /// `d = a activity loaded_s e / (1 - e)` with `e = exp(-R rest_s)` at the
+    /// end of the rest; returned as (end of rest, end of loaded phase). It
+    /// bounds what recovery can give back in a dynamic trial whose muscles
+    /// rest in every unloaded phase. Without recovery (`R rest_s = 0`)
+    /// there is no fixed point and both are infinite.
+    pub fn cyclic_steady_deficit(
+        &self,
+        rate_per_percent: f64,
+        activity: f64,
+        loaded_s: f64,
+        rest_s: f64,
+    ) -> (f64, f64) {
+        let added = rate_per_percent * activity * loaded_s;
+        let kept = (-self.recovery_rate_per_s * rest_s).exp();
+        if kept >= 1.0 {
+            return (f64::INFINITY, f64::INFINITY);
+        }
+        let after_rest = added * kept / (1.0 - kept);
+        (after_rest, after_rest + added)
+    }
+
     /// The rate a this model uses for muscle `m`, or `None` when neither an
     /// override nor the region table covers it.
     pub fn rate_for(&self, m: &MuscleFatigueInput) -> Option<f64> {

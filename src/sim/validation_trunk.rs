@@ -12,9 +12,10 @@ use super::simulation::Simulation;
 use super::summary::RunSummary;
 use crate::dynamics::{inverse_dynamics, MotionState};
 use crate::fatigue::{FatigueModelKind, StudyParams};
-use crate::model::{Sex, Subject};
+use crate::model::{resolve_model, Model, Sex, Subject};
 use crate::protocol::{LoadDemand, Protocol, ProtocolKind};
 use crate::recruitment::Criterion;
+use glam::DVec3;
 
 mod report;
 pub use report::{run_trunk_report, trunk_markdown, TrunkValidation, COACTIVATION_SCAN_DT_S};
@@ -86,6 +87,9 @@ pub struct TrunkTrialResult {
     /// Capacity loss of the loaded erector spinae: weighted mean and largest.
     pub erector_capacity_loss: f64,
     pub erector_capacity_loss_max: f64,
+    /// Capacity loss of the erector spinae as one muscle: one minus the
+    /// summed F_cem of all its elements over their summed F_max.
+    pub erector_summed_capacity_loss: f64,
     /// Dynamic trials: the erector spinae's summed F_cem at the end of each
     /// unloaded (flexion) phase minus that at its start (N), per phase.
     pub unloaded_phase_fcem_change_n: Vec<f64>,
@@ -129,6 +133,24 @@ pub fn run_trunk_trial(
 /// Run a trunk trial from a full configuration (any criterion or fatigue
 /// model) and measure it.
 pub fn run_trunk_config(config: SimConfig) -> Result<TrunkTrialResult, SimError> {
+    let base = resolve_model(&config.model)?;
+    run_trunk_config_on(config, &base)
+}
+
+/// The built-in trunk model with gravity off: the body's weight carried by
+/// the rig (a gravity-compensated rig), so only the pad loads the back. Not
+/// the study's set-up; the validation runs it to show how much of the
+/// dynamic trials' capacity loss the body's weight causes. A model file
+/// with `gravity_m_s2 = [0, 0, 0]` gives users the same.
+pub fn weight_supported_trunk() -> Result<Model, SimError> {
+    let mut model = resolve_model("trunk")?;
+    model.gravity_m_s2 = DVec3::ZERO;
+    Ok(model)
+}
+
+/// As [`run_trunk_config`] on an already loaded (unscaled) model; the
+/// configuration's `model` names it in messages only.
+pub fn run_trunk_config_on(config: SimConfig, base: &Model) -> Result<TrunkTrialResult, SimError> {
     let dynamic = config.protocol.is_dynamic();
     let duration_s = config.protocol.duration_s;
     let load_percent = match &config.protocol.kind {
@@ -136,7 +158,7 @@ pub fn run_trunk_config(config: SimConfig) -> Result<TrunkTrialResult, SimError>
         | ProtocolKind::Dynamic { load_percent, .. } => *load_percent,
         _ => 0.0,
     };
-    let mut sim = Simulation::new(config)?;
+    let mut sim = Simulation::with_model(config, base)?;
     sim.run_to_end()?;
     let h = sim.history();
     let analysis =
@@ -158,6 +180,18 @@ pub fn run_trunk_config(config: SimConfig) -> Result<TrunkTrialResult, SimError>
         .filter(|m| is_erector_spinae(&m.name))
         .map(|m| m.capacity_loss())
         .fold(0.0, f64::max);
+    let (summed_f_max, summed_f_cem) = summary
+        .muscles
+        .iter()
+        .filter(|m| is_erector_spinae(&m.name))
+        .fold((0.0, 0.0), |(max, cem), m| {
+            (max + m.f_max_n, cem + m.f_max_n * m.end_strength_fraction)
+        });
+    let erector_summed_capacity_loss = if summed_f_max > 0.0 {
+        1.0 - summed_f_cem / summed_f_max
+    } else {
+        0.0
+    };
     let es = erector_indices(h);
     let (mut phase_changes, mut recovering, mut activity_change) = (Vec::new(), Vec::new(), 0.0);
     if dynamic {
@@ -273,6 +307,7 @@ pub fn run_trunk_config(config: SimConfig) -> Result<TrunkTrialResult, SimError>
         upper_back_capacity_loss: loss("upper_back"),
         erector_capacity_loss,
         erector_capacity_loss_max,
+        erector_summed_capacity_loss,
         unloaded_phase_fcem_change_n: phase_changes,
         erector_recovering: recovering,
         erector_count: es.len(),

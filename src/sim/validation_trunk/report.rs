@@ -4,11 +4,12 @@
 //! difference.
 
 use super::{
-    dynamic_loss_without_recovery, run_coactivation_scan, run_trunk_config, run_trunk_validation,
-    trunk_trial_config, CoactivationResult, TrunkTrialResult, TRUNK_DYNAMIC_LOADS,
+    dynamic_loss_without_recovery, run_coactivation_scan, run_trunk_config, run_trunk_config_on,
+    run_trunk_validation, trunk_study_subject, trunk_trial_config, weight_supported_trunk,
+    CoactivationResult, TrunkTrialResult, TRUNK_DYNAMIC_LOADS,
 };
 use crate::fatigue::StudyParams;
-use crate::protocol::Protocol;
+use crate::protocol::{Protocol, ProtocolKind};
 use crate::recruitment::Criterion;
 use crate::sim::error::SimError;
 use crate::sim::regions::RegionAnalysis;
@@ -27,7 +28,17 @@ pub struct TrunkValidation {
     /// The dynamic trial at [`STRENGTH_SCAN_LOAD_PERCENT`] with the larger
     /// strength factors of [`STRENGTH_SCAN_FACTORS`].
     pub strength_scan: Vec<(f64, TrunkTrialResult)>,
+    /// The dynamic trial at [`STRENGTH_SCAN_LOAD_PERCENT`] over the shorter
+    /// durations of [`DURATION_SCAN_S`].
+    pub duration_scan: Vec<TrunkTrialResult>,
+    /// The same trial for the full duration with the body's weight carried
+    /// by the rig ([`weight_supported_trunk`]).
+    pub weight_supported: Option<TrunkTrialResult>,
 }
+
+/// Durations (s) beside the trials' 120 s at which the dynamic trial is
+/// repeated: the study gives none, and the erector spinae's loss grows with it.
+pub const DURATION_SCAN_S: [f64; 3] = [30.0, 60.0, 90.0];
 
 /// Strength factors beside the study's 1.22 at which the dynamic trial is
 /// repeated: how much of its capacity loss comes from the model's strength
@@ -70,6 +81,24 @@ pub fn run_trunk_report(dt_s: f64) -> Result<TrunkValidation, SimError> {
         config.subject.strength_factor = factor;
         strength_scan.push((factor, run_trunk_config(config)?));
     }
+    let mut duration_scan = Vec::new();
+    for duration_s in DURATION_SCAN_S {
+        duration_scan.push(run_trunk_config(trunk_trial_config(
+            true,
+            STRENGTH_SCAN_LOAD_PERCENT,
+            duration_s,
+            dt_s,
+        ))?);
+    }
+    let weight_supported = Some(run_trunk_config_on(
+        trunk_trial_config(
+            true,
+            STRENGTH_SCAN_LOAD_PERCENT,
+            Protocol::TRUNK_TRIAL_DURATION_S,
+            dt_s,
+        ),
+        &weight_supported_trunk()?,
+    )?);
     Ok(TrunkValidation {
         dt_s,
         trials,
@@ -78,7 +107,16 @@ pub fn run_trunk_report(dt_s: f64) -> Result<TrunkValidation, SimError> {
         scan_load_percent,
         scan,
         strength_scan,
+        duration_scan,
+        weight_supported,
     })
+}
+
+/// The study-rig dynamic trial at [`STRENGTH_SCAN_LOAD_PERCENT`] among the trials.
+fn study_dynamic(v: &TrunkValidation) -> Option<&TrunkTrialResult> {
+    v.trials
+        .iter()
+        .find(|r| r.dynamic && (r.load_percent - STRENGTH_SCAN_LOAD_PERCENT).abs() < 1e-9)
 }
 
 fn criterion_label(c: &Criterion) -> String {
@@ -185,10 +223,7 @@ pub fn trunk_markdown(v: &TrunkValidation) -> String {
             "Dynamic {:.0} % with stronger subjects (every muscle's F0 times the strength factor; the study's is 1.22):\n\n| strength factor | max. torque | erector spinae capacity loss: mean (largest) | elements whose F_cem rises in unloaded phases |\n|---|---|---|---|\n",
             STRENGTH_SCAN_LOAD_PERCENT
         ));
-        let study = dynamic
-            .iter()
-            .find(|r| (r.load_percent - STRENGTH_SCAN_LOAD_PERCENT).abs() < 1e-9)
-            .map(|r| (1.22, *r));
+        let study = study_dynamic(v).map(|r| (trunk_study_subject().strength_factor, r));
         for (factor, r) in study
             .into_iter()
             .chain(v.strength_scan.iter().map(|(f, r)| (*f, r)))
@@ -203,6 +238,36 @@ pub fn trunk_markdown(v: &TrunkValidation) -> String {
             ));
         }
         s.push('\n');
+    }
+    if let Some(r35) = study_dynamic(v) {
+        if !v.duration_scan.is_empty() || v.weight_supported.is_some() {
+            s.push_str(&format!(
+                "Dynamic {:.0} % for other durations, and with the body's weight carried by the rig (gravity off; not the study's set-up):\n\n| set-up | duration | max. torque | erector spinae capacity loss: mean (largest) | summed erector F_cem | elements whose F_cem rises in unloaded phases |\n|---|---|---|---|---|---|\n",
+                STRENGTH_SCAN_LOAD_PERCENT
+            ));
+            let mut rows: Vec<(&str, &TrunkTrialResult)> =
+                v.duration_scan.iter().map(|r| ("study rig", r)).collect();
+            rows.push(("study rig", r35));
+            rows.sort_by(|a, b| a.1.duration_s.total_cmp(&b.1.duration_s));
+            rows.extend(
+                v.weight_supported
+                    .iter()
+                    .map(|r| ("weight carried by the rig", r)),
+            );
+            for (label, r) in rows {
+                s.push_str(&format!(
+                    "| {label} | {:.0} s | {:.0} N m | -{:.1} % (-{:.1} %) | -{:.1} % | {} of {} |\n",
+                    r.duration_s,
+                    r.max_torque_n_m,
+                    r.erector_capacity_loss * 100.0,
+                    r.erector_capacity_loss_max * 100.0,
+                    r.erector_summed_capacity_loss * 100.0,
+                    r.erector_recovering.len(),
+                    r.erector_count
+                ));
+            }
+            s.push('\n');
+        }
     }
     s.push_str(&format!(
         "### Abdominal co-activation under other criteria (isometric {:.0} %, {:.0} s, dt = {} s)\n\n",
@@ -401,27 +466,66 @@ fn trunk_differences(v: &TrunkValidation) -> String {
             n0 * 100.0,
             n1 * 100.0
         ));
-        if let (Some((f_strong, strong)), Some(r35)) = (
-            v.strength_scan.last(),
-            dynamic
-                .iter()
-                .find(|r| (r.load_percent - STRENGTH_SCAN_LOAD_PERCENT).abs() < 1e-9),
-        ) {
-            // E11 while loaded: dF/F = -(a L / 100) dt, for half of every cycle.
-            let a = StudyParams::default().trunk_rate_per_percent;
-            let loaded_bound = a * STRENGTH_SCAN_LOAD_PERCENT * r35.duration_s / 2.0 / 100.0;
+        if let (Some((f_strong, strong)), Some(r35)) = (v.strength_scan.last(), study_dynamic(v)) {
             s.push_str(&format!(
-                "- Dynamic capacity and strength: a stronger subject carries the body's weight with a smaller share of its strength, and more erector elements rest below 5 % in flexion: at strength factor {f_strong} (maximum torque {:.0} N m) the {:.0} % trial costs {:.1} % ({} of {} elements recover) instead of {:.1} %. It stays above 5 % because fatigue while loaded does not depend on strength: E11 takes a L / 100 per second, and at an activity near the load, {:.0} %, over the loaded half of {:.0} s that alone is {:.1} %, which recovery (E12, R = 0.04 1/s in the 2 s flexion phases) only partly gives back. A loss below 5 % needs a shorter trial than ours (the study gives no duration), activities below the load, or both.\n",
+                "- Dynamic capacity and strength: a stronger subject carries the body's weight with a smaller share of its strength, and more erector elements rest below 5 % in flexion: at strength factor {f_strong} (maximum torque {:.0} N m) the {:.0} % trial costs {:.1} % ({} of {} elements recover) instead of {:.1} %; most elements still carry the weight in flexion and tire there too.\n",
                 strong.max_torque_n_m,
                 STRENGTH_SCAN_LOAD_PERCENT,
                 strong.erector_capacity_loss * 100.0,
                 strong.erector_recovering.len(),
                 strong.erector_count,
                 r35.erector_capacity_loss * 100.0,
-                STRENGTH_SCAN_LOAD_PERCENT,
-                r35.duration_s,
-                loaded_bound * 100.0
             ));
+        }
+        if let (Some(carried), Some(r35)) = (&v.weight_supported, study_dynamic(v)) {
+            // Each phase of the cycle lasts the range over the velocity.
+            let half_cycle_s = match Protocol::trunk_dynamic(STRENGTH_SCAN_LOAD_PERCENT, 1.0).kind {
+                ProtocolKind::Dynamic {
+                    from_deg,
+                    to_deg,
+                    velocity_deg_s,
+                    ..
+                } => (to_deg - from_deg).abs() / velocity_deg_s,
+                _ => 0.0,
+            };
+            let params = StudyParams::default();
+            let (fixed_point, _) = params.cyclic_steady_deficit(
+                params.trunk_rate_per_percent,
+                STRENGTH_SCAN_LOAD_PERCENT / 100.0,
+                half_cycle_s,
+                half_cycle_s,
+            );
+            s.push_str(&format!(
+                "- Dynamic capacity and the body's weight: with the weight carried by the rig (gravity off, not the study's set-up) {} of the {} erector spinae elements rest below 5 % in flexion and the {:.0} % trial costs {:.1} % over {:.0} s (summed F_cem {:.1} %), below 5 % and close to the fixed point of E11 and E12 for a muscle at {:.0} % for {half_cycle_s:.0} s and at rest for {half_cycle_s:.0} s, {:.1} % (`StudyParams::cyclic_steady_deficit`): a slight loss, partly restored in every flexion phase, as the study reports. So the published finding needs back muscles that rest in the unloaded phase; on the study's rig as we model it (no support of the upper body) the upper body's weight keeps most of them working there.\n",
+                carried.erector_recovering.len(),
+                carried.erector_count,
+                STRENGTH_SCAN_LOAD_PERCENT,
+                carried.erector_capacity_loss * 100.0,
+                carried.duration_s,
+                carried.erector_summed_capacity_loss * 100.0,
+                STRENGTH_SCAN_LOAD_PERCENT,
+                fixed_point * 100.0,
+            ));
+            if !v.duration_scan.is_empty() {
+                let mut by_duration: Vec<&TrunkTrialResult> =
+                    v.duration_scan.iter().chain([r35]).collect();
+                by_duration.sort_by(|a, b| a.duration_s.total_cmp(&b.duration_s));
+                let listed = by_duration
+                    .iter()
+                    .map(|r| {
+                        format!(
+                            "{:.1} % after {:.0} s",
+                            r.erector_capacity_loss * 100.0,
+                            r.duration_s
+                        )
+                    })
+                    .collect::<Vec<_>>()
+                    .join(", ");
+                s.push_str(&format!(
+                    "- Dynamic capacity and duration: with the weight on the back muscles the loss grows almost in proportion to the trial's length ({listed}); the study gives no duration for its dynamic trials, and we keep {:.0} s, the length of the isometric ones, rather than choose one to meet a bound.\n",
+                    Protocol::TRUNK_TRIAL_DURATION_S
+                ));
+            }
         }
     }
     if !v.scan.is_empty() {
