@@ -2,6 +2,9 @@
 //! MyoArm by `scripts/arm_from_myoarm.py`): structure, sign conventions,
 //! moment arms against published ranges, and scaling.
 
+mod common;
+
+use common::model::{coord, muscles_starting_with, node_world, pose_deg};
 use myofatigue::model::kinematics::moment_arm_numeric;
 use myofatigue::model::scaling::scale_model;
 use myofatigue::model::{load_builtin, moment_arms, Model, Pose, Subject};
@@ -20,23 +23,6 @@ fn arm() -> Model {
     load_builtin("arm").expect("the built-in arm model loads")
 }
 
-fn coord(model: &Model, name: &str) -> usize {
-    model
-        .coordinate_index(name)
-        .unwrap_or_else(|| panic!("coordinate {name} missing"))
-}
-
-fn pose_deg(model: &Model, spec: &[(&str, f64)]) -> Vec<f64> {
-    let spec: Vec<(String, f64)> = spec.iter().map(|(n, d)| (n.to_string(), *d)).collect();
-    model.pose_from_degrees(&spec).expect("valid pose")
-}
-
-fn muscles_starting_with(model: &Model, prefix: &str) -> Vec<usize> {
-    (0..model.muscles.len())
-        .filter(|&i| model.muscles[i].name.starts_with(prefix))
-        .collect()
-}
-
 /// Elements of one MoBL muscle: the name itself or the name followed by `_k`.
 fn elements_of(model: &Model, base: &str) -> Vec<usize> {
     (0..model.muscles.len())
@@ -47,13 +33,6 @@ fn elements_of(model: &Model, base: &str) -> Vec<usize> {
                     .is_some_and(|rest| rest.starts_with('_'))
         })
         .collect()
-}
-
-fn node_world(model: &Model, pose: &Pose, name: &str) -> glam::DVec3 {
-    let n = &model.nodes[model
-        .node_index(name)
-        .unwrap_or_else(|| panic!("node {name} missing"))];
-    pose.point_world(n.segment, n.position_m)
 }
 
 /// Moment arm (m) of every element whose name starts with `prefix` about `coordinate`.

@@ -3,6 +3,9 @@
 //! lumbar rhythm, sign conventions, mirror symmetry, moment arms and the
 //! muscles' ability to balance every coordinate.
 
+mod common;
+
+use common::model::{coord, muscles_starting_with, node_world, pose_deg};
 use glam::DVec3;
 use myofatigue::dynamics::{equilibrium, MotionState};
 use myofatigue::model::kinematics::moment_arm_numeric;
@@ -24,30 +27,6 @@ const KINDS: [&str; 3] = ["flexion", "lateral_bending", "axial_rotation"];
 
 fn trunk() -> Model {
     load_builtin("trunk").expect("the built-in trunk model loads")
-}
-
-fn coord(model: &Model, name: &str) -> usize {
-    model
-        .coordinate_index(name)
-        .unwrap_or_else(|| panic!("coordinate {name} missing"))
-}
-
-fn pose_deg(model: &Model, spec: &[(&str, f64)]) -> Vec<f64> {
-    let spec: Vec<(String, f64)> = spec.iter().map(|(n, d)| (n.to_string(), *d)).collect();
-    model.pose_from_degrees(&spec).expect("valid pose")
-}
-
-fn elements(model: &Model, prefix: &str) -> Vec<usize> {
-    (0..model.muscles.len())
-        .filter(|&i| model.muscles[i].name.starts_with(prefix))
-        .collect()
-}
-
-fn node_world(model: &Model, pose: &Pose, name: &str) -> DVec3 {
-    let n = &model.nodes[model
-        .node_index(name)
-        .unwrap_or_else(|| panic!("node {name} missing"))];
-    pose.point_world(n.segment, n.position_m)
 }
 
 /// The model loads with at least 100 muscle elements, the pelvis fixed to
@@ -181,7 +160,7 @@ fn required_groups_are_present_with_their_regions() {
     let m = trunk();
     let expect = |prefix: &str, min_per_side: usize, region: &str| {
         for side in ["_r", "_l"] {
-            let found: Vec<usize> = elements(&m, prefix)
+            let found: Vec<usize> = muscles_starting_with(&m, prefix)
                 .into_iter()
                 .filter(|&i| m.muscles[i].name.ends_with(side))
                 .collect();
@@ -216,7 +195,7 @@ fn required_groups_are_present_with_their_regions() {
     // sacrum or the ilium (pelvis).
     let seg = |name: &str| m.segment_index(name).unwrap();
     for body in ["lumbar1", "lumbar2", "lumbar3", "lumbar4", "lumbar5"] {
-        let ok = elements(&m, "MF_").into_iter().any(|i| {
+        let ok = muscles_starting_with(&m, "MF_").into_iter().any(|i| {
             let p = &m.muscles[i].path;
             p.first()
                 .is_some_and(|a| a.segment == seg("sacrum") || a.segment == seg("pelvis"))
@@ -491,7 +470,7 @@ fn extensors_have_extension_moment_arms_about_trunk_flexion() {
         .collect();
     let mut checked = 0;
     for prefix in ["IL_", "LTpT_", "LTpL_", "MF_", "TrA_"] {
-        for i in elements(&m, prefix) {
+        for i in muscles_starting_with(&m, prefix) {
             let r = moment_arms(&m, &pose, i);
             let spans = levels.iter().any(|&(c, _)| r[c].abs() > 1e-9);
             if !spans {
@@ -523,7 +502,7 @@ fn extensors_have_extension_moment_arms_about_trunk_flexion() {
         }
     }
     assert!(checked > 100, "{checked} extensor elements");
-    for i in elements(&m, "rect_abd") {
+    for i in muscles_starting_with(&m, "rect_abd") {
         let r = moment_arms(&m, &pose, i);
         let along: f64 = levels.iter().map(|&(c, k)| k * r[c]).sum();
         assert!(along > 0.04, "{}: {along}", m.muscles[i].name);

@@ -1,6 +1,7 @@
-//! Helpers shared by the render tests.
+//! Helpers shared by the render and built-in model tests.
 #![allow(dead_code)]
 
+pub mod model;
 pub mod snapshot;
 
 use image::RgbaImage;
