@@ -122,12 +122,19 @@ fn list_ui(wb: &mut Workbench, ui: &mut egui::Ui) {
                     } else {
                         text
                     };
-                    let r = ui.selectable_label(selected, text);
-                    if r.clicked() {
-                        wb.select_muscle(if selected { None } else { Some(i) });
-                    }
+                    // The value first, from the right, so a long name is
+                    // cut short (full name on hover) instead of running into it.
                     ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
                         ui.monospace(format!("{act:.2}"));
+                        let r = ui
+                            .with_layout(egui::Layout::left_to_right(egui::Align::Center), |ui| {
+                                ui.add(egui::Button::selectable(selected, text).truncate())
+                            })
+                            .inner
+                            .on_hover_text(format!("{name}  ({region})"));
+                        if r.clicked() {
+                            wb.select_muscle(if selected { None } else { Some(i) });
+                        }
                     });
                 });
             }

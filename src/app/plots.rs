@@ -264,8 +264,8 @@ fn region_plot(wb: &Workbench, ui: &mut egui::Ui, height: f32) {
                     p.line(
                         Line::new(*label, PlotPoints::new(thin(&s, MAX_PLOT_POINTS)))
                             .color(ratio_color(k))
-                            .width(2.5)
-                            .style(LineStyle::Dotted { spacing: 5.0 }),
+                            .width(1.6)
+                            .style(LineStyle::Dashed { length: 8.0 }),
                     );
                 }
             }
