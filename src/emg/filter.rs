@@ -26,6 +26,13 @@ use crate::emg::EmgError;
 /// Highest Butterworth order accepted (higher orders gain little for EMG and
 /// lose numerical accuracy).
 pub const MAX_ORDER: usize = 10;
+/// Lowest band edge or cut-off, as a fraction of Nyquist, a filter is
+/// designed for (sci-rs refuses a normalised frequency that rounds to 0).
+pub const MIN_FRACTION_OF_NYQUIST: f64 = 1e-6;
+/// Most notch sections (fundamental and harmonics) one chain may hold:
+/// 60 Hz up to 450 Hz is 7; a fundamental typed in the wrong unit would
+/// otherwise build millions.
+pub const MAX_NOTCH_HARMONICS: usize = 100;
 
 /// Band-pass design.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -121,6 +128,11 @@ pub fn design_band_pass(band: &BandPass, rate_hz: f64) -> Result<Vec<Sos<f64>>, 
     if !(band.low_hz.is_finite() && band.high_hz.is_finite()) || band.low_hz <= 0.0 {
         return Err(refuse("the lower edge must be above 0 Hz"));
     }
+    if band.low_hz < MIN_FRACTION_OF_NYQUIST * nyquist_hz {
+        return Err(refuse(
+            "the lower edge must be at least a millionth of Nyquist: the filter cannot be designed so close to 0 Hz",
+        ));
+    }
     if band.low_hz >= band.high_hz {
         return Err(refuse("the lower edge must be below the upper edge"));
     }
@@ -144,13 +156,17 @@ pub fn design_low_pass(
     rate_hz: f64,
 ) -> Result<Vec<Sos<f64>>, EmgError> {
     check_order(order)?;
-    if !(cutoff_hz.is_finite() && cutoff_hz > 0.0 && cutoff_hz < rate_hz / 2.0) {
+    if !(rate_hz.is_finite()
+        && cutoff_hz.is_finite()
+        && cutoff_hz >= MIN_FRACTION_OF_NYQUIST * rate_hz / 2.0
+        && cutoff_hz < rate_hz / 2.0)
+    {
         return Err(EmgError::BandAboveNyquist {
             low_hz: 0.0,
             high_hz: cutoff_hz,
             rate_hz,
             nyquist_hz: rate_hz / 2.0,
-            message: "a low-pass cut-off must lie between 0 Hz and Nyquist".into(),
+            message: "a low-pass cut-off must lie between a millionth of Nyquist and Nyquist, at a finite sampling rate".into(),
         });
     }
     butterworth(order, vec![cutoff_hz], FilterBandType::Lowpass, rate_hz)
@@ -239,6 +255,16 @@ pub fn design_notches(
             rate_hz,
             nyquist_hz: nyquist,
             message: "the notch frequency must lie below Nyquist".into(),
+        });
+    }
+    let harmonics = (limit / notch.base_hz).floor();
+    if harmonics > MAX_NOTCH_HARMONICS as f64 {
+        return Err(EmgError::InvalidParameter {
+            name: "notch".into(),
+            message: format!(
+                "{} Hz up to {limit} Hz is {harmonics:.0} harmonics, more than {MAX_NOTCH_HARMONICS}: give the power-line frequency (50 or 60 Hz) or a lower upper limit",
+                notch.base_hz
+            ),
         });
     }
     let mut sections = Vec::new();

@@ -215,6 +215,12 @@ pub fn by_steady_angle(angle: &Channel, rule: &SteadyAngleRule) -> Result<Span, 
         &design_low_pass(rule.lowpass_hz, 2, angle.rate_hz)?,
         &angle.label,
     )?;
+    if !x.iter().all(|v| v.is_finite()) {
+        return Err(empty(
+            &angle.label,
+            "the low-passed angle overflows (values near the largest number); check the channel's units".into(),
+        ));
+    }
     let (lo, hi) = x
         .iter()
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {

@@ -219,7 +219,7 @@ pub fn detect_onsets(
 ) -> Result<OnsetDetection, EmgError> {
     let psi = teager_kaiser(x, channel)?;
     let th = threshold(&psi, rate_hz, baseline, j, channel)?;
-    let (closing, opening) = element_lengths(params, rate_hz)?;
+    let (closing, opening) = element_lengths(params, rate_hz, psi.len())?;
     let active = clean_binary(&psi, th.value, closing, opening);
     Ok(OnsetDetection {
         threshold: th,
@@ -272,7 +272,7 @@ pub fn calibrate_j(
             message: "the baseline energy has zero spread, so j cannot be calibrated".into(),
         });
     }
-    let (closing, opening) = element_lengths(onset, rate_hz)?;
+    let (closing, opening) = element_lengths(onset, rate_hz, psi.len())?;
     let psi_max = psi.iter().cloned().fold(f64::MIN, f64::max);
     let j_max = params
         .j_max
@@ -330,7 +330,11 @@ pub fn calibrate_j(
         });
     };
     if let Some(mut low) = below {
-        while high - low > params.tolerance * high.max(1.0) {
+        // The iteration cap ends the search once a tolerance below the
+        // float spacing stops `mid` from moving (200 halvings reach it).
+        let mut halvings = 0;
+        while high - low > params.tolerance * high.max(1.0) && halvings < 200 {
+            halvings += 1;
             let mid = 0.5 * (low + high);
             if count(mid) == Some(params.expected_onsets) {
                 high = mid;
@@ -501,8 +505,15 @@ fn clean_binary(psi: &[f64], th: f64, closing_len: usize, opening_len: usize) ->
     opening(&closed, opening_len)
 }
 
-fn element_lengths(params: &OnsetParams, rate_hz: f64) -> Result<(usize, usize), EmgError> {
+/// Structuring-element lengths in samples; each must be finite, >= 0 and
+/// no longer than the signal of `len` samples.
+fn element_lengths(
+    params: &OnsetParams,
+    rate_hz: f64,
+    len: usize,
+) -> Result<(usize, usize), EmgError> {
     check_rate(rate_hz)?;
+    let duration_s = len as f64 / rate_hz;
     for (name, v) in [
         ("closing_s", params.closing_s),
         ("min_burst_s", params.min_burst_s),
@@ -511,6 +522,12 @@ fn element_lengths(params: &OnsetParams, rate_hz: f64) -> Result<(usize, usize),
             return Err(invalid(
                 name,
                 format!("must be a finite value >= 0, got {v}"),
+            ));
+        }
+        if v * rate_hz > len as f64 {
+            return Err(invalid(
+                name,
+                format!("{v} s is longer than the {duration_s:.3} s signal"),
             ));
         }
     }

@@ -176,10 +176,13 @@ pub fn motion_onsets(
             got: angle_deg.len(),
         });
     }
-    let half = ((params.smoothing_s * rate_hz) / 2.0).round() as usize;
+    // Both lengths are capped where a longer one would change nothing (a
+    // window over the whole signal; a rest no run of samples can reach), so
+    // huge parameters cannot overflow the index arithmetic below.
+    let n = angle_deg.len();
+    let half = (((params.smoothing_s * rate_hz) / 2.0).round() as usize).min(n);
     let smooth = moving_average(angle_deg, half);
-    let n = smooth.len();
-    let rest_needed = (params.min_rest_s * rate_hz).round() as usize;
+    let rest_needed = ((params.min_rest_s * rate_hz).round() as usize).min(n + 1);
     let mut onsets = Vec::new();
     // Start as if the joint had rested long enough before the recording.
     let mut still = rest_needed;
@@ -197,7 +200,7 @@ pub fn motion_onsets(
             }
             still = 0;
         } else {
-            still += 1;
+            still = still.saturating_add(1);
         }
     }
     Ok(onsets)

@@ -293,7 +293,17 @@ pub fn excitation_profile(
             ));
         }
     }
-    let n = (duration_s * rate_hz).round() as usize;
+    let samples = (duration_s * rate_hz).round();
+    if samples > crate::emg::io::resample::MAX_SAMPLES as f64 {
+        return Err(invalid(
+            "duration_s",
+            format!(
+                "{duration_s} s at {rate_hz} Hz is {samples:.0} samples, more than {}",
+                crate::emg::io::resample::MAX_SAMPLES
+            ),
+        ));
+    }
+    let n = samples as usize;
     Ok((0..n)
         .map(|i| {
             let t = i as f64 / rate_hz;
@@ -601,6 +611,15 @@ fn validate(params: &SynthParams) -> Result<(), EmgError> {
         pool.max_rate_hz,
         |v| v >= min_rate,
         ">= min_rate_hz",
+    )?;
+    // A unit firing faster than the signal is sampled cannot be drawn, and
+    // spike times would stop advancing.
+    let rate_hz = params.rate_hz;
+    check(
+        "max_rate_hz",
+        pool.max_rate_hz,
+        |v| v <= rate_hz,
+        "<= the sampling rate",
     )?;
     non_negative("isi_cv", pool.isi_cv)?;
     positive("amplitude_smallest", pool.amplitude_smallest)?;

@@ -153,7 +153,7 @@ impl RegionMap {
         let raw: RawRegionFile = toml::from_str(text).map_err(|e| {
             let line = e
                 .span()
-                .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1)
+                .map(|s| crate::model::line_at(text, s.start))
                 .unwrap_or(1);
             crate::model::ModelError::Syntax {
                 file: file.to_string(),

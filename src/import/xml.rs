@@ -130,6 +130,10 @@ pub fn child_numbers(
     }
 }
 
+/// Deepest element nesting an XML model file may have (MyoArm's deepest
+/// body chain is about 20).
+pub const MAX_XML_DEPTH: usize = 256;
+
 fn line_of(doc: &roxmltree::Document, node: roxmltree::Node) -> usize {
     doc.text_pos_at(node.range().start).row as usize
 }
@@ -189,6 +193,29 @@ pub fn parse_tree(
             message,
         }
     })?;
+    // The converters walk the tree recursively: refuse nesting no model
+    // needs before it can exhaust the stack.
+    // Depth per node id, from the parent's (document order visits parents first).
+    let mut depth_of: Vec<usize> = Vec::new();
+    for n in doc.descendants() {
+        let id = n.id().get_usize();
+        let d = n
+            .parent()
+            .and_then(|p| depth_of.get(p.id().get_usize()).copied())
+            .unwrap_or(0)
+            + usize::from(n.is_element());
+        if depth_of.len() <= id {
+            depth_of.resize(id + 1, 0);
+        }
+        depth_of[id] = d;
+        if d > MAX_XML_DEPTH {
+            return Err(ModelError::Syntax {
+                file: path.display().to_string(),
+                line: line_of(&doc, n),
+                message: format!("elements nested more than {MAX_XML_DEPTH} deep"),
+            });
+        }
+    }
     // Leading comments: before the root and directly inside it, before the
     // first element.
     let mut comments = Vec::new();

@@ -295,6 +295,17 @@ pub(super) struct RawLoad {
 }
 
 /// Read and validate a model file.
+/// 1-based line of byte `offset` in `text` (clamped to its end); counts
+/// bytes, so an offset inside a multi-byte character cannot panic.
+pub(crate) fn line_at(text: &str, offset: usize) -> usize {
+    let end = offset.min(text.len());
+    text.as_bytes()[..end]
+        .iter()
+        .filter(|&&b| b == b'\n')
+        .count()
+        + 1
+}
+
 pub fn load_model_file(path: &Path) -> Result<Model, ModelError> {
     let text = std::fs::read_to_string(path).map_err(|source| ModelError::Io {
         path: path.to_path_buf(),
@@ -323,12 +334,7 @@ pub(super) struct Ctx<'a> {
 
 impl Ctx<'_> {
     pub fn line(&self, offset: usize) -> usize {
-        let end = offset.min(self.text.len());
-        self.text.as_bytes()[..end]
-            .iter()
-            .filter(|&&b| b == b'\n')
-            .count()
-            + 1
+        line_at(self.text, offset)
     }
     pub fn err(
         &self,

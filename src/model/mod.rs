@@ -9,6 +9,7 @@
 mod builtin;
 mod error;
 mod file;
+pub(crate) use file::line_at;
 mod file_muscles;
 mod file_segments;
 mod function;

@@ -140,6 +140,15 @@ impl MeasuredBoundary {
             return Err(err(1, "need at least two samples".into()));
         }
         let rate_hz = (times_s.len() - 1) as f64 / (times_s[times_s.len() - 1] - times_s[0]);
+        if !rate_hz.is_finite() {
+            return Err(err(
+                1,
+                format!(
+                    "the samples span {} s: too short to give a sampling rate",
+                    times_s[times_s.len() - 1] - times_s[0]
+                ),
+            ));
+        }
         let filter = |x: &[f64], what: &str| -> Result<Vec<f64>, ProtocolError> {
             low_pass(x, rate_hz).map_err(|m| err(1, format!("{what}: {m}")))
         };
@@ -156,6 +165,45 @@ impl MeasuredBoundary {
             angles_rad,
             force_n,
         })
+    }
+
+    /// Checks the shape a file read by [`parse`](Self::parse) always has,
+    /// for boundaries that arrive another way (a saved session): at least
+    /// two finite, increasing times, one angle series per coordinate and a
+    /// force series, each as long as the times, all finite. The message
+    /// names the series.
+    pub fn check_shape(&self) -> Result<(), String> {
+        let n = self.times_s.len();
+        if n < 2 {
+            return Err("needs at least two samples".into());
+        }
+        if !self.times_s.iter().all(|t| t.is_finite())
+            || self.times_s.windows(2).any(|w| w[1] <= w[0])
+        {
+            return Err("times must be finite and increase".into());
+        }
+        if self.angles_rad.len() != self.coordinates.len() {
+            return Err(format!(
+                "{} angle series for {} coordinates",
+                self.angles_rad.len(),
+                self.coordinates.len()
+            ));
+        }
+        let series = self
+            .coordinates
+            .iter()
+            .map(String::as_str)
+            .zip(self.angles_rad.iter().map(Vec::as_slice))
+            .chain([("force_n", self.force_n.as_slice())]);
+        for (name, v) in series {
+            if v.len() != n {
+                return Err(format!("'{name}' has {} samples for {n} times", v.len()));
+            }
+            if !v.iter().all(|x| x.is_finite()) {
+                return Err(format!("'{name}' has a value that is not finite"));
+            }
+        }
+        Ok(())
     }
 
     pub fn duration_s(&self) -> f64 {

@@ -2,6 +2,11 @@ use super::error::ProtocolError;
 use super::measured::MeasuredBoundary;
 use serde::{Deserialize, Serialize};
 
+/// Largest angle (deg, either sign) a protocol may prescribe: more than a
+/// full turn is a typing error, and a huge range would make the maximum-torque
+/// table (one pose every few degrees) endless.
+pub const MAX_ABS_ANGLE_DEG: f64 = 360.0;
+
 /// Which muscle group holds the load: the external load pushes the joint
 /// the other way.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -219,13 +224,17 @@ impl Protocol {
             );
         }
         let percent_ok = |p: f64| p.is_finite() && (0.0..=200.0).contains(&p);
+        let angle_ok = |a: f64| a.is_finite() && a.abs() <= MAX_ABS_ANGLE_DEG;
         match &self.kind {
             ProtocolKind::Isometric {
                 angle_deg,
                 load_percent,
             } => {
-                if !angle_deg.is_finite() {
-                    return bad("angle", "must be finite".into());
+                if !angle_ok(*angle_deg) {
+                    return bad(
+                        "angle",
+                        format!("must lie within +-{MAX_ABS_ANGLE_DEG} deg, got {angle_deg}"),
+                    );
                 }
                 if !percent_ok(*load_percent) {
                     return bad("load", format!("must lie in 0..200 %, got {load_percent}"));
@@ -236,8 +245,11 @@ impl Protocol {
                 loads_percent,
                 phase_s,
             } => {
-                if !angle_deg.is_finite() {
-                    return bad("angle", "must be finite".into());
+                if !angle_ok(*angle_deg) {
+                    return bad(
+                        "angle",
+                        format!("must lie within +-{MAX_ABS_ANGLE_DEG} deg, got {angle_deg}"),
+                    );
                 }
                 if loads_percent.is_empty() || !loads_percent.iter().all(|&p| percent_ok(p)) {
                     return bad("loads", "need at least one load, each in 0..200 %".into());
@@ -254,11 +266,12 @@ impl Protocol {
                 unloaded_torque_n_m,
                 ..
             } => {
-                if !(from_deg.is_finite() && to_deg.is_finite() && (to_deg - from_deg).abs() > 1e-6)
-                {
+                if !(angle_ok(*from_deg) && angle_ok(*to_deg) && (to_deg - from_deg).abs() > 1e-6) {
                     return bad(
                         "range",
-                        format!("needs two different finite angles, got {from_deg}..{to_deg}"),
+                        format!(
+                            "needs two different angles within +-{MAX_ABS_ANGLE_DEG} deg, got {from_deg}..{to_deg}"
+                        ),
                     );
                 }
                 if !(velocity_deg_s.is_finite() && *velocity_deg_s > 0.0) {
@@ -275,8 +288,8 @@ impl Protocol {
                 }
             }
             ProtocolKind::Measured(m) => {
-                if m.times_s.len() < 2 {
-                    return bad("measured", "needs at least two samples".into());
+                if let Err(message) = m.check_shape() {
+                    return bad("measured", message);
                 }
             }
         }

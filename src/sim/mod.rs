@@ -22,7 +22,7 @@ pub use max_torque::max_external_torque_n_m;
 pub use regions::{
     GroupActivation, RegionAnalysis, RegionAnalysisSpec, RegionForces, RegionRatio, WindowValues,
 };
-pub use simulation::Simulation;
+pub use simulation::{Simulation, MAX_STEPS};
 pub use summary::{MuscleSummary, RunSummary};
 pub mod trials;
 pub mod validation;

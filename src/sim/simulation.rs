@@ -16,6 +16,10 @@ use crate::recruitment::{Recruiter, RecruitmentProblem};
 
 /// Angle step of the maximum-torque table of dynamic protocols (degrees).
 const MAX_TORQUE_TABLE_STEP_DEG: f64 = 5.0;
+/// Most steps one run may take: 2 million is 5.5 h at the study's
+/// dt = 0.01 s, while every step keeps a record of every muscle of both
+/// runs (about 2.5 kB on the arm, 14 kB on the trunk).
+pub const MAX_STEPS: usize = 2_000_000;
 
 /// One run of the pair: its fatigue model, per-muscle states and recruiter.
 struct Run {
@@ -178,7 +182,14 @@ impl Simulation {
             coordinate_names: model.coordinates.iter().map(|c| c.name.clone()).collect(),
             records: Vec::new(),
         };
-        let n_steps = (p.duration_s / config.dt_s).round().max(1.0) as usize;
+        let steps = (p.duration_s / config.dt_s).round().max(1.0);
+        if steps > MAX_STEPS as f64 {
+            return Err(SimError::Setup(format!(
+                "{} s in steps of {} s is {steps:.0} steps, more than the {MAX_STEPS} a run may hold: use a larger time step or a shorter duration",
+                p.duration_s, config.dt_s
+            )));
+        }
+        let n_steps = steps as usize;
         let mut sim = Simulation {
             config,
             model,

@@ -89,7 +89,12 @@ impl Reader<'_> {
     fn slice(&self, at: usize, len: usize, part: &str) -> Result<&[u8], EmgError> {
         at.checked_add(len)
             .and_then(|end| self.bytes.get(at..end))
-            .ok_or_else(|| self.err(part, format!("file ends before byte {}", at + len)))
+            .ok_or_else(|| {
+                self.err(
+                    part,
+                    format!("file ends before byte {}", at as u128 + len as u128),
+                )
+            })
     }
 
     fn u8(&self, at: usize, part: &str) -> Result<u8, EmgError> {
@@ -380,8 +385,16 @@ fn read_parameters(r: &Reader, start: usize) -> Result<Vec<Param>, EmgError> {
                 4 => 4,
                 other => return Err(r.err(&what, format!("unknown data type {other}"))),
             };
-            let count: usize = dims.iter().product();
-            let data = r.slice(body + 2 + ndims, count * elem, &what)?.to_vec();
+            let bytes = dims
+                .iter()
+                .try_fold(elem, |n: usize, &d| n.checked_mul(d))
+                .ok_or_else(|| {
+                    r.err(
+                        &what,
+                        format!("dimensions {dims:?} hold more bytes than any file"),
+                    )
+                })?;
+            let data = r.slice(body + 2 + ndims, bytes, &what)?.to_vec();
             raw.push((
                 id as u8,
                 Param {

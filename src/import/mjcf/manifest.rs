@@ -98,7 +98,7 @@ pub fn read_manifest(path: &Path) -> Result<Manifest, ModelError> {
         file: file.clone(),
         line: e
             .span()
-            .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1)
+            .map(|s| crate::model::line_at(&text, s.start))
             .unwrap_or(1),
         message: e.message().trim().to_string(),
     })?;

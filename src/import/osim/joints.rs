@@ -500,6 +500,14 @@ pub fn coupler_constraints(
                 format!("unknown coordinate '{dep}' or '{}'", ind[0]),
             ));
         };
+        if di == ii {
+            return Err(err_at(
+                ctx.files,
+                c,
+                &item,
+                format!("coordinate '{dep}' is coupled to itself"),
+            ));
+        }
         if model.coordinates[di].coupling.is_some()
             || model.coordinates[ii].coupling.is_some()
             || model

@@ -1,0 +1,416 @@
+//! Bad input from files and parameters ends in an error that names what is
+//! wrong, never a panic, an endless loop or an allocation the machine
+//! cannot make: protocols (measured boundaries from a session, huge angle
+//! ranges and step counts), EMG processing parameters (onset elements,
+//! filter edges, notches, calibration tolerance, motion onsets, synthetic
+//! signals), C3D parameter dimensions and XML model files.
+
+use std::path::{Path, PathBuf};
+
+use myofatigue::emg::filter::{design_band_pass, design_notches, BandPass, Notch};
+use myofatigue::emg::io::{read_recording, Channel, ReadOptions};
+use myofatigue::emg::loaded::{by_steady_angle, SteadyAngleRule};
+use myofatigue::emg::onsets::{
+    calibrate_j, detect_onsets, CalibrationParams, OnsetParams, TimeRange,
+};
+use myofatigue::emg::recruitment_pattern::{motion_onsets, MotionOnsetParams};
+use myofatigue::emg::synth::{
+    excitation_profile, mvc_recording, synthesize, Contraction, MvcRecording, SynthParams,
+};
+use myofatigue::emg::EmgError;
+use myofatigue::import::{import_mjcf_text, import_osim_text, ImportOptions};
+use myofatigue::model::ModelError;
+use myofatigue::protocol::{MeasuredBoundary, Protocol, ProtocolKind};
+use myofatigue::sim::{SimConfig, Simulation};
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("myofatigue-bad-input-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+/// A measured boundary that did not come from a file (a saved session) and
+/// whose series do not match its times is refused by `Protocol::validate`
+/// and by the simulation's set-up, naming the series, instead of indexing
+/// past the end when the first step samples it.
+#[test]
+fn measured_boundary_with_short_series_is_refused() {
+    let good = MeasuredBoundary {
+        source: PathBuf::from("bc.csv"),
+        coordinates: vec!["elbow_flexion".into()],
+        times_s: vec![0.0, 1.0],
+        angles_rad: vec![vec![1.5, 1.5]],
+        force_n: vec![10.0, 10.0],
+    };
+    let cases = [
+        (
+            MeasuredBoundary {
+                angles_rad: vec![vec![1.5]],
+                ..good.clone()
+            },
+            "elbow_flexion",
+        ),
+        (
+            MeasuredBoundary {
+                force_n: vec![10.0],
+                ..good.clone()
+            },
+            "force_n",
+        ),
+        (
+            MeasuredBoundary {
+                angles_rad: vec![],
+                ..good.clone()
+            },
+            "angle series",
+        ),
+        (
+            MeasuredBoundary {
+                times_s: vec![1.0, 0.0],
+                ..good.clone()
+            },
+            "increase",
+        ),
+    ];
+    for (bc, needle) in cases {
+        let mut protocol = Protocol::elbow_isometric(50.0, 1.0);
+        protocol.kind = ProtocolKind::Measured(bc);
+        let e = protocol.validate().unwrap_err().to_string();
+        assert!(e.contains(needle), "{needle}: {e}");
+        let config = SimConfig {
+            protocol,
+            ..SimConfig::elbow_isometric(50.0, 1.0)
+        };
+        let Err(e) = Simulation::new(config) else {
+            panic!("{needle}: accepted")
+        };
+        let e = e.to_string();
+        assert!(e.contains(needle), "{needle}: {e}");
+    }
+    let mut protocol = Protocol::elbow_isometric(50.0, 1.0);
+    protocol.kind = ProtocolKind::Measured(good);
+    protocol.validate().unwrap();
+}
+
+/// A boundary-condition file whose samples span less time than gives a
+/// finite sampling rate is refused with its name, before the filter design.
+#[test]
+fn measured_boundary_file_with_a_vanishing_time_span_is_refused() {
+    let text = "time_s,elbow_flexion_deg,force_n\n0,90,10\n1e-309,90,10\n";
+    let e = MeasuredBoundary::parse(text, Path::new("tiny.csv"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("tiny.csv") && e.contains("sampling rate"), "{e}");
+}
+
+/// A dynamic range or an angle beyond a full turn is refused (a huge range
+/// would have built a maximum-torque table of ~1e299 poses), and so is a
+/// run of more steps than a history may hold (`MAX_STEPS`).
+#[test]
+fn huge_angles_and_step_counts_are_refused() {
+    for (from, to) in [(0.0, 1e300), (-1e308, 1e308), (0.0, 361.0)] {
+        let p = Protocol::elbow_dynamic(50.0, 10.0);
+        let p = Protocol {
+            kind: match p.kind {
+                ProtocolKind::Dynamic {
+                    velocity_deg_s,
+                    load_percent,
+                    loaded_phase,
+                    unloaded_torque_n_m,
+                    ..
+                } => ProtocolKind::Dynamic {
+                    from_deg: from,
+                    to_deg: to,
+                    velocity_deg_s,
+                    load_percent,
+                    loaded_phase,
+                    unloaded_torque_n_m,
+                },
+                other => other,
+            },
+            ..p
+        };
+        let e = p.validate().unwrap_err().to_string();
+        assert!(e.contains("range") && e.contains("360"), "{e}");
+    }
+    let e = Protocol::elbow_isometric(50.0, 10.0);
+    let e = Protocol {
+        kind: ProtocolKind::Isometric {
+            angle_deg: 1e9,
+            load_percent: 50.0,
+        },
+        ..e
+    }
+    .validate()
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("angle"), "{e}");
+
+    for duration_s in [1e18, 1e300] {
+        let config = SimConfig::elbow_isometric(50.0, duration_s);
+        let Err(e) = Simulation::new(config) else {
+            panic!("{duration_s} s: accepted")
+        };
+        let e = e.to_string();
+        assert!(e.contains("steps"), "{e}");
+    }
+    // The limit itself is a long trial, not a short one.
+    let long = SimConfig {
+        dt_s: 1.0,
+        ..SimConfig::elbow_isometric(50.0, 36_000.0)
+    };
+    assert_eq!(Simulation::new(long).unwrap().total_steps(), 36_001);
+}
+
+/// Onset closing and opening elements longer than the recording are
+/// refused by name (1e16 s used to wrap the padding length and panic).
+#[test]
+fn onset_elements_longer_than_the_signal_are_refused() {
+    let x: Vec<f64> = (0..2000).map(|i| (i as f64 * 0.3).sin()).collect();
+    let baseline = TimeRange {
+        from_s: 0.0,
+        to_s: 0.5,
+    };
+    for (params, name) in [
+        (
+            OnsetParams {
+                closing_s: 1e16,
+                ..OnsetParams::default()
+            },
+            "closing_s",
+        ),
+        (
+            OnsetParams {
+                min_burst_s: 3.0,
+                ..OnsetParams::default()
+            },
+            "min_burst_s",
+        ),
+    ] {
+        let e = detect_onsets(&x, 1000.0, baseline, 3.0, &params, "ch").unwrap_err();
+        assert!(
+            matches!(&e, EmgError::InvalidParameter { name: n, .. } if n == name),
+            "{e}"
+        );
+        let e = calibrate_j(
+            &x,
+            1000.0,
+            baseline,
+            &params,
+            &CalibrationParams::default(),
+            "ch",
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains(name), "{e}");
+    }
+}
+
+/// The calibration's bisection ends even with a tolerance below the float
+/// spacing (it used to loop for ever once `mid` stopped moving) and still
+/// finds the two contractions of a synthetic MVC recording.
+#[test]
+fn onset_calibration_ends_with_a_tolerance_below_float_spacing() {
+    let params = SynthParams {
+        seed: 3,
+        ..SynthParams::default()
+    };
+    let m = mvc_recording(&params, &MvcRecording::default()).unwrap();
+    let c = calibrate_j(
+        &m.samples,
+        m.rate_hz,
+        TimeRange {
+            from_s: 0.0,
+            to_s: 2.0,
+        },
+        &OnsetParams::default(),
+        &CalibrationParams {
+            tolerance: 1e-300,
+            ..CalibrationParams::default()
+        },
+        "synthetic",
+    )
+    .unwrap();
+    assert_eq!(c.detection.onsets_s().len(), 2);
+}
+
+/// Band edges and low-pass cut-offs that round to 0 Hz in the filter design
+/// (sci-rs asserts on them) are refused with the band, as is a notch whose
+/// harmonics would number in the billions.
+#[test]
+fn filter_edges_near_zero_and_endless_notches_are_refused() {
+    let e = design_band_pass(
+        &BandPass {
+            low_hz: 5e-324,
+            high_hz: 450.0,
+            order: 4,
+        },
+        1000.0,
+    )
+    .unwrap_err();
+    assert!(matches!(e, EmgError::BandAboveNyquist { .. }), "{e}");
+    let e = myofatigue::emg::filter::design_low_pass(1e-300, 2, 1000.0).unwrap_err();
+    assert!(matches!(e, EmgError::BandAboveNyquist { .. }), "{e}");
+    let e = myofatigue::emg::filter::design_low_pass(1.0, 2, f64::INFINITY).unwrap_err();
+    assert!(matches!(e, EmgError::BandAboveNyquist { .. }), "{e}");
+    let e = design_notches(
+        &Notch {
+            base_hz: 1e-9,
+            ..Notch::default()
+        },
+        450.0,
+        1000.0,
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("harmonics"), "{e}");
+    // The power-line case still builds its seven sections.
+    assert_eq!(
+        design_notches(&Notch::default(), 450.0, 1000.0)
+            .unwrap()
+            .len(),
+        7
+    );
+}
+
+/// An angle channel whose low-passed values overflow is refused by the
+/// steady-angle rule, naming the channel.
+#[test]
+fn steady_angle_rule_refuses_an_overflowing_angle() {
+    let samples: Vec<f64> = (0..3000)
+        .map(|i| if i % 2 == 0 { 1.7e308 } else { -1.7e308 })
+        .collect();
+    let angle = Channel::new("elbow angle", 1000.0, samples);
+    let e = by_steady_angle(&angle, &SteadyAngleRule::default()).unwrap_err();
+    assert!(e.to_string().contains("elbow angle"), "{e}");
+}
+
+/// Motion onsets with rest and smoothing lengths far beyond the recording
+/// give the same answer as lengths equal to it (the index arithmetic used
+/// to overflow: a panic in debug builds, wrapped arithmetic in release).
+#[test]
+fn motion_onsets_with_huge_lengths_match_whole_signal_lengths() {
+    let angle: Vec<f64> = (0..4000)
+        .map(|i| 60.0 * (i as f64 / 1000.0 * std::f64::consts::PI).sin())
+        .collect();
+    let huge = MotionOnsetParams {
+        min_rest_s: 1e300,
+        smoothing_s: 1e300,
+        ..MotionOnsetParams::default()
+    };
+    let whole = MotionOnsetParams {
+        min_rest_s: 4.001,
+        smoothing_s: 8.0,
+        ..MotionOnsetParams::default()
+    };
+    assert_eq!(
+        motion_onsets(&angle, 1000.0, &huge).unwrap(),
+        motion_onsets(&angle, 1000.0, &whole).unwrap()
+    );
+}
+
+/// Synthetic signals: a profile of more samples than a recording may hold
+/// and motor units firing faster than the sampling rate are refused.
+#[test]
+fn synthetic_signals_refuse_endless_sizes() {
+    let c = Contraction {
+        start_s: 0.0,
+        duration_s: 1.0,
+        level: 0.5,
+        ramp_s: 0.1,
+    };
+    let e = excitation_profile(1e300, 1000.0, &[c]).unwrap_err();
+    assert!(e.to_string().contains("samples"), "{e}");
+    let mut params = SynthParams::default();
+    params.pool.max_rate_hz = 10.0 * params.rate_hz;
+    let e = synthesize(&params, &[0.5; 100]).unwrap_err();
+    assert!(e.to_string().contains("max_rate_hz"), "{e}");
+}
+
+/// A C3D parameter whose dimensions multiply past the address space is an
+/// error naming the file (the product used to overflow: a panic in debug
+/// builds; release builds wrapped it and failed later by luck).
+#[test]
+fn c3d_parameter_dimensions_that_overflow_are_an_error() {
+    let src = Path::new("../shared/data/c3d/gait_emg_2000hz.c3d");
+    if !src.exists() {
+        eprintln!("../shared/data is absent; skipping");
+        return;
+    }
+    let mut bytes = std::fs::read(src).unwrap();
+    // The parameter section starts at the block the header's first byte
+    // names; records follow its 4-byte header: name length, id, name,
+    // offset to the next record (i16), then for a parameter (id > 0)
+    // type, number of dimensions and the dimensions.
+    let start = (bytes[0] as usize - 1) * 512;
+    let mut at = start + 4;
+    let body = loop {
+        let name_len = (bytes[at] as i8).unsigned_abs() as usize;
+        let id = bytes[at + 1] as i8;
+        let offset_at = at + 2 + name_len;
+        let next = i16::from_le_bytes([bytes[offset_at], bytes[offset_at + 1]]);
+        if id > 0 {
+            break offset_at + 2;
+        }
+        assert!(next > 0, "no parameter record found");
+        at = offset_at + next as usize;
+    };
+    bytes[body] = 4;
+    bytes[body + 1] = 9;
+    for d in 0..9 {
+        bytes[body + 2 + d] = 255;
+    }
+    let path = scratch("overflowing-dims.c3d");
+    std::fs::write(&path, &bytes).unwrap();
+    let e = read_recording(&path, &ReadOptions::default()).unwrap_err();
+    assert!(
+        matches!(&e, EmgError::C3dFormat { path: p, .. } if p == &path),
+        "{e}"
+    );
+}
+
+/// XML model files nested deeper than `MAX_XML_DEPTH` are refused with
+/// file and line before the importers walk them (a hostile file could
+/// otherwise exhaust the stack), and an OpenSim coupler that couples a
+/// coordinate to itself is an error naming it.
+#[test]
+fn deeply_nested_xml_and_self_couplings_are_refused() {
+    let depth = 300;
+    let mut text = String::from("<mujoco model=\"deep\">\n<worldbody>\n");
+    for k in 0..depth {
+        text.push_str(&format!("<body name=\"b{k}\">\n"));
+    }
+    for _ in 0..depth {
+        text.push_str("</body>\n");
+    }
+    text.push_str("</worldbody>\n</mujoco>\n");
+    let Err(e) = import_mjcf_text(&text, Path::new("deep.xml"), &ImportOptions::default()) else {
+        panic!("deep.xml accepted")
+    };
+    match &e {
+        ModelError::Syntax {
+            file,
+            line,
+            message,
+        } => {
+            assert_eq!(file, "deep.xml");
+            assert!(message.contains("nested"), "{message}");
+            assert!(*line > 250, "line {line}");
+        }
+        other => panic!("{other}"),
+    }
+
+    let osim = std::fs::read_to_string("tests/fixtures/osim_features.osim").unwrap();
+    let selfish = osim.replace(
+        "<independent_coordinate_names>ankle_angle</independent_coordinate_names>",
+        "<independent_coordinate_names>mtp_angle</independent_coordinate_names>",
+    );
+    assert_ne!(selfish, osim);
+    let Err(e) = import_osim_text(
+        &selfish,
+        Path::new("selfish.osim"),
+        &ImportOptions::default(),
+    ) else {
+        panic!("selfish.osim accepted")
+    };
+    let e = e.to_string();
+    assert!(e.contains("mtp_angle") && e.contains("itself"), "{e}");
+}
