@@ -102,7 +102,8 @@ fn write(path: &Path, text: &str) {
 
 /// Truncated JSON, a JSON file of another kind, a history of another model
 /// and a missing file are each refused with an error that names the file
-/// (and the line for malformed JSON); the workbench keeps its session and
+/// (and the line for malformed JSON), as is a measured protocol whose
+/// series are shorter than its times; the workbench keeps its session and
 /// shows the error.
 #[test]
 fn a_bad_session_file_changes_nothing_and_says_why() {
@@ -127,14 +128,29 @@ fn a_bad_session_file_changes_nothing_and_says_why() {
         .expect("activity array")
         .pop();
     write(&short_record, &v.to_string());
+    // A measured protocol whose angle series is shorter than its times:
+    // the first step would have sampled past its end.
+    let short_boundary = dir.join("short_boundary.json");
+    let mut v: serde_json::Value = serde_json::from_str(&text).expect("json");
+    v["config"]["protocol"]["kind"] = serde_json::json!({
+        "type": "measured",
+        "source": "bc.csv",
+        "coordinates": ["elbow_flexion"],
+        "times_s": [0.0, 1.0],
+        "angles_rad": [[1.5]],
+        "force_n": [10.0, 10.0],
+    });
+    v["history"]["records"] = serde_json::json!([]);
+    write(&short_boundary, &v.to_string());
     let missing = dir.join("missing.json");
 
     let before = wb.session();
-    let cases: [(&Path, &str); 5] = [
+    let cases: [(&Path, &str); 6] = [
         (&truncated, "line 1, column"),
         (&other_kind, "not a myofatigue session"),
         (&renamed, "muscles differ"),
         (&short_record, "record 3 (fatigued run)"),
+        (&short_boundary, "1 samples for 2 times"),
         (&missing, "cannot read"),
     ];
     for (path, expected) in cases {
