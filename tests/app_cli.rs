@@ -56,8 +56,9 @@ fn snapshot_writes_the_workbench_as_a_png() {
 }
 
 /// `snapshot --session` restores a saved session; a broken session file,
-/// an unknown muscle and a missing output folder are errors that say what
-/// is wrong, with a failing exit status and no PNG written.
+/// an unknown muscle to select or plot, an EMG file that cannot be read, a
+/// size beyond 16384 pixels and a missing output folder are errors that say
+/// what is wrong, with a failing exit status and no PNG written.
 #[test]
 fn snapshot_refuses_bad_input_clearly() {
     let dir = temp_dir("bad");
@@ -71,6 +72,21 @@ fn snapshot_refuses_bad_input_clearly() {
         ),
         (vec!["--select".into(), "NOPE".into()], "no muscle 'NOPE'"),
         (vec!["--size".into(), "12x9".into()], "--size 12x9"),
+        (
+            vec!["--size".into(), "1280x72000000".into()],
+            "--size 1280x72000000",
+        ),
+        (
+            vec!["--plot".into(), "BIClong,NOPE".into()],
+            "no muscle 'NOPE'",
+        ),
+        (
+            vec![
+                "--emg".into(),
+                dir.join("missing.c3d").display().to_string(),
+            ],
+            "missing.c3d",
+        ),
     ];
     for (args, expected) in cases {
         let result = bin()

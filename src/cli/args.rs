@@ -64,22 +64,29 @@ pub fn parse_criterion(text: &str) -> Result<Criterion> {
     bail!("unknown criterion '{text}' (poly:P with P > 1, or minmax)")
 }
 
-/// `WIDTHxHEIGHT`
-#[allow(dead_code)]
-pub fn parse_size(text: &str) -> Result<(u32, u32)> {
+/// Largest image side the `render` and `snapshot` commands accept: what
+/// every desktop adapter can hold in one texture (the device's own limit is
+/// checked again when the image is made).
+pub const MAX_IMAGE_SIDE: u32 = 16384;
+
+/// Parses `--size WIDTHxHEIGHT`, each side in `min..=MAX_IMAGE_SIDE`.
+pub fn parse_size(text: &str, min: [u32; 2], example: &str) -> Result<[u32; 2]> {
     let (w, h) = text
         .split_once(['x', 'X'])
-        .with_context(|| format!("size '{text}' is not WIDTHxHEIGHT"))?;
+        .with_context(|| format!("--size {text}: expected WIDTHxHEIGHT, e.g. {example}"))?;
     let w: u32 = w
         .trim()
         .parse()
-        .with_context(|| format!("size '{text}': bad width"))?;
+        .with_context(|| format!("--size {text}: bad width"))?;
     let h: u32 = h
         .trim()
         .parse()
-        .with_context(|| format!("size '{text}': bad height"))?;
-    if w == 0 || h == 0 || w > 16384 || h > 16384 {
-        bail!("size '{text}' must lie between 1x1 and 16384x16384");
+        .with_context(|| format!("--size {text}: bad height"))?;
+    let [min_w, min_h] = min;
+    if w < min_w || h < min_h || w > MAX_IMAGE_SIDE || h > MAX_IMAGE_SIDE {
+        bail!(
+            "--size {text}: width and height must lie between {min_w}x{min_h} and {MAX_IMAGE_SIDE}x{MAX_IMAGE_SIDE}"
+        );
     }
-    Ok((w, h))
+    Ok([w, h])
 }

@@ -62,25 +62,6 @@ pub struct Args {
     pub out: PathBuf,
 }
 
-/// Parses `WIDTHxHEIGHT`.
-fn parse_size(text: &str) -> Result<(u32, u32)> {
-    let (w, h) = text
-        .split_once(['x', 'X'])
-        .with_context(|| format!("--size {text}: expected WIDTHxHEIGHT, e.g. 1280x720"))?;
-    let w: u32 = w
-        .trim()
-        .parse()
-        .with_context(|| format!("--size {text}: bad width"))?;
-    let h: u32 = h
-        .trim()
-        .parse()
-        .with_context(|| format!("--size {text}: bad height"))?;
-    if w == 0 || h == 0 {
-        bail!("--size {text}: width and height must be positive");
-    }
-    Ok((w, h))
-}
-
 /// Parses `NAME=NUMBER`.
 fn parse_pair(option: &str, text: &str) -> Result<(String, f64)> {
     let (name, value) = text
@@ -118,7 +99,7 @@ fn default_load_activities(model: &Model, q: &[f64], config: &SimConfig) -> Resu
 
 /// Runs the subcommand.
 pub fn run(args: Args) -> Result<()> {
-    let (width, height) = parse_size(&args.size)?;
+    let [width, height] = super::args::parse_size(&args.size, [1, 1], "1280x720")?;
     if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
         if !dir.is_dir() {
             bail!(
@@ -233,13 +214,14 @@ pub fn run(args: Args) -> Result<()> {
 mod tests {
     use super::*;
 
-    /// Sizes parse as WIDTHxHEIGHT and zero or malformed sizes are errors.
+    /// Sizes parse as WIDTHxHEIGHT; zero, oversized or malformed sizes are errors.
     #[test]
     fn sizes_parse_and_bad_sizes_are_errors() {
-        assert_eq!(parse_size("1280x720").ok(), Some((1280, 720)));
-        assert_eq!(parse_size("320X240").ok(), Some((320, 240)));
-        for bad in ["1280", "0x10", "ax3", "10x-2"] {
-            assert!(parse_size(bad).is_err(), "{bad}");
+        let parse = |t: &str| super::super::args::parse_size(t, [1, 1], "1280x720");
+        assert_eq!(parse("1280x720").ok(), Some([1280, 720]));
+        assert_eq!(parse("320X240").ok(), Some([320, 240]));
+        for bad in ["1280", "0x10", "ax3", "10x-2", "1280x72000000", "16385x10"] {
+            assert!(parse(bad).is_err(), "{bad}");
         }
     }
 

@@ -78,29 +78,11 @@ pub struct Args {
     pub out: PathBuf,
 }
 
-/// Parses `WIDTHxHEIGHT`.
-fn parse_size(text: &str) -> Result<[u32; 2]> {
-    let (w, h) = text
-        .split_once(['x', 'X'])
-        .with_context(|| format!("--size {text}: expected WIDTHxHEIGHT, e.g. 1600x1000"))?;
-    let w: u32 = w
-        .trim()
-        .parse()
-        .with_context(|| format!("--size {text}: bad width"))?;
-    let h: u32 = h
-        .trim()
-        .parse()
-        .with_context(|| format!("--size {text}: bad height"))?;
-    if w < 200 || h < 150 {
-        bail!("--size {text}: the workbench needs at least 200x150 pixels");
-    }
-    Ok([w, h])
-}
-
 /// Runs the subcommand.
 pub fn run(args: Args) -> Result<()> {
     let started = Instant::now();
-    let size = parse_size(&args.size)?;
+    // The workbench needs at least 200x150 pixels to lay out its panels.
+    let size = super::args::parse_size(&args.size, [200, 150], "1600x1000")?;
     if !(args.time.is_finite() && args.time >= 0.0) {
         bail!(
             "--time {}: must be a non-negative number of seconds",
@@ -133,7 +115,9 @@ pub fn run(args: Args) -> Result<()> {
     };
     // Records sit at k * dt; show the one at --time (or the protocol's end).
     let dt = wb.simulation().dt_s();
-    let wanted = (args.time / dt).round() as usize + 1;
+    // Records beyond the protocol's end are never made (at most MAX_STEPS).
+    let last_record = wb.simulation().total_steps().saturating_sub(1);
+    let wanted = (args.time / dt).round().min(last_record as f64) as usize + 1;
     let have = wb.history().len();
     if wanted > have {
         wb.step_now(wanted - have)
@@ -146,6 +130,13 @@ pub fn run(args: Args) -> Result<()> {
         if !wb.select_muscle_by_name(name) {
             bail!("--select: the model has no muscle '{name}'");
         }
+    }
+    if let Some(name) = args
+        .plot
+        .iter()
+        .find(|n| wb.history().muscle_index(n).is_none())
+    {
+        bail!("--plot: the model has no muscle '{name}'");
     }
     {
         let view = wb.view_mut();
@@ -174,6 +165,9 @@ pub fn run(args: Args) -> Result<()> {
     }
     if let Some(path) = &args.emg {
         wb.open_emg(path, args.emg_rate);
+        if let Some(e) = wb.emg_state().error.clone() {
+            bail!("--emg {}: {e}", path.display());
+        }
     }
     let mut ui = HeadlessUi::new(size, args.scale).context("setting up headless rendering")?;
     ui.attach(&mut wb);
