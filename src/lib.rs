@@ -5,6 +5,7 @@
 //! Nothing in these numeric layers knows about GPU or UI types.
 
 pub mod app;
+pub mod atomic;
 pub mod dynamics;
 pub mod emg;
 pub mod fatigue;

@@ -102,9 +102,9 @@ fn write(path: &Path, text: &str) {
 
 /// Truncated JSON, a JSON file of another kind, a history of another model
 /// and a missing file are each refused with an error that names the file
-/// (and the line for malformed JSON), as is a measured protocol whose
-/// series are shorter than its times; the workbench keeps its session and
-/// shows the error.
+/// (and the line for malformed JSON), as are a measured protocol whose
+/// series are shorter than its times and a camera behind its target; the
+/// workbench keeps its session and shows the error.
 #[test]
 fn a_bad_session_file_changes_nothing_and_says_why() {
     let dir = temp_dir("bad");
@@ -142,15 +142,25 @@ fn a_bad_session_file_changes_nothing_and_says_why() {
     });
     v["history"]["records"] = serde_json::json!([]);
     write(&short_boundary, &v.to_string());
+    let bad_camera = dir.join("bad_camera.json");
+    let mut v: serde_json::Value = serde_json::from_str(&text).expect("json");
+    v["view"]["camera"] = serde_json::json!({
+        "target": [0.0, 0.0, 0.0],
+        "distance_m": -2.0,
+        "yaw_rad": 0.0,
+        "pitch_rad": 0.0,
+    });
+    write(&bad_camera, &v.to_string());
     let missing = dir.join("missing.json");
 
     let before = wb.session();
-    let cases: [(&Path, &str); 6] = [
+    let cases: [(&Path, &str); 7] = [
         (&truncated, "line 1, column"),
         (&other_kind, "not a myofatigue session"),
         (&renamed, "muscles differ"),
         (&short_record, "record 3 (fatigued run)"),
         (&short_boundary, "1 samples for 2 times"),
+        (&bad_camera, "view.camera"),
         (&missing, "cannot read"),
     ];
     for (path, expected) in cases {
@@ -170,5 +180,29 @@ fn a_bad_session_file_changes_nothing_and_says_why() {
         Session::load(&truncated),
         Err(SessionError::Json { line: 1, .. })
     ));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Changing the set-up drops a comparison of the old one (its runs would
+/// go on showing another task), and "Export" picks JSON for `.JSON` too.
+#[test]
+fn a_new_set_up_drops_the_old_comparison_and_export_reads_the_extension_in_any_case() {
+    let dir = temp_dir("compare");
+    let mut wb = stepped_workbench();
+    wb.compare_now(20).expect("compare");
+    assert!(!wb.compare_state().runs.is_empty());
+    wb.apply_config(SimConfig::elbow_isometric(55.0, 2.0))
+        .expect("new set-up");
+    assert!(wb.compare_state().runs.is_empty());
+    assert!(wb.compare_state().error.is_none());
+
+    let upper = dir.join("history.JSON");
+    wb.export_history(&upper).expect("export");
+    let text = std::fs::read_to_string(&upper).expect("read");
+    assert!(
+        serde_json::from_str::<serde_json::Value>(&text).is_ok(),
+        "not JSON: {}",
+        &text[..text.len().min(80)]
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }

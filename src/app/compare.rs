@@ -87,6 +87,12 @@ impl CompareState {
         self.runs.iter().all(|r| self.run_done(r))
     }
 
+    /// Whether a comparison is under way: runs exist, are not all done,
+    /// and none failed (a failed one waits for the next comparison).
+    pub fn is_working(&self) -> bool {
+        !self.runs.is_empty() && self.error.is_none() && !self.is_done()
+    }
+
     /// Fraction of all steps taken, 0..1.
     pub fn progress(&self) -> f64 {
         let (done, total) = self.runs.iter().fold((0, 0), |(d, t), r| {
@@ -173,7 +179,7 @@ pub fn compare_ui(
                 state.error = Some(format!("{e}"));
             }
         }
-        if !state.runs.is_empty() && !state.is_done() {
+        if state.is_working() {
             ui.add(
                 egui::ProgressBar::new(state.progress() as f32)
                     .desired_width(160.0)

@@ -117,17 +117,12 @@ impl FramePainter {
             let Some(pane) = self.panes.get_mut(req.slot) else {
                 continue;
             };
-            let [w, h] = req.size_px;
-            let max = device.limits().max_texture_dimension_2d;
-            if w == 0 || h == 0 || w > max || h > max {
-                return Err(RenderError::Size {
-                    width: w,
-                    height: h,
-                    max,
-                });
-            }
+            // A pane wider than the device's largest texture (a window
+            // across several monitors) is drawn at that size and shown
+            // stretched, rather than not at all.
+            let [w, h] = fit_texture_size(req.size_px, device.limits().max_texture_dimension_2d);
             if pane.texture.width() != w || pane.texture.height() != h {
-                pane.texture = pane_texture(device, req.size_px);
+                pane.texture = pane_texture(device, [w, h]);
                 self.egui.update_egui_texture_from_wgpu_texture(
                     device,
                     &view_of(&pane.texture),
@@ -245,5 +240,34 @@ impl FramePainter {
             self.egui.free_texture(id);
         }
         Ok(())
+    }
+}
+
+/// `size` scaled down, keeping its aspect, so that neither side exceeds
+/// `max` (and neither is 0).
+pub fn fit_texture_size(size: [u32; 2], max: u32) -> [u32; 2] {
+    let [w, h] = size.map(|v| v.max(1));
+    let max = max.max(1);
+    let largest = w.max(h);
+    if largest <= max {
+        return [w, h];
+    }
+    let scale = f64::from(max) / f64::from(largest);
+    [w, h].map(|v| ((f64::from(v) * scale).floor() as u32).clamp(1, max))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::fit_texture_size;
+
+    /// Sizes within the limit stay; larger ones shrink to it keeping their
+    /// aspect; a zero side becomes 1.
+    #[test]
+    fn texture_sizes_fit_the_device_limit() {
+        assert_eq!(fit_texture_size([1600, 1000], 8192), [1600, 1000]);
+        assert_eq!(fit_texture_size([16384, 4096], 8192), [8192, 2048]);
+        assert_eq!(fit_texture_size([3000, 9000], 4500), [1500, 4500]);
+        assert_eq!(fit_texture_size([0, 10], 8192), [1, 10]);
+        assert_eq!(fit_texture_size([100_000, 1], 8192), [8192, 1]);
     }
 }

@@ -249,6 +249,8 @@ impl HeadlessUi {
         if let Some(req) = wb.take_screenshot_request() {
             let result = match req.kind {
                 ScreenshotKind::WholeUi => self.image(),
+                // No pane drawn this frame: the texture is an old picture.
+                ScreenshotKind::Viewport if requests.is_empty() => Err(RenderError::ViewportHidden),
                 ScreenshotKind::Viewport => self.viewport_image(),
             }
             .and_then(|img| crate::render::write_png_atomic(&img, &req.path));

@@ -271,10 +271,7 @@ impl Workbench {
         let ctx = ui.ctx().clone();
         shortcuts(self, &ctx);
         self.advance_frame();
-        if self.playback.running
-            || self.playback.pending_steps > 0
-            || (!self.compare.runs.is_empty() && !self.compare.is_done())
-        {
+        if self.playback.running || self.playback.pending_steps > 0 || self.compare.is_working() {
             ctx.request_repaint();
         }
         let size = ctx.content_rect().size();

@@ -156,6 +156,20 @@ impl Session {
         // Parse from the text, not the Value: serde_json's Value holds
         // numbers exactly too, but the text path reports line and column.
         let session: Session = serde_json::from_str(text).map_err(json_err)?;
+        if let Some(c) = &session.view.camera {
+            let finite = c.target.iter().all(|v| v.is_finite())
+                && c.yaw_rad.is_finite()
+                && c.pitch_rad.is_finite();
+            if !(finite && c.distance_m.is_finite() && c.distance_m > 0.0) {
+                return Err(SessionError::Format {
+                    path: path.to_path_buf(),
+                    message: format!(
+                        "view.camera: the target and angles must be finite and the distance positive (distance {} m)",
+                        c.distance_m
+                    ),
+                });
+            }
+        }
         let sim =
             Simulation::new(session.config.clone()).map_err(|source| SessionError::Setup {
                 path: path.to_path_buf(),

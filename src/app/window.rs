@@ -36,6 +36,9 @@ pub enum WindowError {
     /// The set-up does not build a simulation.
     #[error(transparent)]
     Sim(#[from] SimError),
+    /// The window's surface was lost and could not be made again.
+    #[error("the window's drawing surface was lost: {0}")]
+    Surface(String),
     /// The smoke test did not complete.
     #[error("smoke test: {0}")]
     SmokeTest(String),
@@ -211,8 +214,14 @@ impl App {
         r.egui
             .handle_platform_output(&r.window, output.platform_output.clone());
         let requests = self.wb.viewport.take_requests();
-        r.painter
-            .render_panes(&r.gpu.device, &r.gpu.queue, &requests)?;
+        // A failed 3D view is reported and the rest of the window goes on,
+        // so the session can still be saved.
+        if let Err(e) = r
+            .painter
+            .render_panes(&r.gpu.device, &r.gpu.queue, &requests)
+        {
+            self.wb.error(format!("3D view: {e}"));
+        }
         self.frames += 1;
         // The smoke test's screenshot: once the steps are done and the
         // layout has settled for a few frames.
@@ -253,7 +262,17 @@ impl App {
         let frame = match r.surface.get_current_texture() {
             wgpu::CurrentSurfaceTexture::Success(t)
             | wgpu::CurrentSurfaceTexture::Suboptimal(t) => Some(t),
-            wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
+            wgpu::CurrentSurfaceTexture::Outdated => {
+                r.surface.configure(&r.gpu.device, &r.surface_config);
+                None
+            }
+            // A lost surface cannot be configured again: make a new one.
+            wgpu::CurrentSurfaceTexture::Lost => {
+                r.surface = r
+                    .gpu
+                    .instance
+                    .create_surface(Arc::clone(&r.window))
+                    .map_err(|e| WindowError::Surface(e.to_string()))?;
                 r.surface.configure(&r.gpu.device, &r.surface_config);
                 None
             }
@@ -283,6 +302,8 @@ impl App {
         if let Some(req) = shot {
             let img = match (&capture, req.kind) {
                 (Some(t), _) => read_texture(&r.gpu.device, &r.gpu.queue, t),
+                // No pane drawn this frame: the texture is an old picture.
+                (None, _) if requests.is_empty() => Err(RenderError::ViewportHidden),
                 (None, _) => r.painter.pane_image(&r.gpu.device, &r.gpu.queue, 0),
             };
             let img = match (img, smoke_shot.is_some()) {
@@ -331,7 +352,20 @@ impl App {
         Ok(())
     }
 
+    /// Ends the window on an error it cannot go on from, first saving the
+    /// session (when there is one to lose) to a recovery file it names.
     fn fail(&mut self, event_loop: &ActiveEventLoop, e: WindowError) {
+        if self.running.is_some() && self.wb.history().len() > 1 {
+            let path = std::env::temp_dir()
+                .join(format!("myofatigue-recovery-{}.json", std::process::id()));
+            match self.wb.session().save(&path) {
+                Ok(()) => eprintln!(
+                    "myofatigue: the session was saved to {} (File > Load session opens it)",
+                    path.display()
+                ),
+                Err(err) => eprintln!("myofatigue: the session could not be saved: {err}"),
+            }
+        }
         self.error = Some(e);
         event_loop.exit();
     }
@@ -356,8 +390,9 @@ impl ApplicationHandler for App {
         match event {
             WindowEvent::CloseRequested => event_loop.exit(),
             WindowEvent::Resized(size) => {
-                r.surface_config.width = size.width.max(1);
-                r.surface_config.height = size.height.max(1);
+                let max = r.gpu.device.limits().max_texture_dimension_2d;
+                r.surface_config.width = size.width.clamp(1, max);
+                r.surface_config.height = size.height.clamp(1, max);
                 r.surface.configure(&r.gpu.device, &r.surface_config);
                 r.window.request_redraw();
             }

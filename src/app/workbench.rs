@@ -352,6 +352,14 @@ impl Workbench {
         self.playback.pending_steps = 0;
         self.view.scrub_time_s = None;
         self.generation += 1;
+        // A comparison of the old set-up would go on showing (and stepping)
+        // runs of a task that is no longer the one on screen.
+        if !self.compare.runs.is_empty() {
+            self.compare = CompareState {
+                muscle: self.compare.muscle.take(),
+                ..CompareState::default()
+            };
+        }
         let names = &self.sim.history().muscle_names;
         self.selected = self
             .view
@@ -431,7 +439,10 @@ impl Workbench {
 
     /// Writes the shown history as CSV (`.csv`) or JSON (`.json`).
     pub fn export_history(&mut self, path: &Path) -> Result<(), SimError> {
-        let result = if path.extension().is_some_and(|e| e == "json") {
+        let result = if path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("json"))
+        {
             write_json(self.history(), path)
         } else {
             write_csv(self.history(), path)

@@ -5,7 +5,7 @@ pub mod fit_rate;
 pub mod info;
 pub mod onsets;
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use anyhow::Context;
 use clap::Subcommand;
@@ -73,23 +73,8 @@ pub fn read(path: &Path, args: &ReadArgs) -> anyhow::Result<Recording> {
     read_recording(path, &args.options()).with_context(|| "reading a recording".to_string())
 }
 
-/// Writes `contents` to `path` atomically: a temporary file in the same
-/// folder, then a rename over the target.
+/// Writes `contents` to `path` atomically ([`myofatigue::atomic`]).
 pub fn write_atomically(path: &Path, contents: &[u8]) -> anyhow::Result<()> {
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or_else(|| Path::new("."));
-    let name = path
-        .file_name()
-        .with_context(|| format!("{} names no file", path.display()))?;
-    let mut tmp_name = std::ffi::OsString::from(".");
-    tmp_name.push(name);
-    tmp_name.push(format!(".tmp-{}", std::process::id()));
-    let tmp: PathBuf = dir.join(tmp_name);
-    std::fs::write(&tmp, contents).with_context(|| format!("writing {}", tmp.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| {
-        let _ = std::fs::remove_file(&tmp);
-        format!("renaming {} to {}", tmp.display(), path.display())
-    })
+    myofatigue::atomic::write_bytes_atomically(path, contents)
+        .with_context(|| format!("writing {}", path.display()))
 }

@@ -294,7 +294,6 @@ pub(super) struct RawLoad {
     pub frame: LoadFrame,
 }
 
-/// Read and validate a model file.
 /// 1-based line of byte `offset` in `text` (clamped to its end); counts
 /// bytes, so an offset inside a multi-byte character cannot panic.
 pub(crate) fn line_at(text: &str, offset: usize) -> usize {
@@ -306,6 +305,7 @@ pub(crate) fn line_at(text: &str, offset: usize) -> usize {
         + 1
 }
 
+/// Read and validate a model file.
 pub fn load_model_file(path: &Path) -> Result<Model, ModelError> {
     let text = std::fs::read_to_string(path).map_err(|source| ModelError::Io {
         path: path.to_path_buf(),

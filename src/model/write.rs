@@ -380,7 +380,8 @@ fn segment_name(model: &Model, i: usize) -> &str {
 }
 
 /// Write the model to `path` atomically (a temporary file in the same
-/// folder, then a rename), mesh paths relative to the file's folder.
+/// folder, then a rename), mesh paths relative to the file's folder; text
+/// that would not read back as a model is an error and replaces nothing.
 pub fn write_model_file(model: &Model, path: &Path, header: &[String]) -> Result<(), ModelError> {
     let dir = path
         .parent()
@@ -398,14 +399,7 @@ pub fn write_model_file(model: &Model, path: &Path, header: &[String]) -> Result
         path: path.to_path_buf(),
         source,
     };
-    let file_name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "model.toml".into());
-    let tmp = dir.join(format!(".{file_name}.tmp{}", std::process::id()));
-    std::fs::write(&tmp, text).map_err(io)?;
-    std::fs::rename(&tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        io(e)
-    })
+    // The text must read back as a model before it replaces anything.
+    super::parse_model(&text, &path.display().to_string())?;
+    crate::atomic::write_bytes_atomically(path, text.as_bytes()).map_err(io)
 }

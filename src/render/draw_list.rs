@@ -209,24 +209,37 @@ impl DrawList {
     }
 }
 
+/// Most grid lines on each side of the centre, per direction.
+const MAX_GRID_HALF_LINES: i32 = 100;
+/// Most pieces one grid line is split into for its fade.
+const GRID_PIECES_PER_LINE: i32 = 40;
+
 /// Lines of a grid, split into short pieces whose alpha fades towards the
 /// rim so the grid has no hard edge; every `major_every`-th line is
 /// stronger.
 pub fn grid_lines(grid: &Grid) -> Vec<LineVertex> {
     let mut out = Vec::new();
-    let spacing = grid.spacing_m;
+    let mut spacing = grid.spacing_m;
     let half = 0.5 * grid.size_m;
     if !(spacing.is_finite() && spacing > 0.0 && half.is_finite() && half > 0.0) {
         return out;
     }
-    let n = (half / spacing).floor() as i32;
-    if n > 2000 {
-        log::warn!("grid of {} lines skipped", 2 * n + 1);
-        return out;
+    // A grid far larger than its spacing (a model in millimetres) is drawn
+    // coarser: each step makes the major lines the minor ones, until at most
+    // MAX_GRID_HALF_LINES lines lie on each side of the centre.
+    let coarsen = if grid.major_every > 1 {
+        grid.major_every as f32
+    } else {
+        10.0
+    };
+    while half / spacing > MAX_GRID_HALF_LINES as f32 {
+        spacing *= coarsen;
     }
+    let n = (half / spacing).floor() as i32;
     let base = srgb_to_linear(grid.color);
     let c = grid.center;
-    let pieces = (2 * n).max(1);
+    // Enough pieces per line for a smooth fade, not one per crossing.
+    let pieces = (2 * n).clamp(1, GRID_PIECES_PER_LINE);
     for i in -n..=n {
         let major = grid.major_every > 0 && i.rem_euclid(grid.major_every as i32) == 0;
         let strength = if major { 1.8 } else { 1.0 };
@@ -363,6 +376,24 @@ mod tests {
         let c = srgb_to_linear([0.5, 0.0, 1.0, 0.3]);
         assert!((c[0] - 0.21404).abs() < 1e-4);
         assert_eq!((c[1], c[2], c[3]), (0.0, 1.0, 0.3));
+    }
+
+    /// A grid thousands of times its spacing (a model in millimetres) is
+    /// drawn coarser, with at most 201 lines each way and 40 pieces a line,
+    /// instead of hundreds of millions of vertices; the default grid keeps
+    /// all of its 21 lines each way.
+    #[test]
+    fn huge_grids_are_drawn_coarser_and_stay_small() {
+        let huge = Grid {
+            size_m: 800.0,
+            spacing_m: 0.1,
+            ..Grid::default()
+        };
+        let lines = grid_lines(&huge);
+        assert!(!lines.is_empty());
+        assert!(lines.len() <= 201 * 2 * 40 * 2, "{}", lines.len());
+        let default = grid_lines(&Grid::default());
+        assert_eq!(default.len(), 21 * 2 * 20 * 2);
     }
 
     /// Grid lines fade to transparent at the rim and stay in the grid plane.

@@ -56,6 +56,9 @@ pub enum RenderError {
     /// Reading a frame back failed.
     #[error("reading the frame back failed: {0}")]
     Readback(String),
+    /// A picture of the 3D view was asked for while the view shows none.
+    #[error("the 3D view is not shown (nothing recorded yet, or the window is too small)")]
+    ViewportHidden,
     /// The frame size is zero or beyond the adapter's texture limit.
     #[error("frame size {width}x{height} is not possible (each side 1..={max} pixels)")]
     Size {

@@ -205,35 +205,17 @@ pub fn render_to_png(
 /// Writes an image as PNG through a temporary file in the same folder and
 /// a rename, so readers never see a half-written file.
 pub fn write_png_atomic(img: &RgbaImage, path: &Path) -> Result<(), RenderError> {
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "frame.png".into());
-    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
-    let io_err = |source| RenderError::Io {
+    // Encoded in memory first: the PNG encoder needs a seekable writer.
+    let mut png = std::io::Cursor::new(Vec::new());
+    img.write_to(&mut png, image::ImageFormat::Png)
+        .map_err(|source| RenderError::Png {
+            path: path.to_path_buf(),
+            source,
+        })?;
+    crate::atomic::write_bytes_atomically(path, png.get_ref()).map_err(|source| RenderError::Io {
         path: path.to_path_buf(),
         source,
-    };
-    let result = (|| {
-        let file = std::fs::File::create(&tmp).map_err(io_err)?;
-        let mut w = std::io::BufWriter::new(file);
-        img.write_to(&mut w, image::ImageFormat::Png)
-            .map_err(|source| RenderError::Png {
-                path: path.to_path_buf(),
-                source,
-            })?;
-        let file = w.into_inner().map_err(|e| io_err(e.into_error()))?;
-        file.sync_all().map_err(io_err)?;
-        std::fs::rename(&tmp, path).map_err(io_err)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
+    })
 }
 
 /// Reads a 2D colour texture back as an RGBA image: 8-bit RGBA or BGRA
@@ -307,7 +289,7 @@ pub fn read_texture(
     rx.recv()
         .map_err(|e| RenderError::Readback(e.to_string()))?
         .map_err(|e| RenderError::Readback(e.to_string()))?;
-    let mut pixels = Vec::with_capacity((unpadded * height) as usize);
+    let mut pixels = Vec::with_capacity(unpadded as usize * height as usize);
     {
         let data = slice
             .get_mapped_range()

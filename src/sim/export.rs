@@ -7,37 +7,15 @@ use super::history::History;
 use std::io::Write;
 use std::path::Path;
 
-/// Write `bytes` to `path` through a temporary file and a rename.
+/// Write `path` through `write` atomically ([`crate::atomic`]).
 pub fn write_atomically(
     path: &Path,
     write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
 ) -> Result<(), SimError> {
-    let wrap = |source| SimError::Write {
+    crate::atomic::write_atomically(path, write).map_err(|source| SimError::Write {
         path: path.to_path_buf(),
         source,
-    };
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "output".into());
-    let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
-    let result = (|| {
-        let file = std::fs::File::create(&tmp)?;
-        let mut buf = std::io::BufWriter::new(file);
-        write(&mut buf)?;
-        buf.flush()?;
-        buf.get_ref().sync_all()?;
-        drop(buf);
-        std::fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result.map_err(wrap)
+    })
 }
 
 /// CSV with one row per step: time, coordinates (deg), external load, then
