@@ -475,3 +475,48 @@ fn switching_to_the_trunk_model_brings_its_protocol() {
     assert_eq!(wb.config().protocol.coordinate, "trunk_flexion");
     assert_eq!(wb.config().subject.height_m, 1.85);
 }
+
+/// Closing the window: with nothing simulated it closes at once; with
+/// unsaved steps it asks. Cancel keeps it open; "Save and quit" writes the
+/// session file it names and quits; after a save, closing no longer asks;
+/// "Quit without saving" quits.
+#[test]
+fn closing_with_unsaved_steps_asks_first() {
+    use myofatigue::app::CloseRequest;
+    let mut fresh = workbench();
+    assert!(fresh.request_close(), "nothing simulated: closes at once");
+
+    let dir = std::env::temp_dir().join(format!("myofatigue-close-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let mut wb = workbench();
+    let mut ui = headless(&mut wb, [1000, 700]);
+    wb.step_now(50).expect("steps");
+    assert!(wb.has_unsaved_work());
+    assert!(!wb.request_close());
+    ui.render(&mut wb, 2).expect("frame");
+    assert!(ui.shows_text("Quit the workbench?"), "{:?}", ui.texts());
+    assert!(ui.click_widget(&mut wb, "Cancel").expect("frame"));
+    ui.render(&mut wb, 1).expect("frame");
+    assert_eq!(wb.close_request(), CloseRequest::None);
+    assert!(!ui.shows_text("Quit the workbench?"));
+
+    let path = dir.join("on-close.json");
+    wb.set_session_path(path.display().to_string());
+    assert!(!wb.request_close());
+    ui.render(&mut wb, 2).expect("frame");
+    assert!(ui.click_widget(&mut wb, "Save and quit").expect("frame"));
+    assert!(wb.close_confirmed());
+    assert!(path.exists(), "the session was not written");
+    assert!(!wb.has_unsaved_work());
+
+    let mut other = workbench();
+    let mut ui = headless(&mut other, [1000, 700]);
+    other.step_now(5).expect("steps");
+    assert!(!other.request_close());
+    ui.render(&mut other, 2).expect("frame");
+    assert!(ui
+        .click_widget(&mut other, "Quit without saving")
+        .expect("frame"));
+    assert!(other.close_confirmed());
+    let _ = std::fs::remove_dir_all(&dir);
+}

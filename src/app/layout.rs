@@ -16,7 +16,7 @@ use super::plots::plots_ui;
 use super::setup_panel::setup_ui;
 use super::view::Tab;
 use super::viewport::viewport_ui;
-use super::workbench::{NoticeKind, ScreenshotKind, Workbench};
+use super::workbench::{CloseRequest, NoticeKind, ScreenshotKind, Workbench};
 use crate::fatigue::{FatigueModelKind, StudyParams};
 
 fn shortcuts(wb: &mut Workbench, ctx: &egui::Context) {
@@ -304,5 +304,45 @@ impl Workbench {
             .default_size((size.y * 0.4).clamp(140.0, 520.0))
             .show(ui, |ui| lower_ui(self, ui));
         egui::CentralPanel::default().show(ui, |ui| viewport_ui(self, ui));
+        if self.close == CloseRequest::Asking {
+            close_dialog(self, &ctx);
+        }
+    }
+}
+
+/// Asked when the window is closed with unsaved work: save the session
+/// and quit, quit without saving, or stay (also Escape or a click outside).
+fn close_dialog(wb: &mut Workbench, ctx: &egui::Context) {
+    let steps = wb.history().len().saturating_sub(1);
+    let response = egui::Modal::new(egui::Id::unique("close_dialog")).show(ctx, |ui| {
+        ui.heading("Quit the workbench?");
+        ui.label(format!(
+            "The simulation ({steps} steps, t = {:.2} s) is not saved.",
+            wb.history().last().map_or(0.0, |r| r.t_s)
+        ));
+        ui.horizontal(|ui| {
+            ui.label("session file");
+            ui.text_edit_singleline(&mut wb.files.session);
+        });
+        ui.horizontal(|ui| {
+            if ui.button("Save and quit").clicked() {
+                let path = PathBuf::from(wb.files.session.trim());
+                if wb.save_session(&path).is_ok() {
+                    wb.close = CloseRequest::Confirmed;
+                }
+            }
+            if ui.button("Quit without saving").clicked() {
+                wb.close = CloseRequest::Confirmed;
+            }
+            if ui.button("Cancel").clicked() {
+                wb.close = CloseRequest::None;
+            }
+        });
+        if let Some(n) = wb.notice().filter(|n| n.kind == NoticeKind::Error) {
+            ui.colored_label(egui::Color32::from_rgb(190, 30, 30), &n.text);
+        }
+    });
+    if response.should_close() && wb.close == CloseRequest::Asking {
+        wb.close = CloseRequest::None;
     }
 }

@@ -35,4 +35,6 @@ mod workbench;
 pub use headless::HeadlessUi;
 pub use session::{Session, SessionError};
 pub use view::{ColorChoice, RunsShown, Tab, ViewSettings};
-pub use workbench::{Notice, NoticeKind, ScreenshotKind, ScreenshotRequest, Workbench};
+pub use workbench::{
+    CloseRequest, Notice, NoticeKind, ScreenshotKind, ScreenshotRequest, Workbench,
+};

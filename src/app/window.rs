@@ -388,7 +388,14 @@ impl ApplicationHandler for App {
         };
         let response = r.egui.on_window_event(&r.window, &event);
         match event {
-            WindowEvent::CloseRequested => event_loop.exit(),
+            // With unsaved work the workbench asks first (see `request_close`).
+            WindowEvent::CloseRequested => {
+                if self.wb.request_close() {
+                    event_loop.exit();
+                } else {
+                    r.window.request_redraw();
+                }
+            }
             WindowEvent::Resized(size) => {
                 let max = r.gpu.device.limits().max_texture_dimension_2d;
                 r.surface_config.width = size.width.clamp(1, max);
@@ -399,6 +406,8 @@ impl ApplicationHandler for App {
             WindowEvent::RedrawRequested => {
                 if let Err(e) = self.redraw(event_loop) {
                     self.fail(event_loop, e);
+                } else if self.wb.close_confirmed() {
+                    event_loop.exit();
                 }
                 return;
             }

@@ -111,6 +111,24 @@ pub struct Workbench {
     pub(crate) last_frame: Option<Instant>,
     /// Bumped whenever the simulation is rebuilt, so caches start over.
     pub(crate) generation: u64,
+    /// (generation, history length) when the session was last saved or
+    /// loaded: later steps or a new set-up are unsaved work.
+    pub(crate) saved_at: Option<(u64, usize)>,
+    /// Closing the window waits for the user's answer (unsaved work).
+    pub(crate) close: CloseRequest,
+}
+
+/// Where a request to close the window stands.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum CloseRequest {
+    /// Nobody asked to close.
+    #[default]
+    None,
+    /// The window was asked to close while work was unsaved: the workbench
+    /// asks whether to save, quit or stay.
+    Asking,
+    /// The user chose to quit (after saving, or without).
+    Confirmed,
 }
 
 impl Workbench {
@@ -154,6 +172,8 @@ impl Workbench {
             adapter: String::new(),
             last_frame: None,
             generation: 0,
+            saved_at: None,
+            close: CloseRequest::None,
         }
     }
 
@@ -400,11 +420,45 @@ impl Workbench {
         Session::new(self.config.clone(), view, self.history().clone())
     }
 
+    /// Whether steps or a set-up exist that no saved or loaded session
+    /// holds: more than the first instant recorded since the last save.
+    pub fn has_unsaved_work(&self) -> bool {
+        match self.saved_at {
+            Some((generation, len)) => generation != self.generation || len != self.history().len(),
+            None => self.history().len() > 1,
+        }
+    }
+
+    /// The window asks to close: true when it may close now; with unsaved
+    /// work the workbench asks first, and [`close_confirmed`](Self::close_confirmed)
+    /// turns true once the user has chosen to quit.
+    pub fn request_close(&mut self) -> bool {
+        if self.close == CloseRequest::Confirmed || !self.has_unsaved_work() {
+            self.close = CloseRequest::Confirmed;
+            return true;
+        }
+        self.close = CloseRequest::Asking;
+        false
+    }
+
+    /// Whether the user chose to quit.
+    pub fn close_confirmed(&self) -> bool {
+        self.close == CloseRequest::Confirmed
+    }
+
+    /// Where a request to close the window stands.
+    pub fn close_request(&self) -> CloseRequest {
+        self.close
+    }
+
     /// Saves the session to `path` (atomically).
     pub fn save_session(&mut self, path: &Path) -> Result<(), SessionError> {
         let result = self.session().save(path);
         match &result {
-            Ok(()) => self.info(format!("saved session to {}", path.display())),
+            Ok(()) => {
+                self.saved_at = Some((self.generation, self.history().len()));
+                self.info(format!("saved session to {}", path.display()));
+            }
             Err(e) => self.error(format!("{e}")),
         }
         result
@@ -427,6 +481,7 @@ impl Workbench {
                 self.files = files;
                 self.generation = generation;
                 self.viewport.textures = textures;
+                self.saved_at = Some((self.generation, self.history().len()));
                 self.info(format!("loaded session {}", path.display()));
                 Ok(())
             }
