@@ -372,3 +372,26 @@ fn window_overlap_sets_the_step_and_absurd_windows_are_errors() {
     let ch = Channel::new("torque", 100.0, vec![1.0; 1000]);
     assert!(myofatigue::emg::io::resample_to_rate(&ch, 1e12).is_err());
 }
+
+/// Normalised RMS (SCIENCE.md section 4, step 6): RMS over the MVC
+/// reference in percent, and RMS over the force of the same window. A sine
+/// of amplitude A has RMS A/sqrt(2); with the reference 4 A/sqrt(2) it is
+/// 25 % MVC, and over a force of 50 N it is A/sqrt(2)/50 (1e-12 relative);
+/// a window without positive force has no ratio (NaN).
+#[test]
+fn normalised_and_force_normalised_rms_follow_their_definitions() {
+    use myofatigue::emg::mvc::{force_normalise, normalise};
+    let a = 0.8;
+    let rate = 1000.0;
+    let x: Vec<f64> = (0..1000)
+        .map(|i| a * (2.0 * std::f64::consts::PI * 50.0 * i as f64 / rate).sin())
+        .collect();
+    let rms = (x.iter().map(|v| v * v).sum::<f64>() / x.len() as f64).sqrt();
+    let exact = a / 2f64.sqrt();
+    assert!((rms - exact).abs() < 1e-12 * exact);
+    let pct = normalise(&[rms], 4.0 * exact);
+    assert!((pct[0] - 25.0).abs() < 1e-12 * 25.0, "{}", pct[0]);
+    let per_force = force_normalise(&[rms, rms], &[50.0, 0.0]);
+    assert!((per_force[0] - exact / 50.0).abs() < 1e-12 * exact / 50.0);
+    assert!(per_force[1].is_nan());
+}

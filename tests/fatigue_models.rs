@@ -9,6 +9,34 @@ fn muscle(joint: JointClass) -> MuscleFatigueInput {
     MuscleFatigueInput::new("biceps", 430.75, joint, "arm_flexor")
 }
 
+/// The 3CC-r defaults and the joint table are SCIENCE.md's literal values:
+/// r = 15, LD = LR = 10 1/s, r applied while the muscle relaxes, and (F, R)
+/// per joint (exact).
+#[test]
+fn three_compartment_defaults_and_joint_rates_are_the_published_ones() {
+    let d = ThreeCompartmentParams::default();
+    assert_eq!(
+        (d.rest_multiplier, d.ld_per_s, d.lr_per_s),
+        (15.0, 10.0, 10.0)
+    );
+    assert_eq!(d.rest_variant, RestRecoveryVariant::WhileRelaxing);
+    assert_eq!((d.f_per_s, d.r_recovery_per_s), (None, None));
+    let published = [
+        (JointClass::Elbow, 0.00912, 0.00094),
+        (JointClass::Shoulder, 0.01820, 0.00168),
+        (JointClass::Trunk, 0.00755, 0.00075),
+        (JointClass::Knee, 0.01500, 0.00149),
+        (JointClass::Ankle, 0.00589, 0.00058),
+        (JointClass::Grip, 0.00980, 0.00064),
+        (JointClass::General, 0.00970, 0.00091),
+    ];
+    assert_eq!(published.len(), JointClass::ALL.len());
+    for (joint, f, r) in published {
+        let rates = joint.three_compartment_rates();
+        assert_eq!((rates.f_per_s, rates.r_per_s), (f, r), "{joint}");
+    }
+}
+
 /// Closed-form MF of 3CC-r while MA is held at TL (see the test below).
 fn held_fatigued_fraction(f: f64, r: f64, tl: f64, t_s: f64) -> f64 {
     f * tl / r * (1.0 - (-r * t_s).exp())

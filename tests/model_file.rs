@@ -32,6 +32,25 @@ fn fixture_loads_with_its_parts() {
     assert_eq!(m.regions(), vec!["arm_flexor", "arm_extensor", "shoulder"]);
 }
 
+/// A strength may be given as PCSA times specific tension times a scale
+/// (SCIENCE.md section 1): 10 cm^2 x 25 N/cm^2 x 2 = 500 N exactly; f0_n with
+/// a scale is scaled too (987.3 x 0.5).
+#[test]
+fn strength_from_pcsa_specific_tension_and_scale() {
+    let text = FIXTURE.replacen(
+        "f0_n = 987.3",
+        "pcsa_cm2 = 10.0\nspecific_tension_n_cm2 = 25.0\nstrength_scale = 2.0",
+        1,
+    );
+    let m = parse_model(&text, "pcsa.toml").unwrap();
+    let bra = m.muscles.iter().find(|m| m.name == "BRA").unwrap();
+    assert_eq!(bra.strength_n, 500.0);
+    let text = FIXTURE.replacen("f0_n = 987.3", "f0_n = 987.3\nstrength_scale = 0.5", 1);
+    let m = parse_model(&text, "scaled.toml").unwrap();
+    let bra = m.muscles.iter().find(|m| m.name == "BRA").unwrap();
+    assert_eq!(bra.strength_n, 987.3 * 0.5);
+}
+
 /// A duplicated muscle name is reported with the file, the line of the
 /// second muscle table and the muscle's name.
 #[test]

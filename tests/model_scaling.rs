@@ -93,6 +93,46 @@ fn strength_follows_e2_with_the_strength_factor() {
     assert!((sf.muscles[1].strength_n - 987.3 * r1 / r0).abs() < 1e-9 * 987.3);
 }
 
+/// E2 with both ratios away from 1: a subject 1.1 times the reference's
+/// height and 1.21 times its mass has k_L = 1.1 and k_m = 1.21 on every
+/// segment, so with the reference's fat fraction F = F0 x 1.21 / 1.1 =
+/// 1.1 F0; without a measured fat fraction R_fat comes from E4 (men) at the
+/// subject's BMI, F = F0 (k_m / k_L)(1 - R_fat(BMI) - R_other) / R_muscle0
+/// (1e-9 relative).
+#[test]
+fn strength_follows_e2_for_a_taller_heavier_subject_and_bmi_fat() {
+    let m = fixture();
+    let r = &m.reference;
+    let (height, mass) = (1.1 * r.height_m, 1.21 * r.mass_kg);
+    let given = Subject {
+        height_m: height,
+        mass_kg: mass,
+        fat_fraction: Some(r.fat_fraction),
+        ..Subject::default()
+    };
+    let s = scale_model(&m, &given).unwrap();
+    let expected = 987.3 * 1.21 / 1.1;
+    assert!(
+        (s.muscles[1].strength_n - expected).abs() < 1e-9 * expected,
+        "{} vs {expected}",
+        s.muscles[1].strength_n
+    );
+    let from_bmi = Subject {
+        fat_fraction: None,
+        ..given
+    };
+    let bmi = mass / (height * height);
+    let r_fat = -0.09 + 0.0149 * bmi - 0.00009 * bmi * bmi;
+    let expected = 987.3 * 1.21 / 1.1 * (1.0 - r_fat - r.other_fraction)
+        / (1.0 - r.fat_fraction - r.other_fraction);
+    let s = scale_model(&m, &from_bmi).unwrap();
+    assert!(
+        (s.muscles[1].strength_n - expected).abs() < 1e-9 * expected,
+        "{} vs {expected}",
+        s.muscles[1].strength_n
+    );
+}
+
 /// A taller subject (height only) gets proportionally longer segments.
 #[test]
 fn taller_subject_has_longer_segments() {

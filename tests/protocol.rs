@@ -94,6 +94,32 @@ fn measured_boundary_conditions_are_filtered_and_interpolated() {
     assert!((s.angles[0].1 - 0.5 * (a + b)).abs() < 1e-12);
 }
 
+/// The cut-off is 10 Hz itself: a 10 Hz force sine sampled at 1000 Hz
+/// comes out of the zero-phase (forward-backward) second-order Butterworth
+/// at half its amplitude (-3 dB each way), within 1 %, away from the edges;
+/// 5 Hz keeps more, 20 Hz less.
+#[test]
+fn measured_boundary_low_pass_halves_a_ten_hertz_sine() {
+    let amplitude_after = |f_hz: f64| {
+        let mut text = String::from("time_s,elbow_flexion_deg,force_n\n");
+        for i in 0..=4000 {
+            let t = i as f64 / 1000.0;
+            let force = 50.0 + 10.0 * (2.0 * std::f64::consts::PI * f_hz * t).sin();
+            text.push_str(&format!("{t},90,{force}\n"));
+        }
+        let m = MeasuredBoundary::parse(&text, Path::new("sine.csv")).unwrap();
+        m.force_n[1000..3000]
+            .iter()
+            .map(|f| (f - 50.0).abs())
+            .fold(0.0, f64::max)
+            / 10.0
+    };
+    let at_cutoff = amplitude_after(10.0);
+    assert!((at_cutoff - 0.5).abs() < 0.005, "10 Hz gain {at_cutoff}");
+    assert!(amplitude_after(5.0) > 0.9);
+    assert!(amplitude_after(20.0) < 0.1);
+}
+
 /// Broken files give errors naming the file and the line.
 #[test]
 fn broken_measured_files_name_file_and_line() {

@@ -106,12 +106,16 @@ fn dynamic_trials_change_activity_much_less_than_isometric_ones() {
     }
 }
 
-/// Halving the time step changes the end F_cem of every loaded muscle by
-/// less than 0.5 % (50 % biceps trial, 92 s, dt 0.02 vs 0.01 s).
-#[test]
-fn halving_the_time_step_changes_end_strength_by_less_than_half_a_percent() {
-    let coarse = trial(50.0, 1.53, ResistDirection::Flexion, 0.02);
-    let fine = trial(50.0, 1.53, ResistDirection::Flexion, 0.01);
+/// Largest relative change of a muscle's end F_cem between the 92 s / 50 %
+/// biceps trial at dt = 0.02 s and at 0.01 s under `fatigue`.
+fn end_strength_change_on_halving_dt(fatigue: &FatigueModelKind) -> f64 {
+    let at = |dt_s: f64| {
+        let mut config = SimConfig::elbow_isometric(50.0, 1.53 * 60.0);
+        config.fatigue = fatigue.clone();
+        config.dt_s = dt_s;
+        run(config)
+    };
+    let (coarse, fine) = (at(0.02), at(0.01));
     let (a, b) = (
         coarse.history().last().unwrap(),
         fine.history().last().unwrap(),
@@ -122,11 +126,27 @@ fn halving_the_time_step_changes_end_strength_by_less_than_half_a_percent() {
         let rel = (a.fatigued.f_cem_n[i] - b.fatigued.f_cem_n[i]).abs() / b.fatigued.f_cem_n[i];
         worst = worst.max(rel);
     }
-    println!(
-        "largest relative end F_cem change when halving dt: {:.4} %",
-        worst * 100.0
-    );
-    assert!(worst < 0.005, "{worst}");
+    worst
+}
+
+/// Halving the time step changes the end F_cem of every muscle by less
+/// than 0.5 % (SCIENCE.md section 3; 50 % biceps trial, 92 s, dt 0.02 vs
+/// 0.01 s), under each fatigue model: the study's, Ma 2009 and 3CC-r.
+#[test]
+fn halving_the_time_step_changes_end_strength_by_less_than_half_a_percent() {
+    for fatigue in [
+        FatigueModelKind::default(),
+        FatigueModelKind::Ma2009(Default::default()),
+        FatigueModelKind::ThreeCompartment(Default::default()),
+    ] {
+        let worst = end_strength_change_on_halving_dt(&fatigue);
+        println!(
+            "{}: largest relative end F_cem change when halving dt: {:.4} %",
+            fatigue.name(),
+            worst * 100.0
+        );
+        assert!(worst < 0.005, "{}: {worst}", fatigue.name());
+    }
 }
 
 /// After the load is removed (alternating 50 % / 0 % of a triceps trial,
@@ -191,4 +211,77 @@ fn no_fatigue_run_equals_the_control_run() {
             assert!((a - b).abs() < 1e-6 * a.abs().max(1.0));
         }
     }
+}
+
+/// E8 in the simulation: at every step the recruitment's strengths are the
+/// muscles' current F_cem, so activity = force / F_cem(t) of the same
+/// record (1e-12 relative) in the fatigued run, while the control run
+/// divides by F_max; 30 s into a 50 % trial the biceps' F_cem is well below
+/// F_max, so the two differ.
+#[test]
+fn activity_is_force_over_the_current_strength() {
+    let sim = trial(50.0, 0.5, ResistDirection::Flexion, 0.01);
+    let h = sim.history();
+    let bic = h.muscle_index("BIClong").expect("BIClong");
+    for r in h.records.iter().step_by(500) {
+        for (run, kind) in [(&r.fatigued, "fatigued"), (&r.control, "control")] {
+            for i in 0..h.muscle_names.len() {
+                let expected = run.force_n[i] / run.f_cem_n[i];
+                assert!(
+                    (run.activity[i] - expected).abs() <= 1e-12 * expected.abs().max(1e-12),
+                    "{kind} {} at {} s: {} vs {expected}",
+                    h.muscle_names[i],
+                    r.t_s,
+                    run.activity[i]
+                );
+            }
+            if kind == "control" {
+                assert_eq!(run.f_cem_n[bic], h.f_max_n[bic]);
+            }
+        }
+    }
+    let last = h.records.last().expect("records");
+    assert!(last.fatigued.f_cem_n[bic] < 0.97 * h.f_max_n[bic]);
+}
+
+/// The kinetic strength factor from a measured MVC force: with the factor
+/// `calibrate_strength_factor` returns for the study's mean biceps and
+/// triceps MVC forces (430.75 N, 301.85 N), the model's maximum force at
+/// the load node is that force within 1e-5 relative; the maximum force is
+/// the maximum torque over the lever (0.15 m scaled with the forearm), and
+/// grows with the factor. With the study's own factors our arm is stronger
+/// than its subjects (the study fitted them on another model), which the
+/// validation report states.
+#[test]
+fn strength_factor_calibrates_to_a_measured_mvc_force() {
+    use myofatigue::sim::validation::{elbow_trial_config, ElbowGroup};
+    use myofatigue::sim::{calibrate_strength_factor, mvc_force_n};
+    for group in [ElbowGroup::Biceps, ElbowGroup::Triceps] {
+        let config = elbow_trial_config(group, false, 50.0, 1.0, 0.01);
+        let (target, _) = group.published_mvc_force_n();
+        let k = calibrate_strength_factor(&config, target).unwrap();
+        let mut calibrated = config.clone();
+        calibrated.subject.strength_factor = k;
+        let force = mvc_force_n(&calibrated).unwrap();
+        println!(
+            "{}: factor {:.3} -> MVC {force:.2} N (study factor {} -> {:.1} N)",
+            group.name(),
+            k,
+            group.strength_factor(),
+            mvc_force_n(&config).unwrap()
+        );
+        assert!(
+            (force - target).abs() < 1e-5 * target,
+            "{force} vs {target}"
+        );
+        let mut stronger = calibrated.clone();
+        stronger.subject.strength_factor = 1.5 * k;
+        assert!(mvc_force_n(&stronger).unwrap() > 1.4 * target);
+        let sim = Simulation::new(calibrated).unwrap();
+        let q = 90f64.to_radians();
+        let lever = sim.max_torque_at(q) / sim.max_force_at(q).unwrap();
+        assert!((0.13..0.17).contains(&lever), "lever {lever} m");
+    }
+    let config = elbow_trial_config(ElbowGroup::Biceps, false, 50.0, 1.0, 0.01);
+    assert!(calibrate_strength_factor(&config, -1.0).is_err());
 }

@@ -3,6 +3,7 @@
 //! for the fatigued run and, in lockstep, the control run (no fatigue, same
 //! boundary conditions). Every step is recorded in a [`History`].
 
+mod calibration;
 mod config;
 mod error;
 mod export;
@@ -13,6 +14,7 @@ mod regions;
 mod simulation;
 mod summary;
 
+pub use calibration::{calibrate_strength_factor, mvc_force_n};
 pub use config::{MaxTorque, SimConfig};
 pub use error::SimError;
 pub use export::{write_atomically, write_csv, write_json};

@@ -268,6 +268,23 @@ impl Simulation {
         )
     }
 
+    /// Maximum force at the load node at a driven angle (N): the maximum
+    /// external torque over the node's lever arm about the driven
+    /// coordinate; what a dynamometer at that node reads as the MVC.
+    pub fn max_force_at(&self, angle_rad: f64) -> Result<f64, SimError> {
+        let mut q = self.base_coordinates();
+        q[self.driven_coordinate] = angle_rad;
+        self.model.apply_couplings(&mut q, None, None);
+        let pose = Pose::new(&self.model, &q)?;
+        let lever_m = self.geometry(&pose)?.lever_m.abs();
+        if !(lever_m.is_finite() && lever_m > 0.0) {
+            return Err(SimError::Setup(
+                "the load node has no lever arm about the driven coordinate".into(),
+            ));
+        }
+        Ok(self.max_torque_at(angle_rad) / lever_m)
+    }
+
     /// Maximum external torque at a driven angle (linear in the table).
     pub fn max_torque_at(&self, angle_rad: f64) -> f64 {
         let t = &self.max_torque_table;

@@ -64,6 +64,14 @@ impl ElbowGroup {
             ElbowGroup::Triceps => 89.3,
         }
     }
+    /// Published MVC force at the wrist of the group's subjects (N): mean
+    /// and standard deviation.
+    pub fn published_mvc_force_n(self) -> (f64, f64) {
+        match self {
+            ElbowGroup::Biceps => (430.75, 102.32),
+            ElbowGroup::Triceps => (301.85, 80.95),
+        }
+    }
     /// Published ranges of activity rise and capacity loss (fractions).
     pub fn published_ranges(self) -> ((f64, f64), (f64, f64)) {
         match self {
@@ -222,6 +230,35 @@ pub fn run_trial(
     })
 }
 
+/// The model's maximum force against the study's MVC force, per group.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MvcComparison {
+    pub group: ElbowGroup,
+    /// Maximum force at the load node at 90 deg with the study's factor (N).
+    pub force_n: f64,
+    /// The strength factor that gives the published mean MVC force.
+    pub calibrated_factor: f64,
+}
+
+/// The model's MVC at the study's strength factors, and the factors that
+/// would match the published MVC forces ([`super::calibrate_strength_factor`]).
+pub fn run_elbow_mvc() -> Result<Vec<MvcComparison>, SimError> {
+    [ElbowGroup::Biceps, ElbowGroup::Triceps]
+        .into_iter()
+        .map(|group| {
+            let config = elbow_trial_config(group, false, 50.0, 1.0, 0.01);
+            Ok(MvcComparison {
+                group,
+                force_n: super::mvc_force_n(&config)?,
+                calibrated_factor: super::calibrate_strength_factor(
+                    &config,
+                    group.published_mvc_force_n().0,
+                )?,
+            })
+        })
+        .collect()
+}
+
 /// All elbow trials: isometric at each load for its published mean
 /// endurance time, and dynamic at the same loads and durations.
 pub fn run_elbow_validation(dt_s: f64) -> Result<Vec<TrialResult>, SimError> {
@@ -237,7 +274,7 @@ pub fn run_elbow_validation(dt_s: f64) -> Result<Vec<TrialResult>, SimError> {
 }
 
 /// The report as Markdown.
-pub fn elbow_markdown(results: &[TrialResult], dt_s: f64) -> String {
+pub fn elbow_markdown(results: &[TrialResult], mvc: &[MvcComparison], dt_s: f64) -> String {
     let mut s = String::new();
     s.push_str("## Elbow study\n\n");
     s.push_str(&format!(
@@ -282,6 +319,16 @@ pub fn elbow_markdown(results: &[TrialResult], dt_s: f64) -> String {
             mean_sof,
             group.published_sof_percent()
         ));
+        if let Some(m) = mvc.iter().find(|m| m.group == group) {
+            let (mean, sd) = group.published_mvc_force_n();
+            s.push_str(&format!(
+                "Maximum force at `hand_load` (the model's MVC at 90 deg) with the study's factor {}: ours {:.0} N, published MVC force {mean} +- {sd} N. On this model the factor {:.2} gives the published mean (`sim::calibrate_strength_factor`). Loads are percentages of the model's own maximum, so activities and fatigue follow the percentage; the forces in newtons are {:.1} times the subjects'.\n\n",
+                group.strength_factor(),
+                m.force_n,
+                m.calibrated_factor,
+                m.force_n / mean
+            ));
+        }
         s.push_str(&format!(
             "### {} (dynamic, 35-145 deg at 60 deg/s, same loads and durations)\n\n",
             group.name()
