@@ -219,3 +219,32 @@ fn simulate_runs_measured_boundary_conditions() {
     assert!(fy_end < -90.0 && fy_end > -101.0, "{fy_end}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `simulate --mvc-force N` sets the strength factor so that the model's
+/// maximum force at the load node is N: the printed maximum torque is N
+/// times the lever (0.15 m distal of the elbow, scaled with the subject's
+/// forearm: 64-67 N m for 430.75 N), also with `--trial`; it cannot be
+/// combined with --strength-factor, and an impossible force is an error
+/// naming the flag.
+#[test]
+fn simulate_calibrates_the_strength_factor_to_a_measured_force() {
+    for extra in [&[][..], &["--trial", "elbow-isometric"][..]] {
+        let mut args = vec!["simulate", "--mvc-force", "430.75", "--duration", "0.1"];
+        args.extend_from_slice(extra);
+        let (ok, out, err) = run(&args);
+        assert!(ok, "{err}");
+        assert!(err.contains("is 430.75 N"), "{err}");
+        let torque: f64 = out
+            .lines()
+            .find_map(|l| {
+                l.strip_prefix("maximum external torque about elbow_flexion at 90.0 deg: ")
+            })
+            .and_then(|t| t.trim_end_matches(" N m").parse().ok())
+            .expect("maximum torque line");
+        assert!((64.0..67.0).contains(&torque), "{torque} N m");
+    }
+    let (ok, _, err) = run(&["simulate", "--mvc-force", "400", "--strength-factor", "2"]);
+    assert!(!ok && err.contains("--strength-factor"), "{err}");
+    let (ok, _, err) = run(&["simulate", "--mvc-force=0", "--duration", "0.1"]);
+    assert!(!ok && err.contains("--mvc-force 0"), "{err}");
+}

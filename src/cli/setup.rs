@@ -11,7 +11,7 @@ use myofatigue::protocol::{
     LoadedPhase, MeasuredBoundary, Protocol, ProtocolKind, ResistDirection,
 };
 use myofatigue::sim::trials::StudyTrial;
-use myofatigue::sim::{MaxTorque, SimConfig};
+use myofatigue::sim::{calibrate_strength_factor, MaxTorque, SimConfig};
 use std::path::PathBuf;
 
 #[derive(ClapArgs, Debug, Clone)]
@@ -112,6 +112,11 @@ pub struct SetupArgs {
     /// Kinetic strength factor multiplying every muscle strength.
     #[arg(long, default_value_t = 1.0)]
     pub strength_factor: f64,
+    /// The subject's measured maximum force at the load node (N): sets the
+    /// strength factor so that the model's maximum force there equals it
+    /// (at the protocol's angle). Replaces --strength-factor; works with --trial.
+    #[arg(long, conflicts_with = "strength_factor")]
+    pub mvc_force: Option<f64>,
     /// Measured upper-arm length (m).
     #[arg(long)]
     pub upper_arm: Option<f64>,
@@ -137,6 +142,19 @@ impl SetupArgs {
     }
 
     pub fn to_config(&self) -> Result<SimConfig> {
+        let mut config = self.config_before_calibration()?;
+        if let Some(force_n) = self.mvc_force {
+            config.subject.strength_factor = calibrate_strength_factor(&config, force_n)
+                .with_context(|| format!("--mvc-force {force_n}"))?;
+            eprintln!(
+                "strength factor {:.4}: the model's maximum force at {} is {force_n} N",
+                config.subject.strength_factor, config.protocol.node
+            );
+        }
+        Ok(config)
+    }
+
+    fn config_before_calibration(&self) -> Result<SimConfig> {
         if let Some(name) = &self.trial {
             let trial = StudyTrial::from_name(name)
                 .with_context(|| format!("unknown --trial '{name}' ({})", StudyTrial::names()))?;
