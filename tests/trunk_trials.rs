@@ -21,24 +21,57 @@ const DT_S: f64 = 0.01;
 /// transversus force falls).
 #[test]
 fn isometric_fifty_percent_raises_the_upper_back_share_as_the_lower_back_tires() {
-    let r = run_trunk_trial(false, 50.0, Protocol::TRUNK_TRIAL_DURATION_S, DT_S).unwrap();
+    assert_isometric_shift(50.0);
+}
+
+/// The same shift at the study's other isometric loads, 45 % and 55 %.
+#[test]
+fn isometric_forty_five_and_fifty_five_percent_shift_the_same_way() {
+    for load in [45.0, 55.0] {
+        assert_isometric_shift(load);
+    }
+}
+
+/// The same stable recruitment at the study's other dynamic loads, 30 %
+/// and 40 %: both ratios within 5 % of the control run's in the first and
+/// the last tenth.
+#[test]
+fn dynamic_thirty_and_forty_percent_keep_the_recruitment_of_the_control_run() {
+    for load in [30.0, 40.0] {
+        let r = run_trunk_trial(true, load, Protocol::TRUNK_TRIAL_DURATION_S, DT_S).unwrap();
+        for (num, den) in [("upper_back", "lower_back"), ("abdomen", "lower_back")] {
+            let ratio = r.analysis.ratio(num, den).expect("ratio");
+            for w in [ratio.first_window, ratio.last_window] {
+                assert!(
+                    (w.normalised - 1.0).abs() < 0.05,
+                    "{load} %: {num}/{den} normalised {:.4}",
+                    w.normalised
+                );
+            }
+        }
+    }
+}
+
+/// The isometric trunk trial's findings at `load` percent (see the 50 % test).
+fn assert_isometric_shift(load: f64) {
+    let r = run_trunk_trial(false, load, Protocol::TRUNK_TRIAL_DURATION_S, DT_S).unwrap();
     let ub = r.analysis.region("upper_back").expect("upper back");
     assert!(
         ub.last_window.normalised > ub.first_window.normalised + 0.005
             && ub.last_window.normalised > 1.0,
-        "upper back normalised {:.4} -> {:.4}",
+        "{load} %: upper back normalised {:.4} -> {:.4}",
         ub.first_window.normalised,
         ub.last_window.normalised
     );
     assert!(
         r.lower_back_capacity_loss > 0.10,
-        "lower back capacity loss {:.3}",
+        "{load} %: lower back capacity loss {:.3}",
         r.lower_back_capacity_loss
     );
     let tr = r.analysis.region("transversus").expect("transversus");
     assert!(
         tr.last_window.normalised < 0.95,
-        "transversus normalised {:.4}",
+        "{load} %: transversus normalised {:.4}",
         tr.last_window.normalised
     );
     // At the start the two runs are the same (F_cem = F_max).
