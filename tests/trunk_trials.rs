@@ -38,18 +38,26 @@ fn isometric_forty_five_and_fifty_five_percent_shift_the_same_way() {
 #[test]
 fn dynamic_thirty_and_forty_percent_keep_the_recruitment_of_the_control_run() {
     for load in [30.0, 40.0] {
-        let r = run_trunk_trial(true, load, Protocol::TRUNK_TRIAL_DURATION_S, DT_S).unwrap();
-        for (num, den) in [("upper_back", "lower_back"), ("abdomen", "lower_back")] {
-            let ratio = r.analysis.ratio(num, den).expect("ratio");
-            for w in [ratio.first_window, ratio.last_window] {
-                assert!(
-                    (w.normalised - 1.0).abs() < 0.05,
-                    "{load} %: {num}/{den} normalised {:.4}",
-                    w.normalised
-                );
-            }
+        assert_control_recruitment(load);
+    }
+}
+
+/// Runs the dynamic trunk trial at `load` percent and checks that both
+/// ratios stay within 5 % of the control run's in the first and last tenth.
+fn assert_control_recruitment(load: f64) -> myofatigue::sim::validation_trunk::TrunkTrialResult {
+    let r = run_trunk_trial(true, load, Protocol::TRUNK_TRIAL_DURATION_S, DT_S).unwrap();
+    for (num, den) in [("upper_back", "lower_back"), ("abdomen", "lower_back")] {
+        let ratio = r.analysis.ratio(num, den).expect("ratio");
+        for w in [ratio.first_window, ratio.last_window] {
+            assert!(
+                (w.normalised - 1.0).abs() < 0.05,
+                "{load} %: {num}/{den}: fatigued {:.4} vs control {:.4}",
+                w.fatigued,
+                w.control
+            );
         }
     }
+    r
 }
 
 /// The isometric trunk trial's findings at `load` percent (see the 50 % test).
@@ -89,18 +97,7 @@ fn assert_isometric_shift(load: f64) {
 /// docs/validation.md.)
 #[test]
 fn dynamic_thirty_five_percent_keeps_the_recruitment_of_the_control_run() {
-    let dynamic = run_trunk_trial(true, 35.0, Protocol::TRUNK_TRIAL_DURATION_S, DT_S).unwrap();
-    for (num, den) in [("upper_back", "lower_back"), ("abdomen", "lower_back")] {
-        let ratio = dynamic.analysis.ratio(num, den).expect("ratio");
-        for w in [ratio.first_window, ratio.last_window] {
-            assert!(
-                (w.normalised - 1.0).abs() < 0.05,
-                "{num}/{den}: fatigued {:.4} vs control {:.4}",
-                w.fatigued,
-                w.control
-            );
-        }
-    }
+    let dynamic = assert_control_recruitment(35.0);
     let iso = run_trunk_trial(false, 50.0, Protocol::TRUNK_TRIAL_DURATION_S, DT_S).unwrap();
     assert!(
         dynamic.erector_capacity_loss < iso.erector_capacity_loss,
