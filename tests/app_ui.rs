@@ -520,3 +520,24 @@ fn closing_with_unsaved_steps_asks_first() {
     assert!(other.close_confirmed());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The Subject section fits the strength factor to a measured maximum
+/// force: "Fit" with the default 400 N sets the factor with which the
+/// model's maximum force at the load node is 400 N (1e-4 relative), and
+/// the simulation is rebuilt with it.
+#[test]
+fn fit_sets_the_strength_factor_from_a_measured_force() {
+    let mut wb = workbench();
+    let mut ui = headless(&mut wb, [1000, 900]);
+    ui.render(&mut wb, 2).expect("frame");
+    let before = wb.simulation().config().subject.strength_factor;
+    assert!(
+        ui.click_widget(&mut wb, "Fit").expect("frame"),
+        "no Fit button"
+    );
+    ui.render(&mut wb, 2).expect("frame");
+    let config = wb.simulation().config().clone();
+    assert_ne!(config.subject.strength_factor, before);
+    let force = myofatigue::sim::mvc_force_n(&config).expect("force");
+    assert!((force - 400.0).abs() < 1e-4 * 400.0, "{force} N");
+}

@@ -10,7 +10,7 @@ use super::workbench::Workbench;
 use crate::model::{builtin_names, Sex};
 use crate::protocol::{LoadedPhase, MeasuredBoundary, ProtocolKind, ResistDirection};
 use crate::sim::trials::StudyTrial;
-use crate::sim::{MaxTorque, SimConfig};
+use crate::sim::{calibrate_strength_factor, MaxTorque, SimConfig};
 
 /// Text fields of the set-up panel that are not part of the config.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -25,6 +25,9 @@ pub struct SetupFields {
     pub node: Option<String>,
     /// Rig-supported coordinates being typed, comma-separated.
     pub supported: Option<String>,
+    /// A measured maximum force at the load node [N] to fit the strength
+    /// factor to.
+    pub mvc_force_n: f64,
 }
 
 /// A text field bound to `value` through `buffer`: the typed text is
@@ -137,7 +140,31 @@ fn model_ui(ui: &mut Ui, config: &mut SimConfig, fields: &mut SetupFields) {
     });
 }
 
-fn subject_ui(ui: &mut Ui, config: &mut SimConfig) {
+/// Fits the strength factor of `config` to a measured maximum force at its
+/// load node; the reason when it cannot.
+fn fit_strength_factor(config: &mut SimConfig, force_n: f64) -> Result<(), String> {
+    let k = calibrate_strength_factor(config, force_n).map_err(|e| e.to_string())?;
+    if !STRENGTH_FACTOR_RANGE.contains(&k) {
+        return Err(format!(
+            "{force_n} N needs a strength factor of {k:.3}, outside {:.1}-{:.1}",
+            STRENGTH_FACTOR_RANGE.start(),
+            STRENGTH_FACTOR_RANGE.end()
+        ));
+    }
+    config.subject.strength_factor = k;
+    Ok(())
+}
+
+/// Strength factors the set-up panel offers.
+const STRENGTH_FACTOR_RANGE: std::ops::RangeInclusive<f64> = 0.1..=5.0;
+
+fn subject_ui(ui: &mut Ui, config: &mut SimConfig, fields: &mut SetupFields) -> Option<String> {
+    let mut error = None;
+    if fields.mvc_force_n <= 0.0 {
+        fields.mvc_force_n = 400.0;
+    }
+    // Fitted against the set-up as it is shown (its subject, rig and angle).
+    let fit_base = config.clone();
     let s = &mut config.subject;
     egui::Grid::new("subject_grid")
         .num_columns(2)
@@ -165,9 +192,31 @@ fn subject_ui(ui: &mut Ui, config: &mut SimConfig) {
             row(ui, "strength factor", |ui| {
                 ui.add(
                     DragValue::new(&mut s.strength_factor)
-                        .range(0.1..=5.0)
+                        .range(STRENGTH_FACTOR_RANGE)
                         .speed(0.01),
                 );
+            });
+            row(ui, "from MVC force", |ui| {
+                ui.add(
+                    DragValue::new(&mut fields.mvc_force_n)
+                        .range(1.0..=20000.0)
+                        .speed(1.0)
+                        .suffix(" N"),
+                )
+                .on_hover_text("the subject's measured maximum force at the load node");
+                if ui
+                    .button("Fit")
+                    .on_hover_text(
+                        "set the strength factor so the model's maximum force there is this",
+                    )
+                    .clicked()
+                {
+                    let mut fitted = fit_base.clone();
+                    match fit_strength_factor(&mut fitted, fields.mvc_force_n) {
+                        Ok(()) => s.strength_factor = fitted.subject.strength_factor,
+                        Err(e) => error = Some(format!("MVC force: {e}")),
+                    }
+                }
             });
             row(ui, "upper arm", |ui| {
                 optional_length(ui, &mut s.lengths.upper_arm_m, 0.34)
@@ -190,6 +239,7 @@ fn subject_ui(ui: &mut Ui, config: &mut SimConfig) {
         s.bmi(),
         s.fat_fraction()
     ));
+    error
 }
 
 fn protocol_kind_name(kind: &ProtocolKind) -> &'static str {
@@ -442,6 +492,7 @@ pub fn setup_ui(wb: &mut Workbench, ui: &mut Ui) {
     let mut fields = std::mem::take(&mut wb.setup_fields);
     let mut draft = wb.draft.clone();
     let mut file_error = None;
+    let mut subject_error = None;
     egui::CollapsingHeader::new("Model")
         .default_open(true)
         .show(ui, |ui| {
@@ -450,7 +501,7 @@ pub fn setup_ui(wb: &mut Workbench, ui: &mut Ui) {
     egui::CollapsingHeader::new("Subject")
         .default_open(true)
         .show(ui, |ui| {
-            subject_ui(ui, &mut draft);
+            subject_error = subject_ui(ui, &mut draft, &mut fields);
         });
     egui::CollapsingHeader::new("Protocol")
         .default_open(true)
@@ -469,7 +520,7 @@ pub fn setup_ui(wb: &mut Workbench, ui: &mut Ui) {
         });
     wb.setup_fields = fields;
     wb.draft = draft;
-    if let Some(e) = file_error {
+    if let Some(e) = subject_error.or(file_error) {
         wb.error(e);
     }
     // While a value is dragged, rebuild live only if rebuilding is quick;
