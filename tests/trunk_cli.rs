@@ -14,14 +14,10 @@ fn run(args: &[&str]) -> (bool, String, String) {
     )
 }
 
-/// `simulate --json` on the trunk protocol has a `regions` section: every
-/// region with its first- and last-tenth forces and normalised values, the
-/// upper / lower back and abdomen / lower back ratios, and the watched
-/// abdominal groups with their peak activities; the normalised values start
-/// near 1 (the runs agree at the start; within 0.1 % over the first tenth).
-#[test]
-fn simulate_json_reports_the_region_analysis_of_a_trunk_trial() {
-    let (ok, out, err) = run(&[
+/// `simulate` on the trunk's isometric rig at 12.5 deg (pad on the back,
+/// the extensors holding), with `extra` flags.
+fn simulate_trunk_rig(extra: &[&str]) -> (bool, String, String) {
+    let mut args = vec![
         "simulate",
         "--model",
         "trunk",
@@ -35,14 +31,20 @@ fn simulate_json_reports_the_region_analysis_of_a_trunk_trial() {
         "extension",
         "--angle",
         "12.5",
-        "--load",
-        "50",
-        "--duration",
-        "2",
-        "--dt",
-        "0.05",
-        "--json",
-    ]);
+    ];
+    args.extend_from_slice(extra);
+    run(&args)
+}
+
+/// `simulate --json` on the trunk protocol has a `regions` section: every
+/// region with its first- and last-tenth forces and normalised values, the
+/// upper / lower back and abdomen / lower back ratios, and the watched
+/// abdominal groups with their peak activities; the normalised values start
+/// near 1 (the runs agree at the start; within 0.1 % over the first tenth).
+#[test]
+fn simulate_json_reports_the_region_analysis_of_a_trunk_trial() {
+    let (ok, out, err) =
+        simulate_trunk_rig(&["--load", "50", "--duration", "2", "--dt", "0.05", "--json"]);
     assert!(ok, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).expect("JSON");
     let regions = &v["regions"];
@@ -104,20 +106,7 @@ fn solve_on_the_trunk_loads_the_back_extensors() {
 /// watched abdominal groups.
 #[test]
 fn simulate_text_ends_with_the_region_analysis() {
-    let (ok, out, err) = run(&[
-        "simulate",
-        "--model",
-        "trunk",
-        "--protocol",
-        "isometric",
-        "--coordinate",
-        "trunk_flexion",
-        "--node",
-        "force_pad",
-        "--resist",
-        "extension",
-        "--angle",
-        "12.5",
+    let (ok, out, err) = simulate_trunk_rig(&[
         "--supported",
         "",
         "--load",

@@ -141,7 +141,7 @@ fn model_ui(ui: &mut Ui, config: &mut SimConfig, fields: &mut SetupFields) {
 }
 
 /// Fits the strength factor of `config` to a measured maximum force at its
-/// load node; the reason when it cannot.
+/// load node (its subject, rig and angle as shown); the reason when it cannot.
 fn fit_strength_factor(config: &mut SimConfig, force_n: f64) -> Result<(), String> {
     let k = calibrate_strength_factor(config, force_n).map_err(|e| e.to_string())?;
     if !STRENGTH_FACTOR_RANGE.contains(&k) {
@@ -159,12 +159,10 @@ fn fit_strength_factor(config: &mut SimConfig, force_n: f64) -> Result<(), Strin
 const STRENGTH_FACTOR_RANGE: std::ops::RangeInclusive<f64> = 0.1..=5.0;
 
 fn subject_ui(ui: &mut Ui, config: &mut SimConfig, fields: &mut SetupFields) -> Option<String> {
-    let mut error = None;
+    let mut fit_clicked = false;
     if fields.mvc_force_n <= 0.0 {
         fields.mvc_force_n = 400.0;
     }
-    // Fitted against the set-up as it is shown (its subject, rig and angle).
-    let fit_base = config.clone();
     let s = &mut config.subject;
     egui::Grid::new("subject_grid")
         .num_columns(2)
@@ -204,19 +202,12 @@ fn subject_ui(ui: &mut Ui, config: &mut SimConfig, fields: &mut SetupFields) -> 
                         .suffix(" N"),
                 )
                 .on_hover_text("the subject's measured maximum force at the load node");
-                if ui
+                fit_clicked = ui
                     .button("Fit")
                     .on_hover_text(
                         "set the strength factor so the model's maximum force there is this",
                     )
-                    .clicked()
-                {
-                    let mut fitted = fit_base.clone();
-                    match fit_strength_factor(&mut fitted, fields.mvc_force_n) {
-                        Ok(()) => s.strength_factor = fitted.subject.strength_factor,
-                        Err(e) => error = Some(format!("MVC force: {e}")),
-                    }
-                }
+                    .clicked();
             });
             row(ui, "upper arm", |ui| {
                 optional_length(ui, &mut s.lengths.upper_arm_m, 0.34)
@@ -239,7 +230,12 @@ fn subject_ui(ui: &mut Ui, config: &mut SimConfig, fields: &mut SetupFields) -> 
         s.bmi(),
         s.fat_fraction()
     ));
-    error
+    if !fit_clicked {
+        return None;
+    }
+    fit_strength_factor(config, fields.mvc_force_n)
+        .err()
+        .map(|e| format!("MVC force: {e}"))
 }
 
 fn protocol_kind_name(kind: &ProtocolKind) -> &'static str {

@@ -194,27 +194,19 @@ pub fn parse_tree(
         }
     })?;
     // The converters walk the tree recursively: refuse nesting no model
-    // needs before it can exhaust the stack.
-    // Depth per node id, from the parent's (document order visits parents first).
-    let mut depth_of: Vec<usize> = Vec::new();
-    for n in doc.descendants() {
-        let id = n.id().get_usize();
-        let d = n
-            .parent()
-            .and_then(|p| depth_of.get(p.id().get_usize()).copied())
-            .unwrap_or(0)
-            + usize::from(n.is_element());
-        if depth_of.len() <= id {
-            depth_of.resize(id + 1, 0);
-        }
-        depth_of[id] = d;
-        if d > MAX_XML_DEPTH {
-            return Err(ModelError::Syntax {
-                file: path.display().to_string(),
-                line: line_of(&doc, n),
-                message: format!("elements nested more than {MAX_XML_DEPTH} deep"),
-            });
-        }
+    // needs before it can exhaust the stack. `ancestors` includes the node
+    // itself, and stops being counted past the limit.
+    if let Some(n) = doc.descendants().find(|n| {
+        n.ancestors()
+            .filter(|a| a.is_element())
+            .nth(MAX_XML_DEPTH)
+            .is_some()
+    }) {
+        return Err(ModelError::Syntax {
+            file: path.display().to_string(),
+            line: line_of(&doc, n),
+            message: format!("elements nested more than {MAX_XML_DEPTH} deep"),
+        });
     }
     // Leading comments: before the root and directly inside it, before the
     // first element.

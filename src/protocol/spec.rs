@@ -392,4 +392,18 @@ impl Protocol {
     pub fn is_dynamic(&self) -> bool {
         matches!(self.kind, ProtocolKind::Dynamic { .. })
     }
+
+    /// A dynamic protocol's cycle (s): there and back across its range at
+    /// its velocity; `None` for the other kinds.
+    pub fn cycle_s(&self) -> Option<f64> {
+        match &self.kind {
+            ProtocolKind::Dynamic {
+                from_deg,
+                to_deg,
+                velocity_deg_s,
+                ..
+            } => Some(2.0 * (to_deg - from_deg).abs() / velocity_deg_s),
+            _ => None,
+        }
+    }
 }

@@ -33,7 +33,12 @@ pub fn mvc_force_n(config: &SimConfig) -> Result<f64, SimError> {
     };
     let mut c = config.clone();
     c.max_torque = MaxTorque::Computed;
-    // One step's worth of protocol: only the set-up is needed.
+    // Only the maximum at that one angle is needed: an isometric set-up of
+    // one step there (a dynamic one would tabulate its whole range).
+    c.protocol.kind = ProtocolKind::Isometric {
+        angle_deg,
+        load_percent: 0.0,
+    };
     c.protocol.duration_s = c.dt_s;
     Simulation::new(c)?.max_force_at(angle_deg.to_radians())
 }

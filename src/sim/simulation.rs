@@ -235,16 +235,24 @@ impl Simulation {
         let f_max: Vec<f64> = self.inputs.iter().map(|m| m.f_max_n).collect();
         let mut table = Vec::with_capacity(angles_deg.len());
         for deg in angles_deg {
-            let mut q = self.base_coordinates();
-            q[self.driven_coordinate] = deg.to_radians();
-            self.model.apply_couplings(&mut q, None, None);
-            let pose = Pose::new(&self.model, &q)?;
+            let (q, pose) = self.pose_at(deg.to_radians())?;
             let geometry = self.geometry(&pose)?;
             let t =
                 max_external_torque_n_m(&self.model, &q, &geometry, &f_max, &self.balanced_rows)?;
             table.push((deg.to_radians(), t));
         }
         Ok(table)
+    }
+
+    /// The coordinates and pose with the driven coordinate at `angle_rad`,
+    /// the others at their defaults or the protocol's fixed values, and the
+    /// couplings applied.
+    fn pose_at(&self, angle_rad: f64) -> Result<(Vec<f64>, Pose), SimError> {
+        let mut q = self.base_coordinates();
+        q[self.driven_coordinate] = angle_rad;
+        self.model.apply_couplings(&mut q, None, None);
+        let pose = Pose::new(&self.model, &q)?;
+        Ok((q, pose))
     }
 
     /// Coordinates at their defaults with the protocol's fixed values.
@@ -272,10 +280,7 @@ impl Simulation {
     /// external torque over the node's lever arm about the driven
     /// coordinate; what a dynamometer at that node reads as the MVC.
     pub fn max_force_at(&self, angle_rad: f64) -> Result<f64, SimError> {
-        let mut q = self.base_coordinates();
-        q[self.driven_coordinate] = angle_rad;
-        self.model.apply_couplings(&mut q, None, None);
-        let pose = Pose::new(&self.model, &q)?;
+        let (_, pose) = self.pose_at(angle_rad)?;
         let lever_m = self.geometry(&pose)?.lever_m.abs();
         if !(lever_m.is_finite() && lever_m > 0.0) {
             return Err(SimError::Setup(

@@ -199,15 +199,7 @@ pub fn run_trial(
     let in_region = |i: usize| h.muscle_regions[i] == region;
     let in_muscle = |i: usize| in_region(i) && h.muscle_names[i].starts_with(prefix);
     let (activity_change, muscle_activity_change) = if dynamic {
-        let cycle = match &sim.config().protocol.kind {
-            ProtocolKind::Dynamic {
-                from_deg,
-                to_deg,
-                velocity_deg_s,
-                ..
-            } => 2.0 * (to_deg - from_deg).abs() / velocity_deg_s,
-            _ => duration_s,
-        };
+        let cycle = sim.config().protocol.cycle_s().unwrap_or(duration_s);
         let change = |select: &dyn Fn(usize) -> bool| {
             mean_group_activity(h, select, duration_s - cycle, duration_s)
                 / mean_group_activity(h, select, 0.0, cycle)

@@ -234,14 +234,7 @@ pub fn run_trunk_config_on(config: SimConfig, base: &Model) -> Result<TrunkTrial
             .filter(|&&i| rising[i])
             .map(|&i| h.muscle_names[i].clone())
             .collect();
-        if let ProtocolKind::Dynamic {
-            from_deg,
-            to_deg,
-            velocity_deg_s,
-            ..
-        } = &sim.config().protocol.kind
-        {
-            let cycle = 2.0 * (to_deg - from_deg).abs() / velocity_deg_s;
+        if let Some(cycle) = sim.config().protocol.cycle_s() {
             let select = |i: usize| is_erector_spinae(&h.muscle_names[i]);
             activity_change =
                 super::validation::mean_group_activity(h, select, duration_s - cycle, duration_s)

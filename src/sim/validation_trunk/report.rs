@@ -9,7 +9,7 @@ use super::{
     CoactivationResult, TrunkTrialResult, TRUNK_DYNAMIC_LOADS,
 };
 use crate::fatigue::StudyParams;
-use crate::protocol::{Protocol, ProtocolKind};
+use crate::protocol::Protocol;
 use crate::recruitment::Criterion;
 use crate::sim::error::SimError;
 use crate::sim::regions::RegionAnalysis;
@@ -110,6 +110,14 @@ pub fn run_trunk_report(dt_s: f64) -> Result<TrunkValidation, SimError> {
         duration_scan,
         weight_supported,
     })
+}
+
+/// The study-rig dynamic trials at [`STRENGTH_SCAN_LOAD_PERCENT`] of every
+/// length (the duration scan and the trial itself), shortest first.
+fn study_rig_by_duration(v: &TrunkValidation) -> Vec<&TrunkTrialResult> {
+    let mut rows: Vec<&TrunkTrialResult> = v.duration_scan.iter().chain(study_dynamic(v)).collect();
+    rows.sort_by(|a, b| a.duration_s.total_cmp(&b.duration_s));
+    rows
 }
 
 /// The study-rig dynamic trial at [`STRENGTH_SCAN_LOAD_PERCENT`] among the trials.
@@ -239,35 +247,33 @@ pub fn trunk_markdown(v: &TrunkValidation) -> String {
         }
         s.push('\n');
     }
-    if let Some(r35) = study_dynamic(v) {
-        if !v.duration_scan.is_empty() || v.weight_supported.is_some() {
+    if study_dynamic(v).is_some() && (!v.duration_scan.is_empty() || v.weight_supported.is_some()) {
+        s.push_str(&format!(
+            "Dynamic {:.0} % for other durations, and with the body's weight carried by the rig (gravity off; not the study's set-up):\n\n| set-up | duration | max. torque | erector spinae capacity loss: mean (largest) | summed erector F_cem | elements whose F_cem rises in unloaded phases |\n|---|---|---|---|---|---|\n",
+            STRENGTH_SCAN_LOAD_PERCENT
+        ));
+        let mut rows: Vec<(&str, &TrunkTrialResult)> = study_rig_by_duration(v)
+            .into_iter()
+            .map(|r| ("study rig", r))
+            .collect();
+        rows.extend(
+            v.weight_supported
+                .iter()
+                .map(|r| ("weight carried by the rig", r)),
+        );
+        for (label, r) in rows {
             s.push_str(&format!(
-                "Dynamic {:.0} % for other durations, and with the body's weight carried by the rig (gravity off; not the study's set-up):\n\n| set-up | duration | max. torque | erector spinae capacity loss: mean (largest) | summed erector F_cem | elements whose F_cem rises in unloaded phases |\n|---|---|---|---|---|---|\n",
-                STRENGTH_SCAN_LOAD_PERCENT
+                "| {label} | {:.0} s | {:.0} N m | -{:.1} % (-{:.1} %) | -{:.1} % | {} of {} |\n",
+                r.duration_s,
+                r.max_torque_n_m,
+                r.erector_capacity_loss * 100.0,
+                r.erector_capacity_loss_max * 100.0,
+                r.erector_summed_capacity_loss * 100.0,
+                r.erector_recovering.len(),
+                r.erector_count
             ));
-            let mut rows: Vec<(&str, &TrunkTrialResult)> =
-                v.duration_scan.iter().map(|r| ("study rig", r)).collect();
-            rows.push(("study rig", r35));
-            rows.sort_by(|a, b| a.1.duration_s.total_cmp(&b.1.duration_s));
-            rows.extend(
-                v.weight_supported
-                    .iter()
-                    .map(|r| ("weight carried by the rig", r)),
-            );
-            for (label, r) in rows {
-                s.push_str(&format!(
-                    "| {label} | {:.0} s | {:.0} N m | -{:.1} % (-{:.1} %) | -{:.1} % | {} of {} |\n",
-                    r.duration_s,
-                    r.max_torque_n_m,
-                    r.erector_capacity_loss * 100.0,
-                    r.erector_capacity_loss_max * 100.0,
-                    r.erector_summed_capacity_loss * 100.0,
-                    r.erector_recovering.len(),
-                    r.erector_count
-                ));
-            }
-            s.push('\n');
         }
+        s.push('\n');
     }
     s.push_str(&format!(
         "### Abdominal co-activation under other criteria (isometric {:.0} %, {:.0} s, dt = {} s)\n\n",
@@ -477,17 +483,12 @@ fn trunk_differences(v: &TrunkValidation) -> String {
                 r35.erector_capacity_loss * 100.0,
             ));
         }
-        if let (Some(carried), Some(r35)) = (&v.weight_supported, study_dynamic(v)) {
-            // Each phase of the cycle lasts the range over the velocity.
-            let half_cycle_s = match Protocol::trunk_dynamic(STRENGTH_SCAN_LOAD_PERCENT, 1.0).kind {
-                ProtocolKind::Dynamic {
-                    from_deg,
-                    to_deg,
-                    velocity_deg_s,
-                    ..
-                } => (to_deg - from_deg).abs() / velocity_deg_s,
-                _ => 0.0,
-            };
+        if let (Some(carried), Some(_)) = (&v.weight_supported, study_dynamic(v)) {
+            // Flexion and extension each take half of the cycle.
+            let half_cycle_s = Protocol::trunk_dynamic(STRENGTH_SCAN_LOAD_PERCENT, 1.0)
+                .cycle_s()
+                .unwrap_or(0.0)
+                / 2.0;
             let params = StudyParams::default();
             let (fixed_point, _) = params.cyclic_steady_deficit(
                 params.trunk_rate_per_percent,
@@ -507,10 +508,7 @@ fn trunk_differences(v: &TrunkValidation) -> String {
                 fixed_point * 100.0,
             ));
             if !v.duration_scan.is_empty() {
-                let mut by_duration: Vec<&TrunkTrialResult> =
-                    v.duration_scan.iter().chain([r35]).collect();
-                by_duration.sort_by(|a, b| a.duration_s.total_cmp(&b.duration_s));
-                let listed = by_duration
+                let listed = study_rig_by_duration(v)
                     .iter()
                     .map(|r| {
                         format!(
