@@ -53,6 +53,7 @@ import xml.etree.ElementTree as ET
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 import arm_from_myoarm as A  # noqa: E402  (vector math, MJCF reading, MuJoCo wrapping)
+import trunk_girdle as GIRDLE  # noqa: E402  (the moving shoulder girdle and arms, --moving-girdle)
 
 CRATE = os.path.dirname(HERE)
 DEFAULT_MJCF = os.path.join(CRATE, "..", "shared", "data", "mjcf")
@@ -294,13 +295,13 @@ FAMILIES = [
     ("Ps_", "psoas", "psoas major"),
     ("rect_abd", "abdomen", "rectus abdominis"),
     ("IL_L", "lower_back", "iliocostalis lumborum pars lumborum (lumbar part of the erector spinae)"),
-    ("IL_R", "upper_back", "iliocostalis lumborum pars thoracis (thoracic-level extensor, pelvis to rib)"),
-    ("LTpT_", "upper_back", "longissimus thoracis pars thoracis (thoracic-level extensor)"),
+    ("IL_R", "lower_back", "iliocostalis lumborum pars thoracis (thoracic part of the erector spinae, pelvis to rib)"),
+    ("LTpT_", "lower_back", "longissimus thoracis pars thoracis (thoracic part of the erector spinae)"),
     ("LTpL_", "lower_back", "longissimus thoracis pars lumborum (lumbar part of the erector spinae)"),
     ("QL_", "quadratus_lumborum", "quadratus lumborum"),
     ("MF_", "lower_back", "lumbar multifidus"),
     ("EO", "abdomen", "obliquus externus abdominis"),
-    ("IO", "abdomen", "obliquus internus abdominis"),
+    ("IO", "obliquus_internus", "obliquus internus abdominis"),
 ]
 
 
@@ -624,6 +625,14 @@ def trapezius(g, tips):
              "path": p, "wraps": [], "vias": []} for n, d, p in elems]
 
 
+def lumbar_spinous_tip(t, level):
+    """(segment, tip of the spinous process of lumbar vertebra `level`, on the midline), its body frame."""
+    body = f"lumbar{level}"
+    f, pos, rot, gname = t.meshes[body][0]
+    tip = min(t.mesh_points(body, gname), key=lambda p: p[0])
+    return body, [tip[0], tip[1], 0.0]
+
+
 # --------------------------------------------------------------------------- mirroring
 
 # The left scapula frame is turned 180 deg about y so that the renderer's
@@ -669,7 +678,7 @@ HEAD_COM_FROM_T1_TIP_M = [0.030, 0.025 + 0.1215, 0.0]
 ARMS_IN_FRONT_OF_CHEST_M = 0.06
 
 
-def lumped_thorax(t, tips):
+def lumped_thorax(t, tips, arms=True):
     """Mass, COM and inertia of MyoTorso's torso plus head+neck and arms (thorax frame)."""
     b = t.bodies["torso"]
     o = thorax_origin_in_torso(t)
@@ -681,6 +690,8 @@ def lumped_thorax(t, tips):
     ih = [[m_head * (rs * head_len) ** 2, 0, 0], [0, m_head * (rl * head_len) ** 2, 0],
           [0, 0, m_head * (rt * head_len) ** 2]]
     parts.append(("head and neck", m_head, add(tips[1], HEAD_COM_FROM_T1_TIP_M), ih))
+    if not arms:
+        return combine(parts)
     m_arms = 2 * (DE_LEVA["upper_arm_mass"] + DE_LEVA["forearm_mass"] + DE_LEVA["hand_mass"]) * REFERENCE_MASS_KG
     chest = None
     for name, p in b.sites.items():
@@ -690,6 +701,11 @@ def lumped_thorax(t, tips):
         raise SystemExit("MyoTorso torso has no 'chest' marker")
     parts.append(("arms", m_arms, add(sub(chest, o), [ARMS_IN_FRONT_OF_CHEST_M, 0.0, 0.0]),
                   [[0, 0, 0], [0, 0, 0], [0, 0, 0]]))
+    return combine(parts)
+
+
+def combine(parts):
+    """Mass, COM, inertia about the COM of rigid parts (name, mass, com, inertia), and the parts."""
     mass = sum(p[1] for p in parts)
     com = scl([sum(p[1] * p[2][k] for p in parts) for k in range(3)], 1.0 / mass)
     inertia = [[0.0] * 3 for _ in range(3)]
@@ -740,7 +756,7 @@ LICENSE_TEXT = (
 )
 
 
-def write_toml(t, g, muscles, iap, thorax_mass, slips, out_path, summary):
+def write_toml(t, g, G, muscles, iap, thorax_mass, slips, out_path, summary):
     rot0, org0 = t.pose(t.q_of())
     L = []
     w = L.append
@@ -854,22 +870,26 @@ def write_toml(t, g, muscles, iap, thorax_mass, slips, out_path, summary):
     w("#      spinous processes (tips of MyoTorso's thoracic vertebra meshes) and the ligamentum nuchae to the")
     w("#      MyoArm clavicle and scapula. Origin and insertion both lie on the thorax and the girdle welded to it,")
     w("#      so every trapezius element has zero moment arm about every coordinate and carries no force: in this")
-    w("#      model the upper back takes over extension load through its thoracic-level extensors (LTpT, IL_R),")
-    w("#      which run from the pelvis and lumbar vertebrae to the ribs and thoracic vertebrae across the lumbar")
-    w("#      joints. F0 300 N per element is nominal.")
+    w("#      model the thoracic-level extensors (LTpT, IL_R: the lower back on the study's regions), which run")
+    w("#      from the pelvis and lumbar vertebrae to the ribs and thoracic vertebrae across the lumbar joints,")
+    w("#      carry the extension load. F0 300 N per element is nominal.")
     w("#")
-    w("# Regions: upper_back = trapezius + thoracic-level extensors (LTpT: longissimus thoracis pars thoracis;")
-    w("#   IL_R: iliocostalis lumborum pars thoracis); lower_back = lumbar multifidus (MF) and the lumbar parts of")
-    w("#   the erector spinae (LTpL, IL_L); abdomen = rectus abdominis, obliquus externus (EO) and internus (IO);")
-    w("#   transversus = TrA_* (IAP equivalent); psoas = psoas major; quadratus_lumborum = QL. How each region can")
-    w("#   contribute to holding a posterior pad load at 5-25 deg flexion (extension moment at every lumbar level,")
-    w("#   moment arms at 12.5 deg): upper_back's IL_R and sacral LTpT fascicles span all five lumbar joints from")
-    w("#   the pelvis to the ribs (28-61 mm), its LTpT fascicles from L1-L5 the joints above their origin;")
-    w("#   lower_back spans the joints below each fascicle's vertebra (22-60 mm; multifidus and longissimus")
-    w("#   lumborum cross L5/S1 most often); transversus extends every level through IAP (55-78 mm); QL extends")
-    w("#   (3-32 mm) but acts mostly in lateral bending (25-79 mm); psoas flexes the lower levels (up to 48 mm)")
-    w("#   and bends laterally; abdomen flexes (the task's antagonists); trapezius cannot contribute (above).")
-    w("#   Psoas and QL use the trunk fatigue rate (their regions are in the study model's trunk list).")
+    w("# Regions (the trunk study's Table 2.2, SCIENCE.md section 1): upper_back = trapezius only (TRAP_*);")
+    w("#   lower_back = multifidus (MF) and the erector spinae, lumbar and thoracic parts (LTpL, IL_L, LTpT, IL_R);")
+    w("#   abdomen = rectus abdominis and obliquus externus (EO); every other muscle has a region of its own:")
+    w("#   obliquus_internus = IO; transversus = TrA_* (IAP equivalent); psoas = psoas major;")
+    w("#   quadratus_lumborum = QL. How each region can contribute to holding a posterior pad load at 5-25 deg")
+    w("#   flexion (extension moment at every lumbar level, moment arms at 12.5 deg): lower_back's IL_R and")
+    w("#   sacral LTpT fascicles span all five lumbar joints from the pelvis to the ribs (28-61 mm), its LTpT")
+    w("#   fascicles from L1-L5 the joints above their origin, and the lumbar parts the joints below each")
+    w("#   fascicle's vertebra (22-60 mm; multifidus and longissimus lumborum cross L5/S1 most often);")
+    w("#   transversus extends every level through IAP (55-78 mm); QL extends (3-32 mm) but acts mostly in")
+    w("#   lateral bending (25-79 mm); psoas flexes the lower levels (up to 48 mm) and bends laterally; abdomen")
+    w("#   and obliquus_internus flex (the task's antagonists); upper_back (trapezius) cannot contribute: with")
+    w("#   the girdle welded to the thorax its elements span no joint (change 11), so on the study's regions")
+    w("#   this model's upper back is empty.")
+    w("#   Psoas, QL and obliquus internus use the trunk fatigue rate (their regions are in the study model's")
+    w("#   trunk list).")
     w("")
     w("format_version = 1")
     w('name = "trunk"')
@@ -945,6 +965,8 @@ def write_toml(t, g, muscles, iap, thorax_mass, slips, out_path, summary):
     w(f'coupling = {{ driver = "trunk_flexion", polynomial = [0.0, {repr(abs_c / s["flex_extension"])}] }}   # {abs_c} / {s["flex_extension"]:.4f}')
     w("locked = true   # carried by the abdominal wall, as MyoTorso's equality constraint does")
     w("")
+    if G is not None:
+        write_girdle_coordinates(w, G)
 
     def segment(name, parent, joint, mass, com, inertia, length, axis, group, visual, comment):
         w(f"# {comment}")
@@ -1016,31 +1038,10 @@ def write_toml(t, g, muscles, iap, thorax_mass, slips, out_path, summary):
             "Thorax (MyoTorso torso: T12-T1 and ribcage) with head, neck and arms lumped (see header). length_m: "
             "from the MoBL thorax origin (MyoTorso chest_r, the arm model's thorax frame) to the T12 vertebra, as "
             "in the arm model, so a measured `thorax` length scales both alike. Visual: the ribcage mesh's extent.")
-    clav, scap = g["clavicle"], g["scapula"]
-    inf_angle = scap.sites["TMAJ_TMAJ-P4_r"]
-    for side in ("r", "l"):
-        cpos = g["clavicle_pos"] if side == "r" else mirror_point(g["clavicle_pos"])
-        ac = g["ac"] if side == "r" else mirror_point(g["ac"])
-        ccom = clav.com if side == "r" else mirror_point(clav.com)
-        ci = clav.inertia if side == "r" else mirror_inertia(clav.inertia)
-        segment(f"clavicle_{side}", "thorax", f'{{ type = "fixed", position_in_parent_m = {vec(cpos)} }}',
-                clav.mass, ccom, ci, norm(g["ac"]), "z", None,
-                f'{{ shape = "clavicle", start_m = [0.0, 0.0, 0.0], end_m = {vec(ac)}, radius_m = 0.008 }}',
-                f"{'Right' if side == 'r' else 'Left'} clavicle (MyoArm), welded at the sternoclavicular joint"
-                + ("." if side == "r" else ", mirrored."))
-        if side == "r":
-            joint = f'{{ type = "fixed", position_in_parent_m = {vec(ac)} }}'
-            scom, si, gh, ia = scap.com, scap.inertia, g["gh"], inf_angle
-        else:
-            joint = (f'{{ type = "fixed", position_in_parent_m = {vec(ac)}, orientation_in_parent_deg = '
-                     f'{vec(LEFT_SCAPULA_ORIENTATION_DEG)} }}')
-            flip = lambda p: [-p[0], p[1], p[2]]  # noqa: E731  (R^T M p for the turned left frame)
-            scom, gh, ia = flip(scap.com), flip(g["gh"]), flip(inf_angle)
-            si = turned_left_inertia(scap.inertia)
-        segment(f"scapula_{side}", f"clavicle_{side}", joint, scap.mass, scom, si, abs(inf_angle[1]), "y", None,
-                f'{{ shape = "scapula", start_m = {vec(gh)}, end_m = {vec(ia)}, radius_m = 0.008 }}',
-                f"{'Right' if side == 'r' else 'Left'} scapula (MyoArm), welded at the acromioclavicular joint; visual "
-                "from the glenoid to the inferior angle.")
+    if G is not None:
+        write_girdle_segments(w, G)
+    else:
+        write_welded_girdle(segment, g)
 
     pad = summary["pad"]
     w(f"# The rig's pad: on the back over the T{PAD_LEVEL} spinous process (the study: at the level of the scapulae;")
@@ -1066,7 +1067,10 @@ def write_toml(t, g, muscles, iap, thorax_mass, slips, out_path, summary):
 
     for m in muscles:
         side = "right" if m["name"].endswith("_r") else "left"
-        w(f"# {m['name']}: {m['desc']}" + ("" if m["base"].startswith(("TRAP", "TrA")) else f" (MyoTorso {m['base']}_{m['name'][-1]})") + ".")
+        from_torso = not m["base"].startswith(("TRAP", "TrA")) and m.get("source") is None
+        w(f"# {m['name']}: {m['desc']}" + (f" (MyoTorso {m['base']}_{m['name'][-1]})" if from_torso else "") + ".")
+        if m.get("ellipsoid_depth"):
+            w(f"#   straight line; passes {100 * m['ellipsoid_depth']:.0f} % deep into Seth's thorax wrapping ellipsoid")
         if m.get("wraps"):
             e = m["errors"]
             kept = ", ".join(f"{what} ({kind})" for what, kind, _ in m["vias"]) or "none (inactive upright)"
@@ -1080,7 +1084,7 @@ def write_toml(t, g, muscles, iap, thorax_mass, slips, out_path, summary):
         w(f'name = "{m["name"]}"')
         w(f'side = "{side}"')
         w(f'region = "{m["region"]}"')
-        w('endurance_joint = "trunk"')
+        w(f'endurance_joint = "{m.get("joint", "trunk")}"')
         w(f"f0_n = {fmt(round(m['f0'], 4))}")
         w("path = [")
         for seg, p in m["path"]:
@@ -1092,6 +1096,147 @@ def write_toml(t, g, muscles, iap, thorax_mass, slips, out_path, summary):
     with open(tmp, "w", encoding="utf-8") as f:
         f.write(text)
     os.replace(tmp, out_path)
+
+
+# --------------------------------------------------------------------------- girdle output
+
+
+GIRDLE_COMMENTS = {
+    "clavicle": "clavicle (MyoArm), on the sternoclavicular joint: MoBL's two hinges (protraction about the vertical, "
+                "elevation about the anterior axis; no rotation about the clavicle's long axis, as in MoBL and Seth et al.)",
+    "scapula": "scapula (MyoArm), on the acromioclavicular joint: MoBL's three hinges (internal rotation, upward rotation, "
+               "posterior tilt); visual from the glenoid to the inferior angle",
+    "humerus": "humerus (MyoArm), on the glenohumeral joint: the arm model's flexion -> abduction -> internal rotation "
+               "about MoBL's axes; the posture the rig imposes is its default",
+    "ulna": "ulna (MyoArm) with the forearm's mass, welded to the humerus at the rig posture's elbow flexion",
+    "radius": "radius (MyoArm), welded at forearm neutral",
+    "hand": "hand (de Leva's male values, as in the arm model), welded with the wrist straight",
+}
+
+
+def mirror_axis(a):
+    """A rotation axis under the mirror z -> -z (an axial vector: -M a), so that
+    a left coordinate's positive sense mirrors the right one's."""
+    return [-a[0], -a[1], a[2]]
+
+
+def turned_axis(a):
+    """The mirrored axis expressed in the left scapula's turned frame (R^T (-M a), R = Ry(180))."""
+    return [a[0], -a[1], -a[2]]
+
+
+def write_girdle_segments(w, G):
+    segs = G["segments"]
+    flip = lambda p: [-p[0], p[1], p[2]]  # noqa: E731  (R^T M p for the turned left scapula frame)
+    for side in ("r", "l"):
+        for name_r, s in segs.items():
+            base = name_r[:-2]
+            name = f"{base}_{side}"
+            parent = s["parent"] if s["parent"] == "thorax" else s["parent"][:-2] + "_" + side
+            j = s["joint"]
+            pos, com = j["position_in_parent_m"], s["com_m"]
+            vis = dict(s["visual"])
+            inertia = s["inertia_kg_m2"]
+            axes = j.get("axes", [])
+            quat = j.get("orientation_in_parent_quat")
+            orient = None
+            if side == "l":
+                in_turned_parent = s["parent"] == "scapula_r"
+                pos = flip(pos) if in_turned_parent else mirror_point(pos)
+                if base == "scapula":
+                    orient = LEFT_SCAPULA_ORIENTATION_DEG
+                    axes = [turned_axis(a) for a in axes]
+                    com = flip(com)
+                    for k in ("start_m", "end_m"):
+                        if k in vis:
+                            vis[k] = flip(vis[k])
+                    xx, yy, zz, xy, xz, yz = inertia
+                    full = turned_left_inertia([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
+                    inertia = inertia6(full)
+                else:
+                    if in_turned_parent:
+                        orient = LEFT_SCAPULA_ORIENTATION_DEG  # back to the plain mirrored frame
+                    axes = [mirror_axis(a) for a in axes]
+                    com = mirror_point(com)
+                    for k in ("start_m", "end_m"):
+                        if k in vis:
+                            vis[k] = mirror_point(vis[k])
+                    xx, yy, zz, xy, xz, yz = inertia
+                    inertia = inertia6(mirror_inertia([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]]))
+                if quat is not None:
+                    quat = [quat[0], -quat[1], -quat[2], quat[3]]
+                    if orient is not None:
+                        raise SystemExit(f"{name}: a turned parent and a weld rotation together are not handled")
+            parts = [f'type = "{j["type"]}"', f"position_in_parent_m = {vec(pos)}"]
+            if orient is not None:
+                parts.append(f"orientation_in_parent_deg = {vec(orient)}")
+            if quat is not None:
+                parts.append(f"orientation_in_parent_quat = {vec(quat)}")
+            if j.get("coordinates"):
+                coords = ", ".join(f'"{c[:-2]}_{side}"' for c in j["coordinates"])
+                parts.append(f"coordinates = [{coords}]")
+                parts.append("axes = [" + ", ".join(vec(a) for a in axes) + "]")
+            vparts = [f'shape = "{vis["shape"]}"'] + [f"{k} = {vec(vis[k])}" for k in ("start_m", "end_m") if k in vis]
+            if "radius_m" in vis:
+                vparts.append(f"radius_m = {fmt(vis['radius_m'])}")
+            w(f"# {'Right' if side == 'r' else 'Left'} {GIRDLE_COMMENTS[base]}" + ("." if side == "r" else ", mirrored."))
+            w("[[segments]]")
+            w(f'name = "{name}"')
+            w(f'parent = "{parent}"')
+            w("joint = { " + ", ".join(parts) + " }")
+            w(f"mass_kg = {fmt(s['mass_kg'])}")
+            w(f"com_m = {vec(com)}")
+            w(f"inertia_kg_m2 = {vec(inertia)}")
+            w(f"length_m = {fmt(s['length_m'])}")
+            w(f'long_axis = "{s["long_axis"]}"')
+            w("visual = { " + ", ".join(vparts) + " }")
+            w("")
+
+
+def write_girdle_coordinates(w, G):
+    for side in ("r", "l"):
+        for c in G["coordinates"]:
+            name = c["name"][:-2] + "_" + side
+            w("[[coordinates]]")
+            w(f'name = "{name}"')
+            w(f"default_deg = {fmt(c['default'])}")
+            lo, hi = c["range"]
+            if c["mobl"]:
+                note = (f"MyoArm {c['mobl']}: {fmt(round(c['mobl_range'][0], 3))}..{fmt(round(c['mobl_range'][1], 3))} deg, "
+                        f"widened by {GIRDLE.RANGE_MARGIN_DEG:g} deg past the neutral posture")
+            else:
+                note = "the arm model's range; default: the rig posture (arms crossed on the chest)"
+            w(f"range_deg = [{fmt(round(lo, 3))}, {fmt(round(hi, 3))}]   # {note}")
+            w("")
+
+
+def write_welded_girdle(segment, g):
+    """Clavicles and scapulae welded to the thorax (the default built-in trunk)."""
+    clav, scap = g["clavicle"], g["scapula"]
+    inf_angle = scap.sites["TMAJ_TMAJ-P4_r"]
+    for side in ("r", "l"):
+        cpos = g["clavicle_pos"] if side == "r" else mirror_point(g["clavicle_pos"])
+        ac = g["ac"] if side == "r" else mirror_point(g["ac"])
+        ccom = clav.com if side == "r" else mirror_point(clav.com)
+        ci = clav.inertia if side == "r" else mirror_inertia(clav.inertia)
+        segment(f"clavicle_{side}", "thorax", f'{{ type = "fixed", position_in_parent_m = {vec(cpos)} }}',
+                clav.mass, ccom, ci, norm(g["ac"]), "z", None,
+                f'{{ shape = "clavicle", start_m = [0.0, 0.0, 0.0], end_m = {vec(ac)}, radius_m = 0.008 }}',
+                f"{'Right' if side == 'r' else 'Left'} clavicle (MyoArm), welded at the sternoclavicular joint"
+                + ("." if side == "r" else ", mirrored."))
+        if side == "r":
+            joint = f'{{ type = "fixed", position_in_parent_m = {vec(ac)} }}'
+            scom, si, gh, ia = scap.com, scap.inertia, g["gh"], inf_angle
+        else:
+            joint = (f'{{ type = "fixed", position_in_parent_m = {vec(ac)}, orientation_in_parent_deg = '
+                     f'{vec(LEFT_SCAPULA_ORIENTATION_DEG)} }}')
+            flip = lambda p: [-p[0], p[1], p[2]]  # noqa: E731  (R^T M p for the turned left frame)
+            scom, gh, ia = flip(scap.com), flip(g["gh"]), flip(inf_angle)
+            si = turned_left_inertia(scap.inertia)
+        segment(f"scapula_{side}", f"clavicle_{side}", joint, scap.mass, scom, si, abs(inf_angle[1]), "y", None,
+                f'{{ shape = "scapula", start_m = {vec(gh)}, end_m = {vec(ia)}, radius_m = 0.008 }}',
+                f"{'Right' if side == 'r' else 'Left'} scapula (MyoArm), welded at the acromioclavicular joint; visual "
+                "from the glenoid to the inferior angle.")
 
 
 def mirror_inertia(i):
@@ -1183,6 +1328,10 @@ def main():
     ap.add_argument("--out", default=DEFAULT_OUT, help="output TOML (default assets/models/trunk.toml)")
     ap.add_argument("--report", action="store_true", help="print the wrap-replacement errors per muscle")
     ap.add_argument("--check-mujoco", action="store_true", help="validate the wrapping against MuJoCo")
+    ap.add_argument("--moving-girdle", action="store_true",
+                    help="EXPERIMENTAL: clavicles, scapulae and arms on their own joints with the muscles that hold them "
+                         "(scripts/trunk_girdle.py); not yet the built-in model, and the header text still describes "
+                         "the welded girdle")
     args = ap.parse_args()
     t = Torso(args.mjcf)
     torso_muscles = build_torso_muscles(t)
@@ -1199,26 +1348,34 @@ def main():
             "wraps": [], "vias": []} for part in TRA_PARTS]
     g = girdle(t, args.mjcf)
     tips = spinous_tips(t)
-    traps = trapezius(g, tips)
-    right = torso_muscles + tra + traps
+    G = None
+    if args.moving_girdle:
+        il_origins = [m["path"][0] for m in torso_muscles if m["base"].startswith("IL_L") and m["path"][0][0] == "pelvis"]
+        if not il_origins:
+            raise SystemExit("no iliocostalis lumborum origin on the pelvis")
+        iliac = max(il_origins, key=lambda sp: abs(sp[1][2]))
+        G = GIRDLE.build(t, tips, g["chest_in_thorax"], lambda lv: lumbar_spinous_tip(t, lv), iliac, args.mjcf)
+        right = torso_muscles + tra + G["muscles"]
+    else:
+        right = torso_muscles + tra + trapezius(g, tips)
     for m in right:
         m["side"] = "right"
     muscles = []
     for m in right:
         muscles.append(m)
         muscles.append(mirrored(m))
-    thorax_mass = lumped_thorax(t, tips)
+    thorax_mass = lumped_thorax(t, tips, arms=G is None)
     wrapped = [m for m in torso_muscles if m.get("wraps")]
     summary = {k: tuple(max(m["errors"][k][i] for m in wrapped) for i in range(3)) for k in ("at_12_5", "range", "wide")}
     upper = thorax_mass[0] + sum(t.bodies[b].mass for _, b, _ in LEVELS) + t.bodies["Abdomen"].mass \
-        + 2 * (g["clavicle"].mass + g["scapula"].mass)
+        + (2 * sum(s["mass_kg"] for s in G["segments"].values()) if G else 2 * (g["clavicle"].mass + g["scapula"].mass))
     summary["upper_mass"] = upper
     chest_y = g["chest_in_thorax"][1]
     t12 = sub(next(p for f, p, _, _ in t.meshes["torso"] if os.path.basename(f) == "thoracic12_s.stl"),
               thorax_origin_in_torso(t))
     summary["thorax_length"] = round(chest_y - t12[1], 6)
     summary["pad"] = add(tips[PAD_LEVEL], [-PAD_SOFT_TISSUE_M, 0.0, 0.0])
-    write_toml(t, g, muscles, iap, thorax_mass, slips, args.out, summary)
+    write_toml(t, g, G, muscles, iap, thorax_mass, slips, args.out, summary)
     print(f"wrote {args.out}: {len(muscles)} muscle elements; upper body {upper:.2f} kg; "
           f"TrA F0 {iap['f0']:.1f} N, r {', '.join(f'{1000 * r:.1f}' for r in iap['arms'])} mm")
     print("wrap replacement, worst over muscles with wraps (length mm, moment arm mm, rhythm arm mm):")

@@ -222,11 +222,11 @@ fn torso_regions_follow_the_default_patterns() {
     assert_eq!(region("IL_L1_l"), "lower_back");
     assert_eq!(region("LTpL_L3_r"), "lower_back");
     assert_eq!(region("QL_post_I.1-L3_r"), "lower_back");
-    assert_eq!(region("LTpT_T7_r"), "upper_back");
-    assert_eq!(region("IL_R10_r"), "upper_back");
+    assert_eq!(region("LTpT_T7_r"), "lower_back");
+    assert_eq!(region("IL_R10_r"), "lower_back");
     assert_eq!(region("rect_abd_r"), "abdomen");
     assert_eq!(region("EO3_l"), "abdomen");
-    assert_eq!(region("IO1_r"), "abdomen");
+    assert_eq!(region("IO1_r"), "obliquus_internus");
     assert_eq!(region("Ps_L1_VB_r"), "psoas");
     assert!(m.muscles.iter().all(|mu| mu.region != "other"));
     assert_eq!(

@@ -180,8 +180,11 @@ fn required_groups_are_present_with_their_regions() {
     expect("MF_", 20, "lower_back");
     expect("LTpL_", 5, "lower_back");
     expect("IL_L", 4, "lower_back");
-    expect("LTpT_", 12, "upper_back");
-    expect("IL_R", 8, "upper_back");
+    // The trunk study's regions (its Table 2.2): the erector spinae's
+    // thoracic parts belong to the lower back, the upper back is trapezius
+    // only, and obliquus internus has a region of its own.
+    expect("LTpT_", 12, "lower_back");
+    expect("IL_R", 8, "lower_back");
     expect("TRAP_desc", 1, "upper_back");
     expect("TRAP_trans", 1, "upper_back");
     expect("TRAP_asc", 1, "upper_back");
@@ -189,7 +192,7 @@ fn required_groups_are_present_with_their_regions() {
     expect("Ps_", 5, "psoas");
     expect("rect_abd", 1, "abdomen");
     expect("EO", 3, "abdomen");
-    expect("IO", 3, "abdomen");
+    expect("IO", 3, "obliquus_internus");
     expect("TrA_", 1, "transversus");
     // A multifidus fascicle inserts on each lumbar vertebra and starts on the
     // sacrum or the ilium (pelvis).

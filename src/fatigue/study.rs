@@ -65,8 +65,12 @@ impl Default for StudyParams {
             ]
             .map(String::from)
             .to_vec(),
-            // Psoas and quadratus lumborum have their own regions in the
-            // built-in trunk model; they are trunk muscles and share the back fit.
+            // Psoas, quadratus lumborum, obliquus internus, latissimus dorsi
+            // and the muscles holding the shoulder girdle (rhomboids, levator
+            // scapulae, serratus anterior, pectoralis minor) have regions of
+            // their own in the built-in trunk model; they are trunk muscles
+            // and share the back fit (the study fitted a_trunk on the back
+            // and trapezius recordings).
             trunk_regions: [
                 "upper_back",
                 "lower_back",
@@ -74,6 +78,9 @@ impl Default for StudyParams {
                 "transversus",
                 "psoas",
                 "quadratus_lumborum",
+                "obliquus_internus",
+                "latissimus",
+                "shoulder_girdle",
             ]
             .map(String::from)
             .to_vec(),

@@ -8,14 +8,18 @@
 //! have.
 //!
 //! Default map (documented choices; MyoSuite/OpenSim naming):
-//! - `lower_back`: lumbar multifidus `MF*`, iliocostalis pars lumborum
-//!   `IL_L*`, longissimus thoracis pars lumborum `LTpL*`, lumped erector
-//!   spinae `ercspn*`, and quadratus lumborum `QL*` (a deep muscle of the
-//!   lumbar back wall, extending and side-bending the lumbar spine);
-//! - `upper_back`: longissimus thoracis pars thoracis `LTpT*`, iliocostalis
-//!   pars thoracis `IL_R*`, trapezius `TRAP*`, rhomboids `RHOM*`;
-//! - `abdomen`: rectus abdominis `rect_abd*`, obliques `EO*`, `IO*`,
-//!   `extobl*`, `intobl*`; `transversus`: `TrA*`, `transv*`;
+//! - `lower_back` (the trunk study's Table 2.2: multifidi and erector
+//!   spinae, lumbar and thoracic parts): lumbar multifidus `MF*`,
+//!   iliocostalis pars lumborum `IL_L*` and pars thoracis `IL_R*`,
+//!   longissimus thoracis pars lumborum `LTpL*` and pars thoracis `LTpT*`,
+//!   lumped erector spinae `ercspn*`, and quadratus lumborum `QL*` (a deep
+//!   muscle of the lumbar back wall, extending and side-bending the lumbar
+//!   spine);
+//! - `upper_back` (the study's: trapezius only): `TRAP*`; rhomboids
+//!   `RHOM*` -> `shoulder_girdle`;
+//! - `abdomen` (the study's: rectus abdominis and obliquus externus):
+//!   `rect_abd*`, `EO*`, `extobl*`; obliquus internus `IO*`, `intobl*` ->
+//!   `obliquus_internus`; `transversus`: `TrA*`, `transv*`;
 //! - `psoas`: `Ps_*`, `psoas*`, `PS*` (a hip flexor and lumbar stabiliser
 //!   lying in front of the spine; it belongs to neither back nor abdomen);
 //! - arm: `BIC*`, `BRA*`, `BRD*` -> `arm_flexor`; `TRI*`, `ANC*` ->
@@ -56,15 +60,15 @@ const DEFAULT_RULES: &[(&str, &str)] = &[
     ("LTpL*", "lower_back"),
     ("ercspn*", "lower_back"),
     ("QL*", "lower_back"),
-    ("LTpT*", "upper_back"),
-    ("IL_R*", "upper_back"),
+    ("LTpT*", "lower_back"),
+    ("IL_R*", "lower_back"),
     ("TRAP*", "upper_back"),
-    ("RHOM*", "upper_back"),
+    ("RHOM*", "shoulder_girdle"),
     ("rect_abd*", "abdomen"),
     ("EO*", "abdomen"),
-    ("IO*", "abdomen"),
+    ("IO*", "obliquus_internus"),
     ("extobl*", "abdomen"),
-    ("intobl*", "abdomen"),
+    ("intobl*", "obliquus_internus"),
     ("TrA*", "transversus"),
     ("transv*", "transversus"),
     ("Ps_*", "psoas"),
@@ -186,7 +190,9 @@ pub fn endurance_joint_of(region: &str) -> Option<&'static str> {
     match region {
         "arm_flexor" | "arm_extensor" => Some("elbow"),
         "shoulder" => Some("shoulder"),
-        "lower_back" | "upper_back" | "abdomen" | "transversus" | "psoas" => Some("trunk"),
+        "lower_back" | "upper_back" | "abdomen" | "transversus" | "psoas" | "obliquus_internus"
+        | "latissimus" => Some("trunk"),
+        "shoulder_girdle" => Some("shoulder"),
         "forearm" | "wrist_flexor" | "wrist_extensor" | "hand" => Some("grip"),
         _ => None,
     }

@@ -40,7 +40,12 @@ impl Default for RegionAnalysisSpec {
             watched_groups: vec![
                 (s("rectus_abdominis"), s("abdomen"), vec![s("rect_abd")]),
                 (s("obliquus_externus"), s("abdomen"), vec![s("EO")]),
-                (s("obliquus_internus"), s("abdomen"), vec![s("IO")]),
+                (
+                    s("obliquus_internus"),
+                    s("obliquus_internus"),
+                    vec![s("IO")],
+                ),
+                (s("trapezius"), s("upper_back"), vec![s("TRAP")]),
             ],
             active_threshold: 0.01,
             window_fraction: 0.1,

@@ -332,13 +332,6 @@ fn trunk_differences(v: &TrunkValidation) -> String {
         let ((ub0, ub1), (lb0, lb1), (tr0, tr1), (q0, q1)) =
             (span(&ub), span(&lb), span(&tr), span(&ratio));
         let rises = ub.iter().all(|&x| x > 1.0);
-        let shift = if ratio.iter().all(|&x| x > 1.005) {
-            "towards the upper back, as published"
-        } else if ratio.iter().all(|&x| x < 0.995) {
-            "slightly towards the lower back, while the published shift is towards the upper back"
-        } else {
-            "hardly at all, while the published shift is towards the upper back"
-        };
         let start = |region: &str| {
             let v: Vec<f64> = iso
                 .iter()
@@ -351,19 +344,20 @@ fn trunk_differences(v: &TrunkValidation) -> String {
                 .collect();
             span(&v)
         };
-        let ((ua0, ua1), (la0, la1)) = (start("upper_back"), start("lower_back"));
-        let uloss: Vec<f64> = iso.iter().map(|r| r.upper_back_capacity_loss).collect();
+        let ub_force: Vec<f64> = iso
+            .iter()
+            .filter_map(|r| r.analysis.region("upper_back"))
+            .map(|u| u.last_window.control.max(u.last_window.fatigued))
+            .collect();
+        let (_, ub_force_max) = span(&ub_force);
         let lloss: Vec<f64> = iso.iter().map(|r| r.lower_back_capacity_loss).collect();
-        let ((ul0, ul1), (ll0, ll1)) = (span(&uloss), span(&lloss));
+        let (ll0, ll1) = span(&lloss);
+        let (la0, la1) = start("lower_back");
         s.push_str(&format!(
-            "- Upper back: its force normalised to control reaches {ub0:.3}-{ub1:.3} in the last tenth{}. The lower back's reaches {lb0:.3}-{lb1:.3}, so the upper / lower back ratio ends at {q0:.3}-{q1:.3} of the control run's: both back regions take over what the transversus gives up and recruitment shifts {shift}. For a shift to the upper back its muscles would need reserve the lower back lacks; in this model the thoracic-level extensors (LTpT, IL_R) work at {:.0}-{:.0} % activity at the start (force-weighted) against the lower back's {:.0}-{:.0} % and lose {:.1}-{:.1} % of their capacity against {:.1}-{:.1} %. The trapezius cannot help: its origin and insertion are both on the thorax and the scapula welded to it.\n",
+            "- Upper back (the study's region: trapezius only): its force normalised to control is {ub0:.3}-{ub1:.3} in the last tenth{}; it carries at most {ub_force_max:.1} N in either run, so the upper / lower back ratio is {q0:.3}-{q1:.3} of the control run's. The trapezius cannot take load in this model: its origin and insertion lie on the thorax and the shoulder girdle welded to it, so it spans no joint and the published shift to the trapezius (the study's Figure 3.22) has no mechanical path here. The lower back (multifidi and the erector spinae's lumbar and thoracic parts) starts at {:.0}-{:.0} % activity (force-weighted) and loses {:.1}-{:.1} % of its capacity; its force normalised to control reaches {lb0:.3}-{lb1:.3}.\n",
             if rises { ": it rises, as published" } else { ": it does not rise, unlike the published finding" },
-            ua0 * 100.0,
-            ua1 * 100.0,
             la0 * 100.0,
             la1 * 100.0,
-            ul0 * 100.0,
-            ul1 * 100.0,
             ll0 * 100.0,
             ll1 * 100.0
         ));
