@@ -434,13 +434,11 @@ fn the_trunk_study_trial_is_one_click_away() {
     assert!(ui.shows_text(StudyTrial::TrunkIsometric.label()));
     wb.step_now(50).expect("steps");
     ui.render(&mut wb, 2).expect("frame");
-    for want in [
-        "upper_back",
-        "lower_back",
-        "abdomen",
-        "transversus",
-        "upper/lower back",
-    ] {
+    // The upper back (trapezius only, the study's region) carries no force
+    // with the girdle welded to the thorax, so the region plot leaves it out
+    // (it shows regions with a noticeable share of the load); its ratio to
+    // the lower back is still drawn.
+    for want in ["lower_back", "abdomen", "transversus", "upper/lower back"] {
         assert!(
             ui.texts().iter().any(|t| t.contains(want)),
             "{want} not shown: {:?}",
