@@ -19,6 +19,9 @@
 /// Passes of the least-norm correction.
 const PASSES: usize = 4;
 
+/// Residual, relative to the load's norm, at which the passes stop.
+const ROUNDING_FLOOR: f64 = 1e-15;
+
 /// Work buffers of the polish, reused between calls.
 #[derive(Debug, Default, Clone)]
 pub(super) struct Polisher {
@@ -70,6 +73,11 @@ impl Polisher {
             }
             *value = value.min(upper);
         }
+        // A pass is exact up to rounding, so a residual at the rounding
+        // level of the load ends the passes (an absolute bound alone is never
+        // met by loads of hundreds of N m, and every pass builds a Gram matrix).
+        let load_norm = load.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let floor = (ROUNDING_FLOOR * load_norm).max(1e-16);
         for _ in 0..PASSES {
             self.residual.clear();
             self.residual.extend(
@@ -78,7 +86,7 @@ impl Polisher {
                     .map(|(b, row)| b - row.iter().zip(u.iter()).map(|(m, x)| m * x).sum::<f64>()),
             );
             let norm = self.residual.iter().map(|v| v * v).sum::<f64>().sqrt();
-            if norm <= 1e-16 {
+            if norm <= floor {
                 break;
             }
             self.weights.clear();

@@ -47,6 +47,8 @@ pub(super) struct Refiner {
     target: Vec<f64>,
     equation: Vec<f64>,
     jacobian: Vec<f64>,
+    /// One muscle's column of the matrix (Jacobian build).
+    column: Vec<f64>,
     step: Vec<f64>,
     /// `sets` and `y` hold a converged state usable by `warm_start`.
     warm: bool,
@@ -264,20 +266,38 @@ impl Refiner {
             if norm <= 1e-15 {
                 return true;
             }
-            // Jacobian M_F diag(du/dg) M_F'.
+            // At the rounding floor of the equations' terms a Newton step
+            // only trades rounding noise: one step that does not at least
+            // halve the norm (or a failed full step) ends the iteration
+            // there, instead of up to NEWTON_STEPS Jacobians with 40
+            // backtracking evaluations each (on the trunk with a shoulder
+            // girdle that was 90 % of a warm solve).
+            let at_floor = norm <= self.rounding_tolerance(matrix, n_u, p);
+            // Jacobian M_F diag(du/dg) M_F' (symmetric: the lower triangle
+            // is summed from each free muscle's column, then mirrored).
             self.jacobian.clear();
             self.jacobian.resize(m_e * m_e, 0.0);
+            self.column.resize(m_e, 0.0);
             for k in (0..n_u).filter(|&k| self.sets[k] == Set::Free) {
                 let g = self.g[k];
                 if g == 0.0 {
                     continue;
                 }
                 let derivative = extended_activity(g, p) / ((p - 1.0) * g);
+                for (a, c) in self.column.iter_mut().enumerate() {
+                    *c = matrix[a * n_u + k];
+                }
                 for a in 0..m_e {
-                    let m_a = matrix[a * n_u + k] * derivative;
-                    for b in 0..m_e {
-                        self.jacobian[a * m_e + b] += m_a * matrix[b * n_u + k];
+                    let m_a = self.column[a] * derivative;
+                    let row = &mut self.jacobian[a * m_e..a * m_e + a + 1];
+                    for (j, m_b) in row.iter_mut().zip(&self.column[..=a]) {
+                        *j += m_a * m_b;
                     }
+                }
+            }
+            for a in 0..m_e {
+                for b in 0..a {
+                    self.jacobian[b * m_e + a] = self.jacobian[a * m_e + b];
                 }
             }
             self.step.clear();
@@ -287,14 +307,19 @@ impl Refiner {
             let mut alpha = 1.0;
             self.trial_y.clone_from(&self.y);
             let mut improved = false;
+            let mut halved = false;
             for _ in 0..40 {
                 for ((y, y0), s) in self.y.iter_mut().zip(&self.trial_y).zip(&self.step) {
                     *y = y0 - alpha * s;
                 }
                 let trial = self.evaluate(matrix, n_u, p);
                 if trial < norm {
+                    halved = trial <= 0.5 * norm;
                     norm = trial;
                     improved = true;
+                    break;
+                }
+                if at_floor {
                     break;
                 }
                 alpha *= 0.5;
@@ -303,6 +328,9 @@ impl Refiner {
                 self.y.clone_from(&self.trial_y);
                 self.evaluate(matrix, n_u, p);
                 return norm <= self.rounding_tolerance(matrix, n_u, p);
+            }
+            if at_floor && !halved {
+                return true;
             }
         }
         norm <= self.rounding_tolerance(matrix, n_u, p)
@@ -354,7 +382,20 @@ impl Refiner {
 /// strictly convex function, so an iterate with some `g_k < 0` is not stuck
 /// at a zero Jacobian; the KKT check then moves such muscles to the slack set.
 fn extended_activity(g: f64, p: f64) -> f64 {
-    g.signum() * (g.abs() / p).powf(1.0 / (p - 1.0))
+    g.signum() * root(g.abs() / p, p)
+}
+
+/// `x^(1/(p-1))` for `x >= 0`: the power the optimality condition of
+/// `sum u^p` inverts. The study's p = 3 (a square root) and p = 2 are
+/// computed directly: `powf` was a third of a warm-started solve's time.
+fn root(x: f64, p: f64) -> f64 {
+    if p == 3.0 {
+        x.sqrt()
+    } else if p == 2.0 {
+        x
+    } else {
+        x.powf(1.0 / (p - 1.0))
+    }
 }
 
 /// The optimal activity of a free muscle with marginal `g`: `(g/p)^(1/(p-1))`.
@@ -362,7 +403,7 @@ fn free_activity(g: f64, p: f64) -> f64 {
     if g <= 0.0 {
         0.0
     } else {
-        (g / p).powf(1.0 / (p - 1.0))
+        root(g / p, p)
     }
 }
 

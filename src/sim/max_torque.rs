@@ -24,9 +24,15 @@ pub fn max_external_torque_n_m(
     strengths_n: &[f64],
     rows: &[usize],
 ) -> Result<f64, SimError> {
+    // Only the largest activity matters here, which the min/max stage
+    // gives exactly; its tie-break (least squares among the optima, allowed
+    // a small margin above the maximum) would only redistribute the forces
+    // below it, and on a model with a shoulder girdle it costs over 100x the
+    // LP itself.
     let options = RecruitmentOptions {
         criterion: Criterion::MinMax,
         upper_bound: false,
+        minmax_tie_break: false,
         ..RecruitmentOptions::default()
     };
     let mut recruiter = Recruiter::new(options).map_err(|source| SimError::Recruitment {

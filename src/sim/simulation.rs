@@ -6,7 +6,7 @@ use super::error::SimError;
 use super::history::{History, RunRecord, StepRecord};
 use super::loads::LoadGeometry;
 use super::max_torque::max_external_torque_n_m;
-use crate::dynamics::{equilibrium_over, MotionState};
+use crate::dynamics::{equilibrium_over, Equilibrium, MotionState};
 use crate::fatigue::{
     FatigueModel, FatigueModelKind, JointClass, MuscleFatigueInput, MuscleFatigueState,
 };
@@ -46,6 +46,10 @@ pub struct Simulation {
     step_index: usize,
     n_steps: usize,
     history: History,
+    /// The last step's boundary conditions and their equilibrium: an
+    /// isometric trial holds pose and load, so its moment arms and required
+    /// moments are computed once, not every step.
+    last_equilibrium: Option<(MotionState, Vec<NodeLoad>, Equilibrium)>,
 }
 
 impl std::fmt::Debug for Simulation {
@@ -203,6 +207,7 @@ impl Simulation {
             step_index: 0,
             n_steps,
             history,
+            last_equilibrium: None,
         };
         sim.max_torque_table = sim.build_max_torque_table()?;
         Ok(sim)
@@ -387,7 +392,18 @@ impl Simulation {
         let t_s = self.time_s();
         let (state, load, torque, percent) = self.boundary_conditions(t_s)?;
         let loads: Vec<NodeLoad> = load.into_iter().collect();
-        let eq = equilibrium_over(&self.model, &state, &loads, &self.balanced_rows)?;
+        let reuse = self
+            .last_equilibrium
+            .as_ref()
+            .is_some_and(|(s, l, _)| *s == state && *l == loads);
+        if !reuse {
+            let eq = equilibrium_over(&self.model, &state, &loads, &self.balanced_rows)?;
+            self.last_equilibrium = Some((state.clone(), loads.clone(), eq));
+        }
+        let eq = match &self.last_equilibrium {
+            Some((_, _, eq)) => eq,
+            None => return Err(SimError::Setup("no equilibrium for the step".into())),
+        };
         let regions = &self.history.regions;
         let muscle_regions = &self.history.muscle_regions;
         let dt = self.config.dt_s;
