@@ -1207,6 +1207,8 @@ def write_girdle_coordinates(w, G):
             else:
                 note = "the arm model's range; default: the rig posture (arms crossed on the chest)"
             w(f"range_deg = [{fmt(round(lo, 3))}, {fmt(round(hi, 3))}]   # {note}")
+            if c.get("locked"):
+                w("locked = true   # held by the scapulothoracic contact (Seth et al.'s scapulothoracic joint has no tilt)")
             w("")
 
 
