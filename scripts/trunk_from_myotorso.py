@@ -53,7 +53,7 @@ import xml.etree.ElementTree as ET
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 import arm_from_myoarm as A  # noqa: E402  (vector math, MJCF reading, MuJoCo wrapping)
-import trunk_girdle as GIRDLE  # noqa: E402  (the moving shoulder girdle and arms, --moving-girdle)
+import trunk_girdle as GIRDLE  # noqa: E402  (the moving shoulder girdle and arms)
 
 CRATE = os.path.dirname(HERE)
 DEFAULT_MJCF = os.path.join(CRATE, "..", "shared", "data", "mjcf")
@@ -593,36 +593,6 @@ def spinous_tips(t):
 PAD_LEVEL = 4
 PAD_SOFT_TISSUE_M = 0.015
 
-# Vertebral levels of the scapula in upright stance (standard anatomy): superior
-# angle T2, root of the spine T3, inferior angle T7; the root of the spine lies
-# 1/5 of the way down the medial border.
-SPINE_ROOT_FRACTION = 0.2
-TRAPEZIUS_F0_N = 300.0   # nominal; no effect in this model (zero moment arms, see header)
-NUCHAL_ABOVE_T1_M = 0.08  # descendens origin: ligamentum nuchae 80 mm above the T1 spinous tip
-
-
-def trapezius(g, tips):
-    clav, scap = g["clavicle"], g["scapula"]
-    mesh = g["scap_mesh"]
-    zmin = min(p[2] for p in mesh)
-    border = [p for p in mesh if p[2] < zmin + 0.012]
-    sup = max(border, key=lambda p: p[1])
-    inf = min(border, key=lambda p: p[1])
-    root = add(sup, scl(sub(inf, sup), SPINE_ROOT_FRACTION))
-    t1 = tips[1]
-    elems = [
-        ("TRAP_desc", "trapezius pars descendens: ligamentum nuchae (head and neck lumped into the thorax) to the "
-         "lateral third of the clavicle (MyoArm DELT1 origin site)",
-         [("thorax", add(t1, [0.0, NUCHAL_ABOVE_T1_M, 0.0])), ("clavicle_r", clav.sites["DELT1_DELT1-P4_r"])]),
-        ("TRAP_trans", "trapezius pars transversa: C7-T3 spinous processes (T1 tip) to the acromion "
-         "(MyoArm DELT2 origin site)",
-         [("thorax", t1), ("scapula_r", scap.sites["DELT2_DELT2-P4_r"])]),
-        ("TRAP_asc", "trapezius pars ascendens: T4-T12 spinous processes (T8 tip) to the root of the spine of the "
-         "scapula (medial border, 1/5 of the way from the superior to the inferior angle of the MyoArm scapula mesh)",
-         [("thorax", tips[8]), ("scapula_r", root)]),
-    ]
-    return [{"name": n + "_r", "base": n, "region": "upper_back", "desc": d, "f0": TRAPEZIUS_F0_N,
-             "path": p, "wraps": [], "vias": []} for n, d, p in elems]
 
 
 def lumbar_spinous_tip(t, level):
@@ -673,13 +643,11 @@ REFERENCE_HEIGHT_M = 1.74
 # standing): 30 mm in front of and 121 mm above the C7 tip (taken 25 mm above
 # the T1 tip).
 HEAD_COM_FROM_T1_TIP_M = [0.030, 0.025 + 0.1215, 0.0]
-# Arms crossed over the chest (the usual posture in trunk dynamometers):
-# both arms' centre of mass 60 mm in front of MyoTorso's `chest` marker.
-ARMS_IN_FRONT_OF_CHEST_M = 0.06
 
 
-def lumped_thorax(t, tips, arms=True):
-    """Mass, COM and inertia of MyoTorso's torso plus head+neck and arms (thorax frame)."""
+def lumped_thorax(t, tips):
+    """Mass, COM and inertia of MyoTorso's torso plus head and neck (thorax frame); the arms are
+    segments of their own."""
     b = t.bodies["torso"]
     o = thorax_origin_in_torso(t)
     parts = []
@@ -690,17 +658,6 @@ def lumped_thorax(t, tips, arms=True):
     ih = [[m_head * (rs * head_len) ** 2, 0, 0], [0, m_head * (rl * head_len) ** 2, 0],
           [0, 0, m_head * (rt * head_len) ** 2]]
     parts.append(("head and neck", m_head, add(tips[1], HEAD_COM_FROM_T1_TIP_M), ih))
-    if not arms:
-        return combine(parts)
-    m_arms = 2 * (DE_LEVA["upper_arm_mass"] + DE_LEVA["forearm_mass"] + DE_LEVA["hand_mass"]) * REFERENCE_MASS_KG
-    chest = None
-    for name, p in b.sites.items():
-        if name == "chest":
-            chest = p
-    if chest is None:
-        raise SystemExit("MyoTorso torso has no 'chest' marker")
-    parts.append(("arms", m_arms, add(sub(chest, o), [ARMS_IN_FRONT_OF_CHEST_M, 0.0, 0.0]),
-                  [[0, 0, 0], [0, 0, 0], [0, 0, 0]]))
     return combine(parts)
 
 
@@ -751,8 +708,11 @@ LICENSE_TEXT = (
     "scripts/trunk_from_myotorso.py; pelvis fixed to ground; thorax rigid with head, neck and arms lumped from "
     "de Leva (1996); lumbar rhythm re-parametrised by the total trunk angles; wrapping surfaces replaced by via "
     "points at the upright pose; left side mirrored from the right; lumped abdomen muscles (ercspn, intobl, "
-    "extobl) omitted; transversus abdominis added as an intra-abdominal-pressure equivalent extensor and "
-    "trapezius added from anatomical landmarks; shoulder girdle from MyoArm welded to the thorax."
+    "extobl) omitted; transversus abdominis added as an intra-abdominal-pressure equivalent extensor; moving shoulder "
+    "girdle and arms from MyoArm (through the arm model), latissimus origins moved onto the lumbar spine and iliac "
+    "crest; trapezius, rhomboids, levator scapulae, serratus anterior and pectoralis minor from the thoracoscapular "
+    "shoulder model of Seth, Dong, Matias and Delp (2019; Creative Commons Attribution 4.0), trapezius split into "
+    "elements, every path a straight line."
 )
 
 
@@ -761,8 +721,11 @@ def write_toml(t, g, G, muscles, iap, thorax_mass, slips, out_path, summary):
     L = []
     w = L.append
     w("# Trunk model: pelvis and sacrum fixed to ground, lumbar vertebrae L5-L1 on 3-DOF joints, thorax")
-    w("# (head, neck and arms lumped), abdominal wall, shoulder girdle welded to the thorax.")
-    w("# GENERATED by scripts/trunk_from_myotorso.py from ../shared/data/mjcf (MyoTorso, MyoArm); do not edit by hand.")
+    w("# (head and neck lumped), abdominal wall, a moving shoulder girdle (clavicles, scapulae) and arms on")
+    w("# both sides, held by trapezius, rhomboids, levator scapulae, serratus anterior, pectoralis minor,")
+    w("# latissimus dorsi and the glenohumeral muscles.")
+    w("# GENERATED by scripts/trunk_from_myotorso.py (with scripts/trunk_girdle.py) from ../shared/data/mjcf")
+    w("# (MyoTorso, MyoArm), assets/models/arm.toml and Seth et al. (2019); do not edit by hand.")
     w("#")
     w("# Licence and attribution (Apache License 2.0):")
     w("#   Derived from MyoTorso (MyoSuite, myo-sim 0.2.3, Apache License 2.0), Copyright 2024 R. Walia,")
@@ -776,6 +739,12 @@ def write_toml(t, g, G, muscles, iap, thorax_mass, slips, out_path, summary):
     w("#   required by applicable law or agreed to in writing, software distributed under the License is")
     w("#   distributed on an \"AS IS\" BASIS, WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or")
     w("#   implied. See the License for the specific language governing permissions and limitations.")
+    w("#   Girdle muscle attachments and forces from the thoracoscapular shoulder model of Seth A, Dong M,")
+    w("#   Matias R, Delp SL (2019), Front Neurorobot 13:90, doi:10.3389/fnbot.2019.00090 (credits: Ajay Seth,")
+    w("#   Meilin Dong, Ricardo Matias, Scott Delp; parameters from van der Helm and Klein Breteler), as")
+    w("#   distributed with OpenSim (opensim-core, Apache License 2.0) and released by its authors under the")
+    w("#   Creative Commons Attribution 4.0 licence (https://creativecommons.org/licenses/by/4.0/); changed as")
+    w("#   described in change 11.")
     w("#")
     w("# Changes made to the source model (this file is a modified version of MyoTorso):")
     w("#   1. Format: converted to the myofatigue model format; angles in degrees, straight-line muscles.")
@@ -807,17 +776,32 @@ def write_toml(t, g, G, muscles, iap, thorax_mass, slips, out_path, summary):
     w("#      Coordinate ranges: MyoTorso's joint ranges; a driver's range is the largest total angle that keeps")
     w("#      every coupled level inside its own range.")
     w("#   5. Thorax: MyoTorso's `torso` (rigid from T12 up, welded to L1), its frame moved to the T12/L1 level")
-    w("#      (top of L1) so that scaling stretches it from there. Head and neck and both arms (crossed over the")
-    w("#      chest: an assumed rig posture, the study does not say) are lumped into it with de Leva's (1996) male mass")
-    w("#      fractions (head+neck 6.94 %, arms 2 x (2.71 + 1.62 + 0.61) %); the head's COM half-way up the")
-    w("#      vertex-cervicale line (30 mm in front of, 146 mm above the T1 spinous tip), the arms' 60 mm in front of")
-    w("#      MyoTorso's chest marker; inertia: MyoTorso's torso, de Leva's head radii of gyration, arms as a point")
-    w("#      mass, by the parallel-axis theorem.")
+    w("#      (top of L1) so that scaling stretches it from there. Head and neck are lumped into it with de Leva's")
+    w("#      (1996) male mass fraction (6.94 %); the head's COM half-way up the vertex-cervicale line (30 mm in")
+    w("#      front of, 146 mm above the T1 spinous tip); inertia: MyoTorso's torso, de Leva's head radii of")
+    w("#      gyration, by the parallel-axis theorem. The arms are segments of their own (change 6).")
     for name, m, c, _ in thorax_mass[3]:
         w(f"#        {name}: {m:.3f} kg at {vec([round(x, 4) for x in c])} m (thorax frame)")
-    w("#   6. Shoulder girdle: MyoArm's right clavicle and scapula (as in assets/models/arm.toml: MoBL neutral")
-    w("#      posture) welded to the thorax, mirrored for the left; the left scapula frame is turned 180 deg about y")
-    w("#      so that the drawn plate points medially. Welded scapulae move with the thorax.")
+    w("#   6. Shoulder girdle and arms (scripts/trunk_girdle.py), right side; the left mirrored (z -> -z; the left")
+    w("#      scapula frame turned 180 deg about y so that the drawn plate points medially, the humerus frame")
+    w("#      turned back): segments, masses, inertias and visuals of the arm model (assets/models/arm.toml:")
+    w("#      MyoArm, MoBL frames; its thorax is MyoTorso's chest_r). Clavicle on the sternoclavicular joint with")
+    w("#      MoBL's two hinges (clavicle_protraction, clavicle_elevation; MoBL and Seth et al. have no rotation")
+    w("#      about the clavicle's long axis); scapula on the acromioclavicular joint with MoBL's three hinges")
+    w("#      (scapula_internal_rotation, scapula_upward_rotation, scapula_posterior_tilt), positive senses named")
+    w("#      by the motion they give; ranges MoBL's, widened 10 deg past the neutral posture (MoBL's are one-sided")
+    w("#      from it). Scapulothoracic constraint: scapula_posterior_tilt is locked, its moment held by the")
+    w("#      contact with the ribcage (Seth et al.'s scapulothoracic joint, the scapula gliding on an ellipsoid,")
+    w("#      has elevation, abduction, upward rotation and winging but no tilt); every other girdle coordinate")
+    w("#      is balanced by the muscles. Humerus on the arm model's glenohumeral joint (shoulder_flexion ->")
+    w("#      shoulder_abduction -> shoulder_rotation about MoBL's axes). Forearm (ulna, radius) and hand welded.")
+    w("#      Posture (the rig's; the study does not give one): girdle at MoBL's neutral (every girdle angle 0),")
+    w(f"#      arms crossed on the chest: shoulder flexion {GIRDLE.ARM_POSTURE_DEG['shoulder_flexion']:g} deg, abduction "
+      f"{GIRDLE.ARM_POSTURE_DEG['shoulder_abduction']:g}, internal rotation {GIRDLE.ARM_POSTURE_DEG['shoulder_rotation']:g}, "
+      f"elbow {GIRDLE.ELBOW_FLEXION_DEG:g} deg (welded).")
+    w("#      The glenohumeral angles stay inside the poses over which the arm model chose its via points, so its")
+    w("#      muscle paths keep the errors it lists. Gravity acts on every segment; the arms' weight hangs on the")
+    w("#      girdle.")
     w("#   7. Muscle paths: MyoTorso tendon sites. Wrapping surfaces are replaced by via points: where a tendon")
     w("#      wraps at the upright pose, the wrap's tangent points (one point for an 'inside' wrap) become via")
     w("#      points fixed to the wrapping body, which keeps length and moment arms exact at that pose. Active")
@@ -866,39 +850,52 @@ def write_toml(t, g, G, muscles, iap, thorax_mass, slips, out_path, summary):
     w(f"#        R = {iap['R']:.4f} m, F0 = {iap['f0']:.1f} N per side (for comparison: Morris, Lucas & Bresler 1961")
     w(f"#        took {DIAPHRAGM_AREA_M2 * 1e4:.0f} cm^2 as the diaphragm area). Not modelled: the spinal unloading itself (no joint")
     w("#        forces are computed), IAP from the obliques, the pressure-volume behaviour of the cavity.")
-    w("#  11. Added: trapezius (descendens, transversa, ascendens; one element each per side) from the thoracic")
-    w("#      spinous processes (tips of MyoTorso's thoracic vertebra meshes) and the ligamentum nuchae to the")
-    w("#      MyoArm clavicle and scapula. Origin and insertion both lie on the thorax and the girdle welded to it,")
-    w("#      so every trapezius element has zero moment arm about every coordinate and carries no force: in this")
-    w("#      model the thoracic-level extensors (LTpT, IL_R: the lower back on the study's regions), which run")
-    w("#      from the pelvis and lumbar vertebrae to the ribs and thoracic vertebrae across the lumbar joints,")
-    w("#      carry the extension load. F0 300 N per element is nominal.")
+    w("#  11. Added, the muscles that hold the girdle (Seth et al. 2019; their thorax, clavicle, scapula and")
+    w("#      humerus frames are MoBL's: sternoclavicular, glenohumeral and elbow centres agree to 1e-6 m, and")
+    w("#      Seth's C7 and T8 markers lie within 2 and 6 mm of MyoTorso's spinous tips, so the points are used")
+    w("#      unchanged), straight lines (Seth wraps them over a thorax ellipsoid; how deep each line passes inside")
+    w("#      it is listed at the muscle): trapezius pars descendens (Seth TrapeziusClavicle_S) as 6 elements with")
+    w("#      origins spread evenly down the ligamentum nuchae from Seth's origin to the C7 spinous tip (25 mm above")
+    w("#      the T1 tip), F0 / 6 each; the scapular trapezius (TrapeziusScapula_S, _M, _I) as 2 elements each from")
+    w("#      the spinous tips of the levels each part spans (C7 and T1, T2 and T3, T6 and T10), F0 / 2, to Seth's")
+    w("#      insertions; rhomboid minor and major (Rhomboideus_S, _I), levator scapulae, serratus anterior")
+    w("#      (superior, middle, inferior) and pectoralis minor as in Seth. Glenohumeral muscles: the arm model's")
+    w("#      (DELT, SUPSP, INFSP, SUBSC, TMIN, TMAJ, PECM, CORB; MyoArm's wraps as via points). Latissimus dorsi:")
+    w("#      the arm model's LAT1-3 (MoBL keeps every origin on its thorax, the lowest at T12/L1) with the")
+    w("#      lumbar part's origin moved to the L3 spinous tip (the thoracolumbar fascia) and the iliac part's to")
+    w("#      the posterior iliac crest (the most lateral iliocostalis lumborum origin), so both span the lumbar")
+    w("#      joints; MoBL's thoracic points, its via point at the inferior angle of the scapula and its humeral")
+    w("#      path are kept. Muscles crossing the welded elbow are left out. The regions are listed below.")
     w("#")
     w("# Regions (the trunk study's Table 2.2, SCIENCE.md section 1): upper_back = trapezius only (TRAP_*);")
     w("#   lower_back = multifidus (MF) and the erector spinae, lumbar and thoracic parts (LTpL, IL_L, LTpT, IL_R);")
     w("#   abdomen = rectus abdominis and obliquus externus (EO); every other muscle has a region of its own:")
     w("#   obliquus_internus = IO; transversus = TrA_* (IAP equivalent); psoas = psoas major;")
-    w("#   quadratus_lumborum = QL. How each region can contribute to holding a posterior pad load at 5-25 deg")
-    w("#   flexion (extension moment at every lumbar level, moment arms at 12.5 deg): lower_back's IL_R and")
-    w("#   sacral LTpT fascicles span all five lumbar joints from the pelvis to the ribs (28-61 mm), its LTpT")
-    w("#   fascicles from L1-L5 the joints above their origin, and the lumbar parts the joints below each")
-    w("#   fascicle's vertebra (22-60 mm; multifidus and longissimus lumborum cross L5/S1 most often);")
-    w("#   transversus extends every level through IAP (55-78 mm); QL extends (3-32 mm) but acts mostly in")
-    w("#   lateral bending (25-79 mm); psoas flexes the lower levels (up to 48 mm) and bends laterally; abdomen")
-    w("#   and obliquus_internus flex (the task's antagonists); upper_back (trapezius) cannot contribute: with")
-    w("#   the girdle welded to the thorax its elements span no joint (change 11), so on the study's regions")
-    w("#   this model's upper back is empty.")
+    w("#   quadratus_lumborum = QL; latissimus = LAT*; shoulder_girdle = rhomboids, levator scapulae, serratus")
+    w("#   anterior, pectoralis minor; shoulder = the glenohumeral muscles. How each region can contribute to")
+    w("#   holding a posterior pad load at 5-25 deg flexion: lower_back extends every lumbar level (its IL_R and")
+    w("#   sacral LTpT fascicles span all five joints from the pelvis to the ribs, 28-61 mm at 12.5 deg; the")
+    w("#   lumbar parts the joints below each fascicle's vertebra, 22-60 mm); transversus extends every level")
+    w("#   through IAP (55-78 mm); QL extends (3-32 mm) but acts mostly in lateral bending; psoas flexes the")
+    w("#   lower levels; abdomen and obliquus_internus flex (the task's antagonists); latissimus's lumbar and")
+    w("#   iliac parts extend the lumbar joints and pull the humerus down and back, which the glenohumeral")
+    w("#   muscles and, through the scapula, the girdle muscles and the trapezius must hold: the trapezius's")
+    w("#   path to the lumbar load. The trapezius and the girdle muscles also hold the arms' weight.")
+    w("#   Endurance joints: trunk for the trunk regions and latissimus, shoulder for the girdle and")
+    w("#   glenohumeral muscles.")
     w("#   Psoas, QL and obliquus internus use the trunk fatigue rate (their regions are in the study model's")
     w("#   trunk list).")
     w("")
     w("format_version = 1")
     w('name = "trunk"')
     w(f'description = "Trunk (MyoTorso): pelvis fixed, L5-L1 on 3-DOF joints driven by a lumbar rhythm from trunk_flexion, '
-      f'trunk_lateral_bending and trunk_axial_rotation; thorax with head, neck and arms; {len(muscles)} muscle elements."')
+      f'trunk_lateral_bending and trunk_axial_rotation; thorax with head and neck; moving shoulder girdle and arms crossed on '
+      f'the chest; {len(muscles)} muscle elements."')
     w("sources = [")
     w('  "MyoTorso, MyoSuite myo-sim 0.2.3 (Apache-2.0): body frames, joint axes and ranges, lumbar rhythm (equality constraints), inertial parameters, tendon sites and wrapping surfaces, peak forces; Walia R, Garzon K, Billot M, et al. (2025) MyoBack: a musculoskeletal model of the human back with integrated exoskeleton. IROS 2025",')
     w('  "Christophy M, Faruk Senan NA, Lotz JC, O\'Reilly OM (2012) A musculoskeletal model for the lumbar spine. Biomech Model Mechanobiol 11:19-34 (the model MyoTorso derives from)",')
-    w('  "MyoArm, MyoSuite myo-sim 0.2.3 (Apache-2.0): clavicle and scapula frames, masses and sites (MoBL: Holzbaur, Murray, Delp 2005, Ann Biomed Eng 33:829-840)",')
+    w('  "MyoArm, MyoSuite myo-sim 0.2.3 (Apache-2.0), through assets/models/arm.toml: clavicle, scapula, humerus, forearm and hand frames, masses, joints (MoBL sternoclavicular, acromioclavicular and glenohumeral axes and ranges), glenohumeral and latissimus muscle paths and peak forces (MoBL: Holzbaur, Murray, Delp 2005, Ann Biomed Eng 33:829-840)",')
+    w(f'  "{GIRDLE.SETH_SOURCE}",')
     w('  "de Leva P (1996) Adjustments to Zatsiorsky-Seluyanov\'s segment inertia parameters. J Biomech 29:1223-1230 (head, neck and arm masses, head centre of mass and radii of gyration)",')
     w('  "Daggfeldt K, Thorstensson A (1997) The role of intra-abdominal pressure in spinal unloading. J Biomech 30:1149-1155 (IAP extensor mechanism of transversus abdominis)",')
     w('  "Stokes IAF, Gardner-Morse MG, Henry SM (2010) Intra-abdominal pressure and abdominal wall muscular function: spinal unloading mechanism. Clin Biomech 25:859-866 (pressure levels 5 and 10 kPa)",')
@@ -965,8 +962,7 @@ def write_toml(t, g, G, muscles, iap, thorax_mass, slips, out_path, summary):
     w(f'coupling = {{ driver = "trunk_flexion", polynomial = [0.0, {repr(abs_c / s["flex_extension"])}] }}   # {abs_c} / {s["flex_extension"]:.4f}')
     w("locked = true   # carried by the abdominal wall, as MyoTorso's equality constraint does")
     w("")
-    if G is not None:
-        write_girdle_coordinates(w, G)
+    write_girdle_coordinates(w, G)
 
     def segment(name, parent, joint, mass, com, inertia, length, axis, group, visual, comment):
         w(f"# {comment}")
@@ -1038,10 +1034,7 @@ def write_toml(t, g, G, muscles, iap, thorax_mass, slips, out_path, summary):
             "Thorax (MyoTorso torso: T12-T1 and ribcage) with head, neck and arms lumped (see header). length_m: "
             "from the MoBL thorax origin (MyoTorso chest_r, the arm model's thorax frame) to the T12 vertebra, as "
             "in the arm model, so a measured `thorax` length scales both alike. Visual: the ribcage mesh's extent.")
-    if G is not None:
-        write_girdle_segments(w, G)
-    else:
-        write_welded_girdle(segment, g)
+    write_girdle_segments(w, G)
 
     pad = summary["pad"]
     w(f"# The rig's pad: on the back over the T{PAD_LEVEL} spinous process (the study: at the level of the scapulae;")
@@ -1207,36 +1200,9 @@ def write_girdle_coordinates(w, G):
             else:
                 note = "the arm model's range; default: the rig posture (arms crossed on the chest)"
             w(f"range_deg = [{fmt(round(lo, 3))}, {fmt(round(hi, 3))}]   # {note}")
+            if c.get("locked"):
+                w("locked = true   # held by the scapulothoracic contact (Seth et al.'s scapulothoracic joint has no tilt)")
             w("")
-
-
-def write_welded_girdle(segment, g):
-    """Clavicles and scapulae welded to the thorax (the default built-in trunk)."""
-    clav, scap = g["clavicle"], g["scapula"]
-    inf_angle = scap.sites["TMAJ_TMAJ-P4_r"]
-    for side in ("r", "l"):
-        cpos = g["clavicle_pos"] if side == "r" else mirror_point(g["clavicle_pos"])
-        ac = g["ac"] if side == "r" else mirror_point(g["ac"])
-        ccom = clav.com if side == "r" else mirror_point(clav.com)
-        ci = clav.inertia if side == "r" else mirror_inertia(clav.inertia)
-        segment(f"clavicle_{side}", "thorax", f'{{ type = "fixed", position_in_parent_m = {vec(cpos)} }}',
-                clav.mass, ccom, ci, norm(g["ac"]), "z", None,
-                f'{{ shape = "clavicle", start_m = [0.0, 0.0, 0.0], end_m = {vec(ac)}, radius_m = 0.008 }}',
-                f"{'Right' if side == 'r' else 'Left'} clavicle (MyoArm), welded at the sternoclavicular joint"
-                + ("." if side == "r" else ", mirrored."))
-        if side == "r":
-            joint = f'{{ type = "fixed", position_in_parent_m = {vec(ac)} }}'
-            scom, si, gh, ia = scap.com, scap.inertia, g["gh"], inf_angle
-        else:
-            joint = (f'{{ type = "fixed", position_in_parent_m = {vec(ac)}, orientation_in_parent_deg = '
-                     f'{vec(LEFT_SCAPULA_ORIENTATION_DEG)} }}')
-            flip = lambda p: [-p[0], p[1], p[2]]  # noqa: E731  (R^T M p for the turned left frame)
-            scom, gh, ia = flip(scap.com), flip(g["gh"]), flip(inf_angle)
-            si = turned_left_inertia(scap.inertia)
-        segment(f"scapula_{side}", f"clavicle_{side}", joint, scap.mass, scom, si, abs(inf_angle[1]), "y", None,
-                f'{{ shape = "scapula", start_m = {vec(gh)}, end_m = {vec(ia)}, radius_m = 0.008 }}',
-                f"{'Right' if side == 'r' else 'Left'} scapula (MyoArm), welded at the acromioclavicular joint; visual "
-                "from the glenoid to the inferior angle.")
 
 
 def mirror_inertia(i):
@@ -1328,10 +1294,6 @@ def main():
     ap.add_argument("--out", default=DEFAULT_OUT, help="output TOML (default assets/models/trunk.toml)")
     ap.add_argument("--report", action="store_true", help="print the wrap-replacement errors per muscle")
     ap.add_argument("--check-mujoco", action="store_true", help="validate the wrapping against MuJoCo")
-    ap.add_argument("--moving-girdle", action="store_true",
-                    help="EXPERIMENTAL: clavicles, scapulae and arms on their own joints with the muscles that hold them "
-                         "(scripts/trunk_girdle.py); not yet the built-in model, and the header text still describes "
-                         "the welded girdle")
     args = ap.parse_args()
     t = Torso(args.mjcf)
     torso_muscles = build_torso_muscles(t)
@@ -1348,27 +1310,23 @@ def main():
             "wraps": [], "vias": []} for part in TRA_PARTS]
     g = girdle(t, args.mjcf)
     tips = spinous_tips(t)
-    G = None
-    if args.moving_girdle:
-        il_origins = [m["path"][0] for m in torso_muscles if m["base"].startswith("IL_L") and m["path"][0][0] == "pelvis"]
-        if not il_origins:
-            raise SystemExit("no iliocostalis lumborum origin on the pelvis")
-        iliac = max(il_origins, key=lambda sp: abs(sp[1][2]))
-        G = GIRDLE.build(t, tips, g["chest_in_thorax"], lambda lv: lumbar_spinous_tip(t, lv), iliac, args.mjcf)
-        right = torso_muscles + tra + G["muscles"]
-    else:
-        right = torso_muscles + tra + trapezius(g, tips)
+    il_origins = [m["path"][0] for m in torso_muscles if m["base"].startswith("IL_L") and m["path"][0][0] == "pelvis"]
+    if not il_origins:
+        raise SystemExit("no iliocostalis lumborum origin on the pelvis")
+    iliac = max(il_origins, key=lambda sp: abs(sp[1][2]))
+    G = GIRDLE.build(t, tips, g["chest_in_thorax"], lambda lv: lumbar_spinous_tip(t, lv), iliac, args.mjcf)
+    right = torso_muscles + tra + G["muscles"]
     for m in right:
         m["side"] = "right"
     muscles = []
     for m in right:
         muscles.append(m)
         muscles.append(mirrored(m))
-    thorax_mass = lumped_thorax(t, tips, arms=G is None)
+    thorax_mass = lumped_thorax(t, tips)
     wrapped = [m for m in torso_muscles if m.get("wraps")]
     summary = {k: tuple(max(m["errors"][k][i] for m in wrapped) for i in range(3)) for k in ("at_12_5", "range", "wide")}
     upper = thorax_mass[0] + sum(t.bodies[b].mass for _, b, _ in LEVELS) + t.bodies["Abdomen"].mass \
-        + (2 * sum(s["mass_kg"] for s in G["segments"].values()) if G else 2 * (g["clavicle"].mass + g["scapula"].mass))
+        + 2 * sum(s["mass_kg"] for s in G["segments"].values())
     summary["upper_mass"] = upper
     chest_y = g["chest_in_thorax"][1]
     t12 = sub(next(p for f, p, _, _ in t.meshes["torso"] if os.path.basename(f) == "thoracic12_s.stl"),

@@ -86,6 +86,15 @@ CLAVICLE_COORDS = [("clavicle_protraction", "sternoclavicular_r2_r", 1.0),
 SCAPULA_COORDS = [("scapula_internal_rotation", "acromioclavicular_r2_r", 1.0),
                   ("scapula_upward_rotation", "acromioclavicular_r3_r", 1.0),
                   ("scapula_posterior_tilt", "acromioclavicular_r1_r", 1.0)]
+# The scapulothoracic constraint: the thorax holds the scapula's tilt. Seth et
+# al.'s scapulothoracic joint (the scapula gliding on an ellipsoid) has four
+# coordinates, elevation, abduction, upward rotation and winging, and no
+# tilt: the contact with the ribcage carries it. Here the tilt coordinate is
+# locked (its moment is the contact's, not the muscles'); the other four girdle
+# coordinates per side, like Seth's, are balanced by the muscles. (Unlocked,
+# no muscle combination gives an anterior tilt moment: the straight-line
+# pectoralis minor cannot.)
+LOCKED_BY_CONTACT = {"scapula_posterior_tilt"}
 # MoBL's girdle ranges are one-sided from the neutral (0) posture, their
 # value with the arm at the side; they are widened by this much so that the
 # neutral posture lies inside the range.
@@ -189,7 +198,7 @@ def build(t, tips, chest_in_thorax, lumbar_tip, iliac_crest, mjcf_dir):
                     lo, hi = sorted(v * DEG * sign for v in rng)
                     return {"name": name + "_r", "axis": scl(unit(axis), sign), "range": [min(lo, -RANGE_MARGIN_DEG),
                             max(hi, RANGE_MARGIN_DEG)], "default": 0.0, "mobl": mobl,
-                            "mobl_range": [lo, hi]}
+                            "mobl_range": [lo, hi], "locked": name in LOCKED_BY_CONTACT}
         raise SystemExit(f"MyoArm joint {mobl} not found")
 
     clav_c = [hinge(*c) for c in CLAVICLE_COORDS]

@@ -156,7 +156,7 @@ fn trial_flag_sets_up_the_study_trial() {
     assert_eq!(v["model"], "trunk");
     assert_eq!(v["steps"], 81);
     let t = v["max_torque_n_m"].as_f64().expect("max torque");
-    assert!((t - 118.1).abs() < 0.1, "max torque {t}");
+    assert!((t - 130.1).abs() < 0.1, "max torque {t}");
     assert_eq!(v["protocol"]["type"], "dynamic", "{}", v["protocol"]);
     assert_eq!(v["protocol"]["from_deg"], 5.0);
     assert_eq!(v["protocol"]["loaded_phase"], "extension");

@@ -40,16 +40,36 @@ fn trunk_model_loads_with_at_least_one_hundred_muscles() {
     let pelvis = &m.segments[m.segment_index("pelvis").expect("pelvis")];
     assert_eq!(pelvis.parent, Some(0), "pelvis on ground");
     assert!(pelvis.joint.axes.is_empty(), "pelvis fixed");
-    for s in [
-        "sacrum",
-        "thorax",
-        "clavicle_r",
-        "scapula_r",
-        "clavicle_l",
-        "scapula_l",
-    ] {
+    for s in ["sacrum", "thorax"] {
         let seg = &m.segments[m.segment_index(s).expect(s)];
         assert!(seg.joint.axes.is_empty(), "{s} is welded");
+    }
+    // The moving girdle: clavicle (2 DOF), scapula (3 DOF, the tilt held by
+    // the scapulothoracic contact) and humerus (3 DOF) on each side, the
+    // forearm and hand welded; every other girdle coordinate balanced.
+    for side in ["r", "l"] {
+        for (seg, dof) in [
+            ("clavicle", 2),
+            ("scapula", 3),
+            ("humerus", 3),
+            ("ulna", 0),
+            ("radius", 0),
+            ("hand", 0),
+        ] {
+            let name = format!("{seg}_{side}");
+            let s = &m.segments[m.segment_index(&name).expect("girdle segment")];
+            assert_eq!(s.joint.axes.len(), dof, "{name}: {dof} DOF");
+            for &(c, _) in &s.joint.axes {
+                let c = &m.coordinates[c];
+                let contact = c.name.starts_with("scapula_posterior_tilt");
+                assert_eq!(
+                    c.locked, contact,
+                    "{} locked only if held by the contact",
+                    c.name
+                );
+                assert!(c.coupling.is_none(), "{} is independent", c.name);
+            }
+        }
     }
     for d in DRIVERS {
         let c = &m.coordinates[coord(&m, d)];
@@ -73,6 +93,8 @@ fn trunk_model_loads_with_at_least_one_hundred_muscles() {
     assert!(license.contains("Apache License, Version 2.0") && license.contains("MyoTorso"));
     assert!(m.sources.iter().any(|s| s.contains("Christophy")));
     assert!(m.sources.iter().any(|s| s.contains("Daggfeldt")));
+    assert!(m.sources.iter().any(|s| s.contains("Seth A, Dong M")));
+    assert!(license.contains("Creative Commons Attribution 4.0"));
 }
 
 /// The rhythm distributes each driver over the five levels with
@@ -185,9 +207,32 @@ fn required_groups_are_present_with_their_regions() {
     // only, and obliquus internus has a region of its own.
     expect("LTpT_", 12, "lower_back");
     expect("IL_R", 8, "lower_back");
-    expect("TRAP_desc", 1, "upper_back");
-    expect("TRAP_trans", 1, "upper_back");
-    expect("TRAP_asc", 1, "upper_back");
+    expect("TRAP_clav", 6, "upper_back");
+    expect("TRAP_scap", 6, "upper_back");
+    expect("LAT", 3, "latissimus");
+    // The muscles holding the girdle (Seth et al. 2019) and the glenohumeral
+    // muscles, with the shoulder's endurance model.
+    for (prefix, region) in [
+        ("RHOM_", "shoulder_girdle"),
+        ("LEV_SCAP", "shoulder_girdle"),
+        ("SERR_ant", "shoulder_girdle"),
+        ("PMIN", "shoulder_girdle"),
+        ("DELT", "shoulder"),
+        ("SUBSC", "shoulder"),
+    ] {
+        let found = muscles_starting_with(&m, prefix);
+        assert!(found.len() >= 2, "{prefix}: both sides");
+        for i in found {
+            let mu = &m.muscles[i];
+            assert_eq!(mu.region, region, "{} region", mu.name);
+            assert_eq!(
+                mu.endurance_joint.as_deref(),
+                Some("shoulder"),
+                "{}",
+                mu.name
+            );
+        }
+    }
     expect("QL_", 6, "quadratus_lumborum");
     expect("Ps_", 5, "psoas");
     expect("rect_abd", 1, "abdomen");
@@ -221,11 +266,23 @@ fn required_groups_are_present_with_their_regions() {
 fn left_and_right_moment_arms_mirror_each_other() {
     let m = trunk();
     // Mirroring z -> -z keeps flexion and reverses lateral bending and axial rotation.
+    // Girdle coordinates come in pairs whose axes mirror as axial vectors
+    // (-M a), so a right coordinate's moment arm equals its left partner's.
     let mirror_sign = |name: &str| {
-        if name.ends_with("_flexion") {
+        if name.ends_with("_flexion") || name.ends_with("_r") {
             1.0
         } else {
             -1.0
+        }
+    };
+    let partner = |k: usize| -> usize {
+        let name = &m.coordinates[k].name;
+        match name.strip_suffix("_r") {
+            Some(base) => coord(&m, &format!("{base}_l")),
+            None => match name.strip_suffix("_l") {
+                Some(base) => coord(&m, &format!("{base}_r")),
+                None => k,
+            },
         }
     };
     let poses: Vec<(Vec<f64>, Vec<f64>)> = vec![
@@ -263,13 +320,14 @@ fn left_and_right_moment_arms_mirror_each_other() {
                     continue;
                 }
                 let want = mirror_sign(&c.name) * ar[k];
+                let kl = partner(k);
                 assert!(
-                    (al[k] - want).abs() < 1e-9,
+                    (al[kl] - want).abs() < 1e-9,
                     "{} vs {base}_l about {}: {} vs {}",
                     mu.name,
                     c.name,
                     ar[k],
-                    al[k]
+                    al[kl]
                 );
             }
             pairs += 1;
@@ -334,8 +392,8 @@ fn every_coordinate_balances_in_both_directions() {
         let eq = equilibrium(&m, &MotionState::at_rest(q), std::slice::from_ref(&load)).unwrap();
         assert_eq!(
             eq.coordinates.len(),
-            15,
-            "the 15 lumbar coordinates are rows"
+            29,
+            "the 15 lumbar and 14 girdle coordinates are rows"
         );
         for row in 0..eq.coordinates.len() {
             for sign in [1.0, -1.0] {
@@ -368,8 +426,10 @@ fn every_coordinate_balances_in_both_directions() {
     }
 }
 
-/// A reused `Recruiter` on the trunk (15 rows, 222 muscles) takes the
-/// warm-started path at p = 2, 3 and 5 (all but two steps), and for
+/// A reused `Recruiter` on the trunk (29 rows, 300 muscles) takes the
+/// warm-started path at p = 2 and 3 (all but two steps) and p = 5 (all but
+/// three: with the girdle's muscles the active set changes at more steps;
+/// 9 of 12 measured, 10 of 12 on the 222-muscle trunk without it), and for
 /// min/max its tie-break stage (at least half of them), while the pad load grows and the muscles weaken step by step (as
 /// in a fatigue trial), and every step equals a fresh solve to 1e-8 of the
 /// largest force. (At p = 5 Newton's method stalls near 1e-12 of the
@@ -441,7 +501,11 @@ fn warm_starts_follow_a_fatiguing_trunk_at_high_exponents() {
         }
         // Min/max: the set of muscles at the maximum changes more often
         // when every muscle weakens at its own rate.
-        let needed = if p.is_finite() { steps - 2 } else { steps / 2 };
+        let needed = match criterion {
+            Criterion::Polynomial { p } if p > 3.0 => steps - 3,
+            Criterion::Polynomial { .. } => steps - 2,
+            Criterion::MinMax => steps / 2,
+        };
         eprintln!("p {p}: {warm} of {steps} steps warm-started");
         assert!(
             warm >= needed,
@@ -557,20 +621,19 @@ fn force_pad_sits_on_the_back_at_scapula_level_above_the_rig_centre() {
 fn upper_body_mass_is_about_half_the_body_mass() {
     let m = trunk();
     let upper: f64 = [
-        "lumbar5",
-        "lumbar4",
-        "lumbar3",
-        "lumbar2",
-        "lumbar1",
-        "abdomen",
-        "thorax",
-        "clavicle_r",
-        "scapula_r",
-        "clavicle_l",
-        "scapula_l",
+        "lumbar5", "lumbar4", "lumbar3", "lumbar2", "lumbar1", "abdomen", "thorax",
     ]
     .iter()
     .map(|s| m.segments[m.segment_index(s).unwrap()].mass_kg)
+    .chain(
+        ["clavicle", "scapula", "humerus", "ulna", "radius", "hand"]
+            .iter()
+            .flat_map(|s| {
+                ["r", "l"].map(|side| {
+                    m.segments[m.segment_index(&format!("{s}_{side}")).unwrap()].mass_kg
+                })
+            }),
+    )
     .sum();
     let f = upper / m.reference.mass_kg;
     assert!(

@@ -15,15 +15,15 @@ const DT_S: f64 = 0.01;
 /// Isometric, 50 % of the maximum extension torque at 12.5 deg for 120 s,
 /// on the study's regions: the lower-back muscles (multifidi and erector
 /// spinae, lumbar and thoracic parts) that carry the load lose more than
-/// 10 % of their capacity and the transversus force normalised to control
-/// falls below 0.95 (as in the study's simulation). The upper back
-/// (trapezius only) carries no force in either run: with the shoulder girdle
-/// welded to the thorax the trapezius spans no joint, so this model cannot
-/// show the study's shift to the trapezius (its Figure 3.22); a moving
-/// girdle must give it a path first.
+/// 10 % of their capacity, the transversus force normalised to control
+/// falls below 0.95 (as in the study's simulation), the trapezius (the
+/// upper back) is active above 1 % in the control run (it holds the girdle
+/// and the arms), and every region's force is the sum of its muscles'
+/// forces at every step of both runs (1e-9 relative). Whether the upper
+/// back's share rises (the study's Figure 3.22) is reported by `validate`,
+/// not asserted.
 #[test]
-fn isometric_fifty_percent_tires_the_lower_back_while_the_welded_girdle_leaves_the_upper_back_empty(
-) {
+fn isometric_fifty_percent_tires_the_lower_back_and_the_trapezius_holds_the_girdle() {
     assert_isometric_shift(50.0);
 }
 
@@ -66,15 +66,11 @@ fn assert_control_recruitment(load: f64) -> myofatigue::sim::validation_trunk::T
 /// The isometric trunk trial's findings at `load` percent (see the 50 % test).
 fn assert_isometric_shift(load: f64) {
     let r = run_trunk_trial(false, load, Protocol::TRUNK_TRIAL_DURATION_S, DT_S).unwrap();
-    let ub = r.analysis.region("upper_back").expect("upper back");
-    let ub_peak = ub
-        .fatigued_n
-        .iter()
-        .chain(&ub.control_n)
-        .fold(0.0_f64, |a, &f| a.max(f.abs()));
+    let trapezius = r.analysis.group("trapezius").expect("trapezius group");
     assert!(
-        ub_peak < 1e-6,
-        "{load} %: the trapezius spans no joint, yet carries {ub_peak} N"
+        trapezius.active_control && trapezius.peak_activity_control > 0.01,
+        "{load} %: trapezius peak activity in the control run {:.4}",
+        trapezius.peak_activity_control
     );
     assert!(
         r.lower_back_capacity_loss > 0.10,
@@ -268,4 +264,41 @@ fn trunk_capacity_does_not_depend_on_the_time_step() {
         worst < 0.005,
         "largest F_cem difference {worst:.5} of F_max"
     );
+}
+
+/// Every region's force is the sum of its muscles' forces at every step of
+/// both runs of the isometric trial (1e-9 relative), and the region
+/// analysis sums the same forces.
+#[test]
+fn each_region_force_is_the_sum_of_its_muscles() {
+    let config = trunk_trial_config(false, 50.0, 1.0, 0.05);
+    let mut sim = Simulation::new(config).unwrap();
+    sim.run_to_end().unwrap();
+    let h = sim.history();
+    let analysis = myofatigue::sim::RegionAnalysis::of(h).expect("analysis");
+    for (i, rec) in h.records.iter().enumerate() {
+        for (run, fatigued) in [(&rec.fatigued, true), (&rec.control, false)] {
+            for (k, region) in h.regions.iter().enumerate() {
+                let sum: f64 = h
+                    .muscle_regions
+                    .iter()
+                    .zip(&run.force_n)
+                    .filter(|(r, _)| *r == region)
+                    .map(|(_, f)| f)
+                    .sum();
+                let tol = 1e-9 * sum.abs().max(1.0);
+                assert!(
+                    (run.region_force_n[k] - sum).abs() <= tol,
+                    "{region} step {i}"
+                );
+                let a = analysis.region(region).expect("every region analysed");
+                let series = if fatigued {
+                    &a.fatigued_n
+                } else {
+                    &a.control_n
+                };
+                assert!((series[i] - sum).abs() <= tol, "{region} analysis step {i}");
+            }
+        }
+    }
 }
