@@ -18,6 +18,7 @@ fn history() -> History {
             f_cem_n: vec![200.0, 100.0, 100.0],
             state_of_fatigue_percent: vec![0.0; 3],
             region_force_n: vec![lb, ub, eo_activity * 100.0],
+            region_moment_n_m: Vec::new(),
             residual_rel: 0.0,
             iterations: 0,
         };
@@ -41,6 +42,7 @@ fn history() -> History {
         f_max_n: vec![200.0, 100.0, 100.0],
         regions: vec!["lower_back".into(), "upper_back".into(), "abdomen".into()],
         coordinate_names: vec!["trunk_flexion".into()],
+        moment_coordinate: None,
         records: (0..=10).map(|k| record(k as f64)).collect(),
     }
 }

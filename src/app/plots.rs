@@ -5,10 +5,10 @@
 //! instant; the selected muscle is drawn bold.
 
 use egui::Color32;
-use egui_plot::{Line, LineStyle, Plot, PlotPoints, VLine};
+use egui_plot::{FilledArea, Legend, Line, LineStyle, Plot, PlotPoints, VLine};
 
 use super::workbench::Workbench;
-use crate::sim::{History, Quantity, RunKind};
+use crate::sim::{History, Quantity, RunKind, RunRecord};
 
 /// Most points per line handed to the plot; longer series are thinned.
 pub const MAX_PLOT_POINTS: usize = 1500;
@@ -275,6 +275,63 @@ fn region_plot(wb: &Workbench, ui: &mut egui::Ui, height: f32) {
         });
 }
 
+/// Record indices a plot of at most `max_points` points shows: every k-th
+/// and the last.
+fn thinned_indices(n: usize, max_points: usize) -> Vec<usize> {
+    let step = n.div_ceil(max_points.max(1)).max(1);
+    let mut idx: Vec<usize> = (0..n).step_by(step).collect();
+    if n > 0 && idx.last() != Some(&(n - 1)) {
+        idx.push(n - 1);
+    }
+    idx
+}
+
+/// Who holds the joint: the moment each region's muscles supply about the
+/// history's moment coordinate (r_ij f_i summed by region), stacked, one
+/// run; positive parts above zero, negative (antagonist) parts below.
+fn moment_plot(wb: &Workbench, ui: &mut egui::Ui, id: &str, run: RunKind, height: f32) {
+    let h = wb.history();
+    let idx = thinned_indices(h.records.len(), MAX_PLOT_POINTS / 2);
+    let record = |i: usize| -> &RunRecord {
+        match run {
+            RunKind::Fatigued => &h.records[i].fatigued,
+            RunKind::Control => &h.records[i].control,
+        }
+    };
+    let xs: Vec<f64> = idx.iter().map(|&i| h.records[i].t_s).collect();
+    let t = wb.shown_time_s();
+    base_plot(id, "moment [N m]", height)
+        .legend(Legend::default().background_alpha(0.35))
+        .show(ui, |p| {
+            let (mut up, mut down) = (vec![0.0; xs.len()], vec![0.0; xs.len()]);
+            for (k, region) in h.regions.iter().enumerate() {
+                let vals: Vec<f64> = idx
+                    .iter()
+                    .map(|&i| record(i).region_moment_n_m.get(k).copied().unwrap_or(0.0))
+                    .collect();
+                if vals.iter().all(|v| v.abs() < 1e-6) {
+                    continue;
+                }
+                let color = series_color(k).gamma_multiply(0.75);
+                let top: Vec<f64> = up.iter().zip(&vals).map(|(b, v)| b + v.max(0.0)).collect();
+                let bottom: Vec<f64> = down
+                    .iter()
+                    .zip(&vals)
+                    .map(|(b, v)| b + v.min(0.0))
+                    .collect();
+                p.add(FilledArea::new(region.as_str(), &xs, &up, &top).fill_color(color));
+                if vals.iter().any(|v| *v < -1e-6) {
+                    p.add(FilledArea::new(region.as_str(), &xs, &bottom, &down).fill_color(color));
+                }
+                up = top;
+                down = bottom;
+            }
+            if let Some(v) = cursor(t) {
+                p.vline(v);
+            }
+        });
+}
+
 /// The colour keys of the plotted muscles and of the regions.
 fn keys_ui(wb: &Workbench, ui: &mut egui::Ui) {
     let h = wb.history();
@@ -297,7 +354,8 @@ fn keys_ui(wb: &Workbench, ui: &mut egui::Ui) {
     });
 }
 
-/// The four plots of the simulation, two by two.
+/// The plots of the simulation, two by two, and below them the moments
+/// about the history's moment coordinate by region, fatigued beside control.
 pub fn plots_ui(wb: &Workbench, ui: &mut egui::Ui) {
     if wb.history().is_empty() {
         ui.label("Nothing recorded yet.");
@@ -308,8 +366,14 @@ pub fn plots_ui(wb: &Workbench, ui: &mut egui::Ui) {
     // in a short panel the plots keep a readable height and scroll.
     let spacing = ui.spacing().item_spacing.y;
     let title_h = ui.text_style_height(&egui::TextStyle::Body);
-    let height =
-        ((ui.available_height() - 2.0 * title_h - spacing * 5.0) / 2.0).max(MIN_PLOT_HEIGHT);
+    // Two rows of plots, three with the moment plots (who holds the joint).
+    let rows = if wb.history().moment_coordinate.is_some() {
+        3.0
+    } else {
+        2.0
+    };
+    let height = ((ui.available_height() - rows * title_h - spacing * (2.0 * rows + 1.0)) / rows)
+        .max(MIN_PLOT_HEIGHT);
     egui::ScrollArea::vertical()
         .id_salt("plots_scroll")
         .show(ui, |ui| {
@@ -346,6 +410,24 @@ pub fn plots_ui(wb: &Workbench, ui: &mut egui::Ui) {
                     false,
                     height,
                 );
+                if let Some(coord) = wb.history().moment_coordinate.as_deref() {
+                    for (col, run, label) in [
+                        (0, RunKind::Fatigued, "fatigued"),
+                        (1, RunKind::Control, "control"),
+                    ] {
+                        title(
+                            &mut cols[col],
+                            &format!("Who holds {coord}: moment by region, {label} run"),
+                        );
+                        moment_plot(
+                            wb,
+                            &mut cols[col],
+                            &format!("moment_plot_{label}"),
+                            run,
+                            height,
+                        );
+                    }
+                }
             });
         });
 }

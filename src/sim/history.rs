@@ -13,6 +13,11 @@ pub struct RunRecord {
     pub state_of_fatigue_percent: Vec<f64>,
     /// Summed muscle force per region (order of [`History::regions`]).
     pub region_force_n: Vec<f64>,
+    /// Moment about [`History::moment_coordinate`] that each region's
+    /// muscles supply, sum of r_ij f_i (N m, order of [`History::regions`];
+    /// empty when the history has no such coordinate).
+    #[serde(default)]
+    pub region_moment_n_m: Vec<f64>,
     pub residual_rel: f64,
     pub iterations: u32,
 }
@@ -62,6 +67,10 @@ pub struct History {
     pub f_max_n: Vec<f64>,
     pub regions: Vec<String>,
     pub coordinate_names: Vec<String>,
+    /// The coordinate whose moment contributions by region the records hold
+    /// (`region_moment_n_m`): who holds the joint.
+    #[serde(default)]
+    pub moment_coordinate: Option<String>,
     pub records: Vec<StepRecord>,
 }
 
@@ -130,6 +139,18 @@ impl History {
                 .map(|rec| (rec.t_s, self.value(run_of(rec, run), i, quantity)))
                 .collect(),
         )
+    }
+
+    /// (t, moment about [`History::moment_coordinate`]) supplied by one
+    /// region's muscles; `None` for an unknown region or when the records
+    /// hold no moments.
+    pub fn region_moment_series(&self, region: &str, run: RunKind) -> Option<Vec<(f64, f64)>> {
+        let k = self.region_index(region)?;
+        self.moment_coordinate.as_ref()?;
+        self.records
+            .iter()
+            .map(|rec| Some((rec.t_s, *run_of(rec, run).region_moment_n_m.get(k)?)))
+            .collect()
     }
 
     /// (t, summed force) of one region; `None` for an unknown region.

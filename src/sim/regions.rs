@@ -13,6 +13,11 @@
 use super::history::{ratio, History, StepRecord};
 use serde::Serialize;
 
+/// The watched groups that are abdominal muscles (the study's abdominal
+/// co-activation: rectus abdominis and the obliques).
+pub const ABDOMINAL_GROUPS: [&str; 3] =
+    ["rectus_abdominis", "obliquus_externus", "obliquus_internus"];
+
 /// What the analysis looks at. The defaults name the built-in trunk model's
 /// regions and muscles.
 #[derive(Debug, Clone, PartialEq)]
@@ -81,6 +86,18 @@ pub struct RegionForces {
     pub first_window: WindowValues,
     /// The same over the last window.
     pub last_window: WindowValues,
+    /// Moment about the analysis's `moment_coordinate` that the region's
+    /// muscles supply per step, sum of r_ij f_i (N m), fatigued run; empty
+    /// without a moment coordinate.
+    #[serde(skip_serializing)]
+    pub fatigued_moment_n_m: Vec<f64>,
+    /// The same, control run.
+    #[serde(skip_serializing)]
+    pub control_moment_n_m: Vec<f64>,
+    /// Mean moments (N m) and their ratio over the first window.
+    pub moment_first_window: Option<WindowValues>,
+    /// The same over the last window.
+    pub moment_last_window: Option<WindowValues>,
 }
 
 /// A ratio between two regions' summed forces.
@@ -132,6 +149,9 @@ pub struct RegionAnalysis {
     /// The last window: records with t >= `last_window_start_s`.
     pub last_window_start_s: f64,
     pub active_threshold: f64,
+    /// The coordinate whose moment contributions by region the regions
+    /// carry (`moment_*`): who holds the joint.
+    pub moment_coordinate: Option<String>,
     /// Every region of the model, in the history's order.
     pub regions: Vec<RegionForces>,
     /// The spec's ratios whose regions the model has.
@@ -199,6 +219,27 @@ impl RegionAnalysis {
             .enumerate()
             .map(|(k, name)| {
                 let (fatigued_n, control_n) = series(k);
+                let (fatigued_moment_n_m, control_moment_n_m): (Vec<f64>, Vec<f64>) =
+                    if history.moment_coordinate.is_some() {
+                        history
+                            .records
+                            .iter()
+                            .map(|r| {
+                                (
+                                    r.fatigued.region_moment_n_m.get(k).copied().unwrap_or(0.0),
+                                    r.control.region_moment_n_m.get(k).copied().unwrap_or(0.0),
+                                )
+                            })
+                            .unzip()
+                    } else {
+                        (Vec::new(), Vec::new())
+                    };
+                let moment_window = |select: &dyn Fn(&StepRecord) -> bool| {
+                    history
+                        .moment_coordinate
+                        .as_ref()
+                        .map(|_| values(&fatigued_moment_n_m, &control_moment_n_m, select))
+                };
                 let normalised = fatigued_n
                     .iter()
                     .zip(&control_n)
@@ -208,6 +249,10 @@ impl RegionAnalysis {
                     region: name.clone(),
                     first_window: values(&fatigued_n, &control_n, &in_first),
                     last_window: values(&fatigued_n, &control_n, &in_last),
+                    moment_first_window: moment_window(&in_first),
+                    moment_last_window: moment_window(&in_last),
+                    fatigued_moment_n_m,
+                    control_moment_n_m,
                     fatigued_n,
                     control_n,
                     normalised,
@@ -307,6 +352,7 @@ impl RegionAnalysis {
             first_window_end_s: first_end,
             last_window_start_s: last_start,
             active_threshold: spec.active_threshold,
+            moment_coordinate: history.moment_coordinate.clone(),
             regions,
             ratios,
             groups,
@@ -321,6 +367,14 @@ impl RegionAnalysis {
         self.ratios
             .iter()
             .find(|r| r.numerator == numerator && r.denominator == denominator)
+    }
+
+    /// The watched abdominal groups (rectus abdominis and the obliques),
+    /// without the other watched groups such as the trapezius.
+    pub fn abdominal_groups(&self) -> impl Iterator<Item = &GroupActivation> {
+        self.groups
+            .iter()
+            .filter(|g| ABDOMINAL_GROUPS.contains(&g.group.as_str()))
     }
 
     pub fn group(&self, name: &str) -> Option<&GroupActivation> {

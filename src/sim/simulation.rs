@@ -50,7 +50,18 @@ pub struct Simulation {
     /// isometric trial holds pose and load, so its moment arms and required
     /// moments are computed once, not every step.
     last_equilibrium: Option<(MotionState, Vec<NodeLoad>, Equilibrium)>,
+    /// Each muscle's index in `history.regions`.
+    muscle_region: Vec<usize>,
+    /// Model index of the balanced coordinate whose moment contributions
+    /// the records keep: `History::moment_coordinate`.
+    moment_coordinate: Option<usize>,
 }
+
+/// Coordinates whose moment contributions by region a simulation records,
+/// in order of preference: the trunk's flexion at L5/S1, else the
+/// protocol's driven coordinate (the elbow for the arm), whichever the
+/// muscles balance first.
+const MOMENT_COORDINATES: [&str; 1] = ["L5_S1_flexion"];
 
 impl std::fmt::Debug for Simulation {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -178,12 +189,26 @@ impl Simulation {
         let fatigued = build_run(&config.fatigue)?;
         let control = build_run(&FatigueModelKind::None)?;
         let regions = model.regions();
+        let muscle_region: Vec<usize> = model
+            .muscles
+            .iter()
+            .map(|m| regions.iter().position(|r| *r == m.region).unwrap_or(0))
+            .collect();
+        let moment_coordinate = MOMENT_COORDINATES
+            .iter()
+            .copied()
+            .chain([config.protocol.coordinate.as_str()])
+            .find_map(|name| {
+                let c = model.coordinates.iter().position(|c| c.name == name)?;
+                balanced_rows.contains(&c).then_some(c)
+            });
         let history = History {
             muscle_names: model.muscles.iter().map(|m| m.name.clone()).collect(),
             muscle_regions: model.muscles.iter().map(|m| m.region.clone()).collect(),
             f_max_n: inputs.iter().map(|m| m.f_max_n).collect(),
-            regions,
             coordinate_names: model.coordinates.iter().map(|c| c.name.clone()).collect(),
+            moment_coordinate: moment_coordinate.map(|c| model.coordinates[c].name.clone()),
+            regions,
             records: Vec::new(),
         };
         let steps = (p.duration_s / config.dt_s).round().max(1.0);
@@ -208,6 +233,8 @@ impl Simulation {
             n_steps,
             history,
             last_equilibrium: None,
+            muscle_region,
+            moment_coordinate,
         };
         sim.max_torque_table = sim.build_max_torque_table()?;
         Ok(sim)
@@ -404,8 +431,11 @@ impl Simulation {
             Some((_, _, eq)) => eq,
             None => return Err(SimError::Setup("no equilibrium for the step".into())),
         };
-        let regions = &self.history.regions;
-        let muscle_regions = &self.history.muscle_regions;
+        let n_regions = self.history.regions.len();
+        let muscle_region = &self.muscle_region;
+        let moment_row = self
+            .moment_coordinate
+            .and_then(|c| eq.coordinates.iter().position(|&r| r == c));
         let dt = self.config.dt_s;
         let solve =
             |run: &mut Run, name: &'static str| -> Result<(RunRecord, Vec<f64>), SimError> {
@@ -425,10 +455,17 @@ impl Simulation {
                             run: name,
                             source,
                         })?;
-                let mut region_force_n = vec![0.0; regions.len()];
-                for (i, f) in sol.forces_n.iter().enumerate() {
-                    if let Some(k) = regions.iter().position(|r| *r == muscle_regions[i]) {
-                        region_force_n[k] += f;
+                let mut region_force_n = vec![0.0; n_regions];
+                for (f, &k) in sol.forces_n.iter().zip(muscle_region) {
+                    region_force_n[k] += f;
+                }
+                let mut region_moment_n_m = Vec::new();
+                if let Some(row) = moment_row {
+                    let n_m = sol.forces_n.len();
+                    let arms = &eq.moment_arms_m[row * n_m..(row + 1) * n_m];
+                    region_moment_n_m.resize(n_regions, 0.0);
+                    for ((f, r), &k) in sol.forces_n.iter().zip(arms).zip(muscle_region) {
+                        region_moment_n_m[k] += r * f;
                     }
                 }
                 let record = RunRecord {
@@ -441,6 +478,7 @@ impl Simulation {
                         .map(|s| s.state_of_fatigue_percent)
                         .collect(),
                     region_force_n,
+                    region_moment_n_m,
                     residual_rel: sol.residual_rel,
                     iterations: sol.iterations,
                 };

@@ -111,6 +111,35 @@ pub struct TrunkTrialResult {
     /// Dynamic trials: mean erector spinae activity over the last cycle over
     /// that over the first, minus 1.
     pub erector_activity_change: f64,
+    /// The muscles outside the lower back whose mean force over the last
+    /// tenth rises most above the control run's: (name, control N,
+    /// fatigued N), largest rise first, at most [`TAKEOVER_MUSCLES`].
+    pub takeover: Vec<(String, f64, f64)>,
+}
+
+/// How many muscles [`TrunkTrialResult::takeover`] lists.
+pub const TAKEOVER_MUSCLES: usize = 6;
+
+/// The muscles outside the lower back whose mean force over the records
+/// from `from_s` on rises most above the control run's.
+fn takeover(h: &History, from_s: f64) -> Vec<(String, f64, f64)> {
+    let last: Vec<_> = h.records.iter().filter(|r| r.t_s >= from_s).collect();
+    if last.is_empty() {
+        return Vec::new();
+    }
+    let n = last.len() as f64;
+    let mut rises: Vec<(String, f64, f64)> = (0..h.muscle_names.len())
+        .filter(|&i| h.muscle_regions[i] != "lower_back")
+        .map(|i| {
+            let control = last.iter().map(|r| r.control.force_n[i]).sum::<f64>() / n;
+            let fatigued = last.iter().map(|r| r.fatigued.force_n[i]).sum::<f64>() / n;
+            (h.muscle_names[i].clone(), control, fatigued)
+        })
+        .filter(|(_, c, f)| f > c)
+        .collect();
+    rises.sort_by(|a, b| (b.2 - b.1).total_cmp(&(a.2 - a.1)));
+    rises.truncate(TAKEOVER_MUSCLES);
+    rises
 }
 
 /// Erector spinae indices of a history.
@@ -308,6 +337,7 @@ pub fn run_trunk_config_on(config: SimConfig, base: &Model) -> Result<TrunkTrial
         most_active_at_start,
         unloaded_l5s1_moment_n_m,
         erector_activity_change: activity_change,
+        takeover: takeover(h, analysis.last_window_start_s),
         analysis,
     })
 }
@@ -424,8 +454,7 @@ pub fn run_coactivation_scan(
         let r = run_trunk_config(c)?;
         let groups: Vec<(String, f64, f64)> = r
             .analysis
-            .groups
-            .iter()
+            .abdominal_groups()
             .map(|g| {
                 (
                     g.group.clone(),
@@ -436,8 +465,7 @@ pub fn run_coactivation_scan(
             .collect();
         let coactivates = r
             .analysis
-            .groups
-            .iter()
+            .abdominal_groups()
             .any(|g| g.active_fatigued || g.active_control);
         out.push(CoactivationResult {
             criterion,

@@ -149,8 +149,7 @@ fn ratio_windows(a: &RegionAnalysis, num: &str, den: &str) -> (f64, f64) {
 /// Peak activity of the abdominal groups as "RA x / y, EO x / y, IO x / y"
 /// (control / fatigued, percent).
 fn abdominal_peaks(a: &RegionAnalysis) -> String {
-    a.groups
-        .iter()
+    a.abdominal_groups()
         .map(|g| {
             let short = match g.group.as_str() {
                 "rectus_abdominis" => "RA",
@@ -180,7 +179,7 @@ pub fn trunk_markdown(v: &TrunkValidation) -> String {
     let iso: Vec<&TrunkTrialResult> = v.trials.iter().filter(|r| !r.dynamic).collect();
     let dynamic: Vec<&TrunkTrialResult> = v.trials.iter().filter(|r| r.dynamic).collect();
     s.push_str("### Isometric, 12.5 deg flexion\n\n");
-    s.push_str("| load | max. torque | upper back (normalised), first -> last tenth | transversus | lower back | upper / lower back | abdomen / lower back | lower-back capacity loss | abdominal peak activity, control / fatigued |\n|---|---|---|---|---|---|---|---|---|\n");
+    s.push_str("| load | max. torque | upper back = trapezius (normalised), first -> last tenth | transversus | lower back | upper / lower back | abdomen / lower back | lower-back capacity loss | abdominal peak activity, control / fatigued |\n|---|---|---|---|---|---|---|---|---|\n");
     for r in &iso {
         let a = &r.analysis;
         let (u0, u1) = window(a, "upper_back");
@@ -196,7 +195,7 @@ pub fn trunk_markdown(v: &TrunkValidation) -> String {
             abdominal_peaks(a)
         ));
     }
-    s.push_str("| published | | rises from start to end | falls | | | | lower-back fatigue in 84.9 % of measurements | RA and EO inactive in the simulation; abdominal activation in 49.9 % of measurements |\n\n");
+    s.push_str("| published | | trapezius rises from start to end at every load (Figure 3.22) | falls | | | | lower-back fatigue in 84.9 % of measurements | RA and EO inactive in the simulation; abdominal activation in 49.9 % of measurements |\n\n");
     s.push_str(&format!(
         "### Dynamic, 5-25 deg at {:.0} deg/s\n\n",
         Protocol::TRUNK_DYNAMIC_VELOCITY_DEG_S
@@ -344,23 +343,32 @@ fn trunk_differences(v: &TrunkValidation) -> String {
                 .collect();
             span(&v)
         };
-        let ub_force: Vec<f64> = iso
-            .iter()
-            .filter_map(|r| r.analysis.region("upper_back"))
-            .map(|u| u.last_window.control.max(u.last_window.fatigued))
-            .collect();
-        let (_, ub_force_max) = span(&ub_force);
         let lloss: Vec<f64> = iso.iter().map(|r| r.lower_back_capacity_loss).collect();
         let (ll0, ll1) = span(&lloss);
         let (la0, la1) = start("lower_back");
+        let (ua0, ua1) = start("upper_back");
         s.push_str(&format!(
-            "- Upper back (the study's region: trapezius only): its force normalised to control is {ub0:.3}-{ub1:.3} in the last tenth{}; it carries at most {ub_force_max:.1} N in either run, so the upper / lower back ratio is {q0:.3}-{q1:.3} of the control run's. The trapezius cannot take load in this model: its origin and insertion lie on the thorax and the shoulder girdle welded to it, so it spans no joint and the published shift to the trapezius (the study's Figure 3.22) has no mechanical path here. The lower back (multifidi and the erector spinae's lumbar and thoracic parts) starts at {:.0}-{:.0} % activity (force-weighted) and loses {:.1}-{:.1} % of its capacity; its force normalised to control reaches {lb0:.3}-{lb1:.3}.\n",
+            "- Upper back (the study's region: trapezius only; its Figure 3.22): its force normalised to control is {ub0:.3}-{ub1:.3} in the last tenth{}, and the upper / lower back ratio ends at {q0:.3}-{q1:.3} of the control run's. The trapezius holds the shoulder girdle and the arms' weight: it starts at {:.0}-{:.0} % activity (force-weighted), the lower back (multifidi and the erector spinae's lumbar and thoracic parts) at {:.0}-{:.0} %, which loses {:.1}-{:.1} % of its capacity while its force normalised to control reaches {lb0:.3}-{lb1:.3}.\n",
             if rises { ": it rises, as published" } else { ": it does not rise, unlike the published finding" },
+            ua0 * 100.0,
+            ua1 * 100.0,
             la0 * 100.0,
             la1 * 100.0,
             ll0 * 100.0,
             ll1 * 100.0
         ));
+        for r in &iso {
+            let names: Vec<String> = r
+                .takeover
+                .iter()
+                .map(|(name, c, f)| format!("{name} {:+.1} N ({c:.1} -> {f:.1} N)", f - c))
+                .collect();
+            s.push_str(&format!(
+                "- Who takes over at {:.0} %: the muscles outside the lower back whose force over the last tenth rises most above the control run's: {}.\n",
+                r.load_percent,
+                if names.is_empty() { "none".to_string() } else { names.join(", ") }
+            ));
+        }
         let tra_start = start("transversus");
         let tra_first = iso
             .iter()
@@ -390,8 +398,7 @@ fn trunk_differences(v: &TrunkValidation) -> String {
             .iter()
             .flat_map(|r| {
                 r.analysis
-                    .groups
-                    .iter()
+                    .abdominal_groups()
                     .flat_map(|g| g.active_muscles.clone())
             })
             .collect();
