@@ -705,7 +705,7 @@ LICENSE_TEXT = (
     "permissions and limitations under the License. MyoTorso is derived from the constrained lumbar spine model "
     "(SimTK project 'lumbarspine'; Christophy et al. 2012, Biomech Model Mechanobiol 11:19-34) as described by "
     "Walia et al. (2025, IROS). Changes: converted to the myofatigue model format by "
-    "scripts/trunk_from_myotorso.py; pelvis fixed to ground; thorax rigid with head, neck and arms lumped from "
+    "scripts/trunk_from_myotorso.py; pelvis fixed to ground; thorax rigid with head and neck lumped from "
     "de Leva (1996); lumbar rhythm re-parametrised by the total trunk angles; wrapping surfaces replaced by via "
     "points at the upright pose; left side mirrored from the right; lumped abdomen muscles (ercspn, intobl, "
     "extobl) omitted; transversus abdominis added as an intra-abdominal-pressure equivalent extensor; moving shoulder "
@@ -1031,7 +1031,7 @@ def write_toml(t, g, G, muscles, iap, thorax_mass, slips, out_path, summary):
     segment("thorax", "lumbar1", f'{{ type = "fixed", position_in_parent_m = {vec(THORAX_JOINT_IN_L1)} }}',
             tm, tc, ti, summary["thorax_length"], "y", "thorax",
             f'{{ shape = "thorax", start_m = {vec([cx, top, 0.0])}, end_m = {vec([cx, bottom, 0.0])}, radius_m = {fmt(half_w)} }}',
-            "Thorax (MyoTorso torso: T12-T1 and ribcage) with head, neck and arms lumped (see header). length_m: "
+            "Thorax (MyoTorso torso: T12-T1 and ribcage) with head and neck lumped (see header). length_m: "
             "from the MoBL thorax origin (MyoTorso chest_r, the arm model's thorax frame) to the T12 vertebra, as "
             "in the arm model, so a measured `thorax` length scales both alike. Visual: the ribcage mesh's extent.")
     write_girdle_segments(w, G)
