@@ -1136,26 +1136,21 @@ def write_girdle_segments(w, G):
             if side == "l":
                 in_turned_parent = s["parent"] == "scapula_r"
                 pos = flip(pos) if in_turned_parent else mirror_point(pos)
-                if base == "scapula":
+                # The left scapula's frame is turned; every other left frame is
+                # the plain mirror (a child of the turned scapula turns back).
+                turned = base == "scapula"
+                if turned or in_turned_parent:
                     orient = LEFT_SCAPULA_ORIENTATION_DEG
-                    axes = [turned_axis(a) for a in axes]
-                    com = flip(com)
-                    for k in ("start_m", "end_m"):
-                        if k in vis:
-                            vis[k] = flip(vis[k])
-                    xx, yy, zz, xy, xz, yz = inertia
-                    full = turned_left_inertia([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
-                    inertia = inertia6(full)
-                else:
-                    if in_turned_parent:
-                        orient = LEFT_SCAPULA_ORIENTATION_DEG  # back to the plain mirrored frame
-                    axes = [mirror_axis(a) for a in axes]
-                    com = mirror_point(com)
-                    for k in ("start_m", "end_m"):
-                        if k in vis:
-                            vis[k] = mirror_point(vis[k])
-                    xx, yy, zz, xy, xz, yz = inertia
-                    inertia = inertia6(mirror_inertia([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]]))
+                point = flip if turned else mirror_point
+                axis = turned_axis if turned else mirror_axis
+                mirror_full = turned_left_inertia if turned else mirror_inertia
+                axes = [axis(a) for a in axes]
+                com = point(com)
+                for k in ("start_m", "end_m"):
+                    if k in vis:
+                        vis[k] = point(vis[k])
+                xx, yy, zz, xy, xz, yz = inertia
+                inertia = inertia6(mirror_full([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]]))
                 if quat is not None:
                     quat = [quat[0], -quat[1], -quat[2], quat[3]]
                     if orient is not None:
