@@ -10,7 +10,7 @@
 //! dynamic trial the control force passes near zero in the unloaded phases,
 //! where per-step ratios are noise.
 
-use super::history::{ratio, History, StepRecord};
+use super::history::{ratio, History, RunRecord, StepRecord};
 use serde::Serialize;
 
 /// The watched groups that are abdominal muscles (the study's abdominal
@@ -179,14 +179,16 @@ impl RegionAnalysis {
         let in_last = |r: &StepRecord| r.t_s >= last_start - 1e-9;
         let t_s: Vec<f64> = history.records.iter().map(|r| r.t_s).collect();
 
-        let series = |k: usize| -> (Vec<f64>, Vec<f64>) {
+        // Per-step (fatigued, control) values of region `k` of a per-region
+        // field of the run records (forces or moments).
+        let series = |k: usize, field: fn(&RunRecord) -> &Vec<f64>| -> (Vec<f64>, Vec<f64>) {
             history
                 .records
                 .iter()
                 .map(|r| {
                     (
-                        r.fatigued.region_force_n.get(k).copied().unwrap_or(0.0),
-                        r.control.region_force_n.get(k).copied().unwrap_or(0.0),
+                        field(&r.fatigued).get(k).copied().unwrap_or(0.0),
+                        field(&r.control).get(k).copied().unwrap_or(0.0),
                     )
                 })
                 .unzip()
@@ -218,19 +220,10 @@ impl RegionAnalysis {
             .iter()
             .enumerate()
             .map(|(k, name)| {
-                let (fatigued_n, control_n) = series(k);
-                let (fatigued_moment_n_m, control_moment_n_m): (Vec<f64>, Vec<f64>) =
+                let (fatigued_n, control_n) = series(k, |r| &r.region_force_n);
+                let (fatigued_moment_n_m, control_moment_n_m) =
                     if history.moment_coordinate.is_some() {
-                        history
-                            .records
-                            .iter()
-                            .map(|r| {
-                                (
-                                    r.fatigued.region_moment_n_m.get(k).copied().unwrap_or(0.0),
-                                    r.control.region_moment_n_m.get(k).copied().unwrap_or(0.0),
-                                )
-                            })
-                            .unzip()
+                        series(k, |r| &r.region_moment_n_m)
                     } else {
                         (Vec::new(), Vec::new())
                     };
