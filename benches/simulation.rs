@@ -30,7 +30,7 @@ fn bench(c: &mut Criterion) {
     let steps = sim.total_steps();
     let per_step = (whole - setup) / steps as f64;
     c.bench_function("arm step (fatigued + control)", |b| {
-        let mut sim = Simulation::new(SimConfig::elbow_isometric(50.0, 1e6)).expect("set-up");
+        let mut sim = Simulation::new(SimConfig::elbow_isometric(50.0, 1e4)).expect("set-up");
         b.iter(|| black_box(sim.step().map(|r| r.t_s).ok()))
     });
     println!("\nsimulation, built-in arm, 50 % isometric, 92 s at dt = 0.01 s ({steps} steps)");

@@ -1,5 +1,6 @@
 //! Time per simulation step (fatigued and control run) on the built-in trunk
-//! model (222 muscle elements, 15 balanced lumbar coordinates), and for the
+//! model (300 muscle elements with the shoulder girdle and arms, 29 balanced
+//! coordinates), and for the
 //! whole study trial: 120 s isometric at 50 % and dt = 0.01 s (12001 steps).
 //! Goal: the whole trial in under 10 s on this machine. Also the per-step
 //! time of the other recruitment criteria (p = 2, p = 5, min/max), which
@@ -7,7 +8,10 @@
 //! warm-started dual Newton path (p = 5 since its stopping test is relative
 //! to the equations' terms: before, about 57 ms per step), min/max an
 //! interior-point LP every step and its tie-break the warm path (before,
-//! a second interior-point solve: about 10.5 ms per step).
+//! a second interior-point solve: about 10.5 ms per step). The refinement
+//! and polish walk the reduced matrix by columns without its zeros (a muscle
+//! spans about 6 of the 29 rows): the trial went from 16.9 s to 6.9 s with
+//! that (`simulate --trial trunk-isometric`, same output byte for byte).
 //!
 //! Run: `cargo bench --bench trunk`
 
@@ -19,6 +23,9 @@ use std::hint::black_box;
 use std::time::Instant;
 
 const GOAL_S: f64 = 10.0;
+/// A protocol long enough never to end while measured (1e6 steps of 0.01 s,
+/// half the most a run may hold).
+const LONG_S: f64 = 1e4;
 
 fn config(criterion: Recruitment, duration_s: f64) -> SimConfig {
     let mut c = trunk_trial_config(false, 50.0, duration_s, 0.01);
@@ -28,7 +35,7 @@ fn config(criterion: Recruitment, duration_s: f64) -> SimConfig {
 
 /// Median time of `n` steps after `warm` warm-up steps (s per step).
 fn per_step(criterion: Recruitment, warm: usize, n: usize) -> f64 {
-    let mut sim = Simulation::new(config(criterion, 1e6)).expect("set-up");
+    let mut sim = Simulation::new(config(criterion, LONG_S)).expect("set-up");
     sim.step_n(warm).expect("warm-up");
     let mut times: Vec<f64> = (0..n)
         .map(|_| {
@@ -59,7 +66,7 @@ fn bench(c: &mut Criterion) {
     let setup = t.elapsed().as_secs_f64();
     let steps = sim.total_steps();
     c.bench_function("trunk step (fatigued + control), p = 3", |b| {
-        let mut sim = Simulation::new(config(p3, 1e6)).expect("set-up");
+        let mut sim = Simulation::new(config(p3, LONG_S)).expect("set-up");
         b.iter(|| black_box(sim.step().map(|r| r.t_s).ok()))
     });
     println!("\nsimulation, built-in trunk, 50 % isometric at 12.5 deg, 120 s at dt = 0.01 s ({steps} steps)");

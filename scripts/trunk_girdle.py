@@ -66,6 +66,12 @@ SETH = {
 # rotation (rad), semi-axes (m).
 SETH_THORAX_ELLIPSOID = ([-0.021999879, -0.146700905, 0.069998363], [-0.17, -0.0383972, 0.212232],
                          [0.0740668, 0.169952, 0.0704834])
+# Seth's scapular landmarks (markers of the model, MoBL scapula frame):
+# trigonum spinae, angulus inferior and angulus acromialis, the corners of the
+# scapula's posterior surface.
+SETH_SCAPULA_LANDMARKS = {"ts": [-0.092186033, -0.002484038, -0.105886839],
+                          "ai": [-0.115392863, -0.116437283, -0.091023778],
+                          "aa": [-0.044806884, 0.003469836, 0.017242822]}
 # Seth's C7 spinous marker (MoBL thorax frame), for the spinous-process registration.
 SETH_C7 = [-0.089906234, 0.032756918, 0.0]
 
@@ -323,6 +329,20 @@ def build(t, tips, chest_in_thorax, lumbar_tip, iliac_crest, mjcf_dir):
         m["ellipsoid_depth"] = max(ellipsoid_depth(world[i], world[i + 1], centre, rot, radii)
                                    for i in range(len(world) - 1))
     return {"segments": out, "coordinates": coords, "muscles": muscles, "c7": c7()}
+
+
+def scapula_pad(soft_tissue_m):
+    """The rig's pad on the right scapula (scapula frame): the centroid of the
+    triangle of Seth's landmarks TS, AI and AA (the middle of the posterior
+    surface, on the infraspinous fossa), moved `soft_tissue_m` out along the
+    triangle's posterior normal (at the neutral posture the scapula frame is
+    parallel to the thorax, whose x points forward)."""
+    ts, ai, aa = (SETH_SCAPULA_LANDMARKS[k] for k in ("ts", "ai", "aa"))
+    centroid = scl(add(add(ts, ai), aa), 1.0 / 3.0)
+    normal = unit(cross(sub(ai, ts), sub(aa, ts)))
+    if normal[0] > 0.0:
+        normal = scl(normal, -1.0)
+    return add(centroid, scl(normal, soft_tissue_m))
 
 
 def girdle_point_in_thorax(segs, seg, p):

@@ -149,3 +149,24 @@ fn broken_measured_files_name_file_and_line() {
         .to_string();
     assert!(e.contains("no/such/bc.csv"));
 }
+
+/// A protocol's `node` may name several nodes joined by `+` (they share
+/// the load): the names are split and trimmed; an empty name or one named
+/// twice is refused, naming the parameter.
+#[test]
+fn several_load_nodes_are_joined_by_plus_and_each_named_once() {
+    let with = |node: &str| Protocol {
+        node: node.into(),
+        ..Protocol::trunk_isometric(50.0, 10.0)
+    };
+    let p = with("scapula_pad_r + scapula_pad_l");
+    p.validate().expect("two nodes");
+    assert_eq!(
+        p.load_node_names().collect::<Vec<_>>(),
+        ["scapula_pad_r", "scapula_pad_l"]
+    );
+    for bad in ["a+", "+a", "a++b", "a+a"] {
+        let e = with(bad).validate().expect_err(bad).to_string();
+        assert!(e.contains("node") && e.contains(bad), "{bad}: {e}");
+    }
+}

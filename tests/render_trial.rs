@@ -29,7 +29,7 @@ fn frames(mode: ColorMode) -> (RgbaImage, RgbaImage) {
             sim.model(),
             h,
             rec,
-            Some(sim.load_node()),
+            sim.load_nodes(),
             RunKind::Fatigued,
             mode,
             &BuildOptions::default(),

@@ -171,3 +171,45 @@ fn trial_flag_sets_up_the_study_trial() {
         "{err}"
     );
 }
+
+/// `--pad` switches the trunk trials' pad: `--pad thorax` is the default
+/// (the same maximum torque as without the flag), `--pad scapulae` loads
+/// both scapulae and says so in the set-up's torque line with its own
+/// maximum; an unknown pad, and a pad on a trial without the trunk rig, are
+/// refused with a message naming the flag.
+#[test]
+fn pad_flag_switches_the_trunk_rig_between_thorax_and_scapulae() {
+    let torque_line = |out: &str| {
+        out.lines()
+            .find(|l| l.starts_with("maximum external torque"))
+            .map(str::to_string)
+            .unwrap_or_default()
+    };
+    let short = ["--duration", "0.2", "--dt", "0.1"];
+    let with = |pad: Option<&str>| {
+        let mut args = vec!["simulate", "--trial", "trunk-isometric"];
+        if let Some(p) = pad {
+            args.extend(["--pad", p]);
+        }
+        args.extend(short);
+        let (ok, out, err) = run(&args);
+        assert!(ok, "{pad:?}: {err}");
+        torque_line(&out)
+    };
+    let default = with(None);
+    assert!(!default.is_empty());
+    assert_eq!(with(Some("thorax")), default);
+    let scapulae = with(Some("scapulae"));
+    assert!(!scapulae.is_empty() && scapulae != default, "{scapulae}");
+
+    let (ok, _, err) = run(&["simulate", "--trial", "trunk-isometric", "--pad", "neck"]);
+    assert!(!ok && err.contains("unknown pad 'neck'"), "{err}");
+    let (ok, _, err) = run(&[
+        "simulate",
+        "--trial",
+        "elbow-isometric",
+        "--pad",
+        "scapulae",
+    ]);
+    assert!(!ok && err.contains("--pad"), "{err}");
+}

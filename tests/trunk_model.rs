@@ -694,3 +694,75 @@ fn linear_coefficient(c: &myofatigue::model::Coupling) -> f64 {
         other => panic!("rhythm coupling is not a polynomial: {other:?}"),
     }
 }
+
+/// The rig's pad on the scapulae (`TrunkPad::Scapulae`): two nodes, one on
+/// each scapula, mirror images of each other (1e-9 m), each on the
+/// posterior surface (behind the scapular landmarks' plane, so more
+/// posterior than the scapula's origin) and at the scapula's height: within
+/// 8 cm of the thorax pad over T4 (the scapula spans the T1 to T5 spinous
+/// tips here; the centroid of its landmarks lies 6 cm above T4). At 12.5 deg flexion, a load of 80 N m split over
+/// them has equal shares with the same direction, and the moment of the two
+/// forces about the trunk_flexion axis, summed here from positions and
+/// forces, is the requested 80 N m of extension-resisted load (1e-9 N m).
+#[test]
+fn the_pad_on_the_scapulae_is_two_mirrored_nodes_sharing_the_load() {
+    use myofatigue::protocol::{Protocol, ResistDirection, TrunkPad};
+    use myofatigue::sim::LoadGeometry;
+    let m = trunk();
+    let protocol = Protocol {
+        node: TrunkPad::Scapulae.node().into(),
+        ..Protocol::trunk_isometric(50.0, 10.0)
+    };
+    protocol.validate().expect("a valid protocol");
+    let names: Vec<&str> = protocol.load_node_names().collect();
+    assert_eq!(names, ["scapula_pad_r", "scapula_pad_l"]);
+    let q = pose_deg(&m, &[]);
+    let pose = Pose::new(&m, &q).expect("pose");
+    let right = node_world(&m, &pose, "scapula_pad_r");
+    let left = node_world(&m, &pose, "scapula_pad_l");
+    assert!(
+        (right - DVec3::new(left.x, left.y, -left.z)).length() < 1e-9,
+        "{right} vs {left}"
+    );
+    let thorax_pad = node_world(&m, &pose, "force_pad");
+    assert!(right.z > 0.03, "the right pad lies on the right: {right}");
+    assert!(
+        (right.y - thorax_pad.y).abs() < 0.08,
+        "{right} vs the thorax pad {thorax_pad}"
+    );
+    let scapula = m.segment_index("scapula_r").expect("scapula_r");
+    let origin = pose.point_world(scapula, DVec3::ZERO);
+    assert!(right.x < origin.x, "posterior: {right} vs {origin}");
+
+    let q = pose_deg(&m, &[("trunk_flexion", 12.5)]);
+    let pose = Pose::new(&m, &q).expect("pose");
+    let c = coord(&m, "trunk_flexion");
+    let nodes: Vec<usize> = names
+        .iter()
+        .map(|n| m.node_index(n).expect("node"))
+        .collect();
+    let geometry =
+        LoadGeometry::new(&m, &pose, c, &nodes, ResistDirection::Extension).expect("geometry");
+    let loads = geometry.load_for_torque(80.0);
+    assert_eq!(loads.len(), 2);
+    assert!((loads[0].force_n - loads[1].force_n).length() < 1e-9);
+    let axis = pose.coordinate_axis_world[c];
+    let centre = pose.coordinate_origin_world[c];
+    let moment: f64 = loads
+        .iter()
+        .map(|l| {
+            let n = &m.nodes[l.node];
+            (pose.point_world(n.segment, n.position_m) - centre)
+                .cross(l.force_n)
+                .dot(axis)
+        })
+        .sum();
+    assert!(
+        (moment.abs() - 80.0).abs() < 1e-9,
+        "moment {moment} N m about trunk_flexion"
+    );
+    assert!(
+        (moment - geometry.lever_m * loads.iter().map(|l| l.force_n.length()).sum::<f64>()).abs()
+            < 1e-9
+    );
+}

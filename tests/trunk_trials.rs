@@ -302,3 +302,46 @@ fn each_region_force_is_the_sum_of_its_muscles() {
         }
     }
 }
+
+/// The pad on the scapulae (`TrunkPad::Scapulae`) in the isometric 50 %
+/// trial: every coordinate balances (the run completes), each step's
+/// external torque is 50 % of the model's maximum with that pad (1e-9
+/// relative), and the muscles that hold the scapulae back on the thorax (trapezius and
+/// rhomboids) carry more force at the start of the control run than with
+/// the study's pad on the thorax: the push now reaches the scapulae first.
+#[test]
+fn the_pad_on_the_scapulae_loads_the_muscles_that_hold_the_scapulae() {
+    use myofatigue::protocol::TrunkPad;
+    let holders = |pad: TrunkPad| {
+        let mut config = trunk_trial_config(false, 50.0, 2.0, 0.1);
+        config.protocol.node = pad.node().into();
+        let mut sim = Simulation::new(config).expect("set-up");
+        sim.run_to_end().expect("run");
+        let max_t = sim.max_torque_at(12.5_f64.to_radians());
+        let h = sim.history();
+        for rec in &h.records {
+            assert!(
+                (rec.external_torque_n_m.abs() - 0.5 * max_t).abs() <= 1e-9 * max_t,
+                "{pad:?} t = {}: {} of {max_t} N m",
+                rec.t_s,
+                rec.external_torque_n_m
+            );
+        }
+        let first = &h.records[0];
+        let force: f64 = h
+            .muscle_names
+            .iter()
+            .zip(&first.control.force_n)
+            .filter(|(n, _)| n.starts_with("TRAP_") || n.starts_with("RHOM_"))
+            .map(|(_, f)| f)
+            .sum();
+        (force, sim.load_nodes().len())
+    };
+    let (thorax, one) = holders(TrunkPad::Thorax);
+    let (scapulae, two) = holders(TrunkPad::Scapulae);
+    assert_eq!((one, two), (1, 2));
+    assert!(
+        scapulae > thorax,
+        "trapezius and rhomboids: {scapulae:.1} N on the scapulae, {thorax:.1} N on the thorax"
+    );
+}

@@ -8,7 +8,7 @@ use egui::{DragValue, Ui};
 use super::setup_fatigue::{fatigue_ui, recruitment_ui};
 use super::workbench::Workbench;
 use crate::model::{builtin_names, Sex};
-use crate::protocol::{LoadedPhase, MeasuredBoundary, ProtocolKind, ResistDirection};
+use crate::protocol::{LoadedPhase, MeasuredBoundary, ProtocolKind, ResistDirection, TrunkPad};
 use crate::sim::trials::StudyTrial;
 use crate::sim::{calibrate_strength_factor, MaxTorque, SimConfig};
 
@@ -398,8 +398,30 @@ fn protocol_ui(ui: &mut Ui, config: &mut SimConfig, fields: &mut SetupFields) ->
                     "driven coordinate",
                 );
             });
+            // The trunk rig's pad (its nodes are the built-in trunk's): on the
+            // thorax as in the study, or shared by both scapulae.
+            if let Some(mut pad) = TrunkPad::of_node(&p.node) {
+                row(ui, "pad on", |ui| {
+                    egui::ComboBox::from_id_salt("trunk_pad")
+                        .selected_text(pad.name())
+                        .show_ui(ui, |ui| {
+                            for choice in TrunkPad::ALL {
+                                ui.selectable_value(&mut pad, choice, choice.name());
+                            }
+                        });
+                });
+                if pad.node() != p.node {
+                    p.node = pad.node().to_string();
+                    fields.node = None;
+                }
+            }
             row(ui, "load node", |ui| {
-                committed_text(ui, &mut fields.node, &mut p.node, "node the force acts at");
+                committed_text(
+                    ui,
+                    &mut fields.node,
+                    &mut p.node,
+                    "node the force acts at (several: a+b)",
+                );
             });
             row(ui, "rig supports", |ui| {
                 let mut joined = p.supported.join(",");

@@ -175,7 +175,11 @@ fn update_scenes(wb: &mut Workbench) {
         legend: false,
         ..BuildOptions::default()
     };
-    let load_node = wb.view.show_load.then(|| wb.sim.load_node());
+    let load_nodes: &[usize] = if wb.view.show_load {
+        wb.sim.load_nodes()
+    } else {
+        &[]
+    };
     let mut scenes = Vec::new();
     let mut errors = Vec::new();
     for run in runs_of(wb.view.runs) {
@@ -183,7 +187,7 @@ fn update_scenes(wb: &mut Workbench) {
             wb.sim.model(),
             wb.history(),
             record,
-            load_node,
+            load_nodes,
             run,
             wb.view.color.mode(),
             &options,

@@ -7,11 +7,11 @@ use super::setup::SetupArgs;
 use anyhow::{bail, Context, Result};
 use myofatigue::dynamics::{equilibrium, MotionState};
 use myofatigue::model::scaling::scale_model;
-use myofatigue::model::{resolve_model, LoadFrame, Model, NodeLoad};
+use myofatigue::model::{resolve_model, Model};
 use myofatigue::recruitment::{solve, RecruitmentProblem};
 use myofatigue::render::{CameraPreset, OffscreenRenderer, OrbitCamera, RenderStyle};
-use myofatigue::scene::record_values;
 use myofatigue::scene::{build, BuildOptions, ColorMode};
+use myofatigue::scene::{record_values, recorded_loads};
 use myofatigue::sim::{RunKind, SimConfig, Simulation};
 
 /// Colour mode on the command line.
@@ -136,18 +136,8 @@ pub fn run(args: Args) -> Result<()> {
                 RunKind::Fatigued
             };
             let values = record_values(history, record, run, mode);
-            let load = NodeLoad {
-                node: sim.load_node(),
-                force_n: glam::DVec3::from_array(record.external_force_n),
-                torque_n_m: glam::DVec3::ZERO,
-                frame: LoadFrame::Global,
-            };
-            (
-                sim.model().clone(),
-                record.q_rad.clone(),
-                values,
-                vec![load],
-            )
+            let loads = recorded_loads(record, sim.load_nodes());
+            (sim.model().clone(), record.q_rad.clone(), values, loads)
         }
         None => {
             let model = resolve_model(&config.model)

@@ -8,7 +8,7 @@ use clap::Args as ClapArgs;
 use myofatigue::fatigue::FatigueModelKind;
 use myofatigue::model::{Sex, Subject, SubjectLengths};
 use myofatigue::protocol::{
-    LoadedPhase, MeasuredBoundary, Protocol, ProtocolKind, ResistDirection,
+    LoadedPhase, MeasuredBoundary, Protocol, ProtocolKind, ResistDirection, TrunkPad,
 };
 use myofatigue::sim::trials::StudyTrial;
 use myofatigue::sim::{calibrate_strength_factor, MaxTorque, SimConfig};
@@ -30,6 +30,10 @@ pub struct SetupArgs {
         ]
     )]
     pub trial: Option<String>,
+    /// Where the trunk rig's pad presses, with a trunk --trial: thorax (the
+    /// study's, over T4) or scapulae (shared by both scapulae).
+    #[arg(long, requires = "trial")]
+    pub pad: Option<String>,
     /// Built-in model name (arm, trunk) or model file (.toml, MJCF .xml or folder, .mjcf.toml, .osim).
     #[arg(long, default_value = "arm")]
     pub model: String,
@@ -69,7 +73,8 @@ pub struct SetupArgs {
     /// Driven coordinate (default: elbow_flexion).
     #[arg(long, default_value = "elbow_flexion")]
     pub coordinate: String,
-    /// Node where the load acts (default: hand_load).
+    /// Node where the load acts (default: hand_load); several joined by `+`
+    /// share it equally (e.g. scapula_pad_r+scapula_pad_l on the trunk).
     #[arg(long, default_value = "hand_load")]
     pub node: String,
     /// Coordinates the rig supports (their moments are not balanced by muscles).
@@ -165,6 +170,13 @@ impl SetupArgs {
             config.fatigue = self.fatigue_model()?;
             config.criterion = parse_criterion(&self.criterion)?;
             config.upper_bound = self.upper_bound;
+            if let Some(pad) = &self.pad {
+                if config.model != "trunk" {
+                    bail!("--pad {pad}: the pad is the trunk rig's; --trial {name} has none");
+                }
+                let pad: TrunkPad = pad.parse().map_err(anyhow::Error::msg)?;
+                config.protocol.node = pad.node().to_string();
+            }
             return Ok(config);
         }
         let resist = match self.resist.as_str() {

@@ -66,7 +66,9 @@ pub struct Protocol {
     pub duration_s: f64,
     /// Coordinate the protocol drives (e.g. `elbow_flexion`).
     pub coordinate: String,
-    /// Node where the external force acts (e.g. `hand_load`).
+    /// Node where the external force acts (e.g. `hand_load`), or several
+    /// joined by `+` that share it equally (e.g. the trunk rig's pad on both
+    /// scapulae, `scapula_pad_r+scapula_pad_l`; see [`TrunkPad`]).
     pub node: String,
     pub resist: ResistDirection,
     /// Fixed values (degrees) of other coordinates during the protocol.
@@ -75,6 +77,54 @@ pub struct Protocol {
     /// pad): their moments are reactions of the rig, not balanced by muscles.
     #[serde(default)]
     pub supported: Vec<String>,
+}
+
+/// Where the trunk rig's pad presses: the study shows the input force on
+/// the thorax (the default, `force_pad` over the T4 spinous process); on the
+/// scapulae it is shared equally by `scapula_pad_r` and `scapula_pad_l`, the
+/// middle of each scapula's posterior surface, so the muscles that hold the
+/// scapulae back on the thorax (trapezius, rhomboids) carry it directly.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum TrunkPad {
+    #[default]
+    Thorax,
+    Scapulae,
+}
+
+impl TrunkPad {
+    /// Every pad, for menus.
+    pub const ALL: [TrunkPad; 2] = [TrunkPad::Thorax, TrunkPad::Scapulae];
+
+    /// The protocol's `node` for this pad on the built-in trunk.
+    pub fn node(self) -> &'static str {
+        match self {
+            TrunkPad::Thorax => "force_pad",
+            TrunkPad::Scapulae => "scapula_pad_r+scapula_pad_l",
+        }
+    }
+
+    /// The pad a protocol's `node` names, if it is one of them.
+    pub fn of_node(node: &str) -> Option<TrunkPad> {
+        Self::ALL.into_iter().find(|p| p.node() == node)
+    }
+
+    /// Its name on the command line and in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            TrunkPad::Thorax => "thorax",
+            TrunkPad::Scapulae => "scapulae",
+        }
+    }
+}
+
+impl std::str::FromStr for TrunkPad {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        Self::ALL
+            .into_iter()
+            .find(|p| p.name() == s)
+            .ok_or_else(|| format!("unknown pad '{s}' (thorax or scapulae)"))
+    }
 }
 
 /// One driven coordinate at time t (radians and derivatives).
@@ -214,9 +264,34 @@ impl Protocol {
     }
 
     /// Checks every parameter; a protocol that passes cannot produce NaN.
+    /// The nodes `node` names (several are joined by `+`).
+    pub fn load_node_names(&self) -> impl Iterator<Item = &str> {
+        self.node.split('+').map(str::trim)
+    }
+
     pub fn validate(&self) -> Result<(), ProtocolError> {
         let bad =
             |name: &'static str, message: String| Err(ProtocolError::Parameter { name, message });
+        let names: Vec<&str> = self.load_node_names().collect();
+        if names.iter().any(|n| n.is_empty()) {
+            return bad(
+                "node",
+                format!(
+                    "'{}' names an empty node (several nodes are joined by '+')",
+                    self.node
+                ),
+            );
+        }
+        if let Some(twice) = names
+            .iter()
+            .enumerate()
+            .find_map(|(k, n)| names[..k].contains(n).then_some(n))
+        {
+            return bad(
+                "node",
+                format!("'{}' names node '{twice}' twice", self.node),
+            );
+        }
         if !(self.duration_s.is_finite() && self.duration_s > 0.0) {
             return bad(
                 "duration",

@@ -44,6 +44,7 @@
 //! simulation step takes about 1 us. Setting up a fresh clarabel solver adds
 //! some 10-50 us, which reusing a `Recruiter` avoids.
 
+mod columns;
 mod error;
 mod formulation;
 mod options;

@@ -16,6 +16,8 @@
 //! skips zero pivots is written here rather than pulling in a dense
 //! linear-algebra crate for a matrix of a few rows.
 
+use super::columns::{mirror_lower, Columns};
+
 /// Passes of the least-norm correction.
 const PASSES: usize = 4;
 
@@ -31,20 +33,20 @@ pub(super) struct Polisher {
     y: Vec<f64>,
 }
 
-/// Euclidean norm of `b - M u`, with `M` dense row-major `b.len() x u.len()`.
-pub(super) fn residual_norm(matrix: &[f64], load: &[f64], u: &[f64]) -> f64 {
-    let n_u = u.len();
-    if n_u == 0 {
-        return load.iter().map(|v| v * v).sum::<f64>().sqrt();
+/// Euclidean norm of `b - M u`, with `M` by columns (`b.len() x u.len()`).
+pub(super) fn residual_norm(matrix: &Columns, load: &[f64], u: &[f64]) -> f64 {
+    let mut residual = load.to_vec();
+    subtract_product(matrix, u, &mut residual);
+    residual.iter().map(|v| v * v).sum::<f64>().sqrt()
+}
+
+/// `out -= M u`.
+fn subtract_product(matrix: &Columns, u: &[f64], out: &mut [f64]) {
+    for (k, &x) in u.iter().enumerate().take(matrix.n_cols()) {
+        if x != 0.0 {
+            matrix.add_scaled(k, -x, out);
+        }
     }
-    load.iter()
-        .zip(matrix.chunks_exact(n_u))
-        .map(|(b, row)| {
-            let e = b - row.iter().zip(u).map(|(m, x)| m * x).sum::<f64>();
-            e * e
-        })
-        .sum::<f64>()
-        .sqrt()
 }
 
 impl Polisher {
@@ -53,7 +55,7 @@ impl Polisher {
     /// `M u = load` within `0 <= u <= upper`.
     pub fn polish(
         &mut self,
-        matrix: &[f64],
+        matrix: &Columns,
         load: &[f64],
         u: &mut [f64],
         lower_duals: &[f64],
@@ -62,7 +64,7 @@ impl Polisher {
     ) {
         let n_u = u.len();
         let m_e = load.len();
-        if n_u == 0 || m_e == 0 {
+        if n_u == 0 || m_e == 0 || matrix.n_cols() != n_u || matrix.n_rows() != m_e {
             return;
         }
         let upper = upper.unwrap_or(f64::INFINITY);
@@ -80,11 +82,8 @@ impl Polisher {
         let floor = (ROUNDING_FLOOR * load_norm).max(1e-16);
         for _ in 0..PASSES {
             self.residual.clear();
-            self.residual.extend(
-                load.iter()
-                    .zip(matrix.chunks_exact(n_u))
-                    .map(|(b, row)| b - row.iter().zip(u.iter()).map(|(m, x)| m * x).sum::<f64>()),
-            );
+            self.residual.extend_from_slice(load);
+            subtract_product(matrix, u, &mut self.residual);
             let norm = self.residual.iter().map(|v| v * v).sum::<f64>().sqrt();
             if norm <= floor {
                 break;
@@ -94,20 +93,12 @@ impl Polisher {
                 .extend(u.iter().map(|&x| x.min(upper - x).max(0.0)));
             self.gram.clear();
             self.gram.resize(m_e * m_e, 0.0);
-            for a in 0..m_e {
-                let row_a = &matrix[a * n_u..(a + 1) * n_u];
-                for b in 0..=a {
-                    let row_b = &matrix[b * n_u..(b + 1) * n_u];
-                    let value: f64 = row_a
-                        .iter()
-                        .zip(row_b)
-                        .zip(&self.weights)
-                        .map(|((x, y), w)| x * y * w)
-                        .sum();
-                    self.gram[a * m_e + b] = value;
-                    self.gram[b * m_e + a] = value;
+            for (k, &weight) in self.weights.iter().enumerate() {
+                if weight != 0.0 {
+                    matrix.add_outer_lower(k, weight, &mut self.gram);
                 }
             }
+            mirror_lower(&mut self.gram, m_e);
             self.y.clear();
             self.y.extend_from_slice(&self.residual);
             solve_semidefinite(&mut self.gram, &mut self.y, m_e);
@@ -116,8 +107,7 @@ impl Polisher {
                 if weight == 0.0 {
                     continue;
                 }
-                let mt_y: f64 = (0..m_e).map(|a| matrix[a * n_u + k] * self.y[a]).sum();
-                *value = (*value + weight * mt_y).clamp(0.0, upper);
+                *value = (*value + weight * matrix.dot(k, &self.y)).clamp(0.0, upper);
             }
         }
     }
@@ -226,6 +216,7 @@ mod tests {
         let load = [1.0];
         let mut u = vec![0.6 + 1e-8, 0.8 - 3e-9, 2e-9];
         let duals = [0.0, 0.0, 0.5];
+        let matrix = Columns::from_dense(&matrix, 1, 3);
         let mut polisher = Polisher::default();
         polisher.polish(&matrix, &load, &mut u, &duals, None, true);
         assert_eq!(u[2], 0.0);

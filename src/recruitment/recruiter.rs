@@ -284,7 +284,7 @@ impl Recruiter {
         // must balance the load as well as the polished one would.
         let reduction = &self.reduction;
         let load_norm = reduction.load.iter().map(|b| b * b).sum::<f64>().sqrt();
-        let residual = residual_norm(&reduction.matrix, &reduction.load, &self.u);
+        let residual = residual_norm(&reduction.columns, &reduction.load, &self.u);
         let balanced = residual <= 1e-10 * load_norm.max(f64::MIN_POSITIVE);
         if !balanced {
             self.refiner.invalidate();
@@ -305,12 +305,12 @@ impl Recruiter {
         self.u.resize(reduction.free_cols.len(), 0.0);
         if !self
             .refiner
-            .warm_start(&reduction.matrix, &reduction.load, &mut self.u, bound, p)
+            .warm_start(&reduction.columns, &reduction.load, &mut self.u, bound, p)
         {
             return false;
         }
         self.polisher.polish(
-            &reduction.matrix,
+            &reduction.columns,
             &reduction.load,
             &mut self.u,
             &[],
@@ -417,7 +417,7 @@ impl Recruiter {
         };
         let refined = p.is_some_and(|p| {
             self.refiner.refine(
-                &reduction.matrix,
+                &reduction.columns,
                 &reduction.load,
                 &mut self.u,
                 &self.duals,
@@ -432,27 +432,27 @@ impl Recruiter {
         // zero bound is enforced here.
         let activity_bound = if kind == Kind::MinMax { None } else { upper };
         self.polisher.polish(
-            &reduction.matrix,
+            &reduction.columns,
             &reduction.load,
             &mut self.u,
             &self.duals,
             activity_bound,
             !refined,
         );
-        let first_residual = residual_norm(&reduction.matrix, &reduction.load, &self.u);
+        let first_residual = residual_norm(&reduction.columns, &reduction.load, &self.u);
         if !refined && first_residual > POLISH_RETRY_RESIDUAL {
             let zeroed = self.u.clone();
             self.u.clear();
             self.u.extend(self.u_interior.iter().map(|v| v.max(0.0)));
             self.polisher.polish(
-                &reduction.matrix,
+                &reduction.columns,
                 &reduction.load,
                 &mut self.u,
                 &self.duals,
                 activity_bound,
                 false,
             );
-            if residual_norm(&reduction.matrix, &reduction.load, &self.u) > first_residual {
+            if residual_norm(&reduction.columns, &reduction.load, &self.u) > first_residual {
                 self.u = zeroed;
             }
         }

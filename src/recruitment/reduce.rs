@@ -17,6 +17,7 @@
 //! homogeneous, so the solution for the unit load times the load norm is the
 //! solution for the real load (with the upper bound, the bound is scaled too).
 
+use super::columns::Columns;
 use super::error::RecruitmentError;
 use super::options::RecruitmentOptions;
 use super::problem::RecruitmentProblem;
@@ -35,6 +36,17 @@ pub(super) enum Outcome {
 pub(super) struct Reduction {
     /// `|C_ji| > moment_arm_zero_m`, row-major like `C`.
     nonzero: Vec<bool>,
+    /// Row `j`'s muscles with `nonzero` are `row_muscles[row_start[j]..row_start[j + 1]]`
+    /// (a muscle spans few coordinates: the loops below walk these lists).
+    row_start: Vec<usize>,
+    row_muscles: Vec<usize>,
+    /// Per muscle: its column in the reduced problem, if free.
+    col_index: Vec<usize>,
+    /// Per entry of the reduced matrix by rows: the reduced column and value
+    /// (`row_start` alike, filled in `build_scaled`).
+    scaled_start: Vec<usize>,
+    scaled_cols: Vec<usize>,
+    scaled_values: Vec<f64>,
     /// The coordinate is loaded (`|r_j|` above the zero-load threshold).
     loaded: Vec<bool>,
     /// The muscle may carry force.
@@ -53,6 +65,8 @@ pub(super) struct Reduction {
     pub matrix: Vec<f64>,
     /// Sparsity of `matrix` (entry counts as structurally nonzero).
     pub pattern: Vec<bool>,
+    /// The nonzeros of `matrix` by columns (the refinement and polish).
+    pub columns: Columns,
     /// Scaled loads, unit 2-norm, one per active row.
     pub load: Vec<f64>,
     /// The 2-norm of the row-scaled loads: activities of the reduced problem
@@ -82,11 +96,22 @@ impl Reduction {
         self.nonzero.clear();
         self.nonzero
             .extend(c.iter().map(|v| v.abs() > options.moment_arm_zero_m));
+        self.row_start.clear();
+        self.row_muscles.clear();
+        self.row_start.push(0);
+        self.col_free.clear();
+        self.col_free.resize(n_m, false);
+        if n_m > 0 {
+            for row in self.nonzero.chunks_exact(n_m) {
+                for (i, _) in row.iter().enumerate().filter(|(_, &nz)| nz) {
+                    self.row_muscles.push(i);
+                    self.col_free[i] = true;
+                }
+                self.row_start.push(self.row_muscles.len());
+            }
+        }
         self.loaded.clear();
         self.loaded.extend(r.iter().map(|v| v.abs() > zero_load));
-        self.col_free.clear();
-        self.col_free
-            .extend((0..n_m).map(|i| (0..n_c).any(|j| self.nonzero[j * n_m + i])));
         self.forced_by.clear();
         self.forced_by.resize(n_m, None);
         self.row_active.clear();
@@ -102,8 +127,8 @@ impl Reduction {
                 if !self.loaded[j] {
                     if pos == 0 || neg == 0 {
                         self.row_active[j] = false;
-                        for i in 0..n_m {
-                            if self.col_free[i] && self.nonzero[j * n_m + i] {
+                        for &i in &self.row_muscles[self.row_start[j]..self.row_start[j + 1]] {
+                            if self.col_free[i] {
                                 self.col_free[i] = false;
                                 self.forced_by[i] = Some(j);
                                 changed = true;
@@ -123,7 +148,8 @@ impl Reduction {
             for j in (0..n_c).filter(|&j| self.row_active[j] && self.loaded[j]) {
                 let mut capacity_pos = 0.0;
                 let mut capacity_neg = 0.0;
-                for i in (0..n_m).filter(|&i| self.col_free[i] && self.nonzero[j * n_m + i]) {
+                let muscles = &self.row_muscles[self.row_start[j]..self.row_start[j + 1]];
+                for &i in muscles.iter().filter(|&&i| self.col_free[i]) {
                     let torque = c[j * n_m + i] * strengths[i];
                     if torque > 0.0 {
                         capacity_pos += torque;
@@ -156,8 +182,8 @@ impl Reduction {
     fn sign_counts(&self, c: &[f64], n_m: usize, j: usize) -> (usize, usize) {
         let mut pos = 0;
         let mut neg = 0;
-        for i in 0..n_m {
-            if self.col_free[i] && self.nonzero[j * n_m + i] {
+        for &i in &self.row_muscles[self.row_start[j]..self.row_start[j + 1]] {
+            if self.col_free[i] {
                 if c[j * n_m + i] > 0.0 {
                     pos += 1;
                 } else {
@@ -237,19 +263,24 @@ impl Reduction {
         self.active_rows
             .extend((0..n_c).filter(|&j| self.row_active[j]));
         let n_u = self.free_cols.len();
-        self.matrix.clear();
-        self.pattern.clear();
+        self.col_index.clear();
+        self.col_index.resize(n_m, usize::MAX);
+        for (k, &i) in self.free_cols.iter().enumerate() {
+            self.col_index[i] = k;
+        }
+        self.scaled_start.clear();
+        self.scaled_cols.clear();
+        self.scaled_values.clear();
+        self.scaled_start.push(0);
         self.row_scale.clear();
         self.load.clear();
         for &j in &self.active_rows {
-            let start = self.matrix.len();
-            for &i in &self.free_cols {
-                let is_nonzero = self.nonzero[j * n_m + i];
-                let value = if is_nonzero {
-                    c[j * n_m + i] * strengths[i]
-                } else {
-                    0.0
-                };
+            let start = self.scaled_values.len();
+            for &i in &self.row_muscles[self.row_start[j]..self.row_start[j + 1]] {
+                if !self.col_free[i] {
+                    continue;
+                }
+                let value = c[j * n_m + i] * strengths[i];
                 if !value.is_finite() {
                     return Err(RecruitmentError::NonFinite {
                         what: format!(
@@ -259,19 +290,42 @@ impl Reduction {
                         value,
                     });
                 }
-                self.matrix.push(value);
-                self.pattern.push(is_nonzero);
+                self.scaled_cols.push(self.col_index[i]);
+                self.scaled_values.push(value);
             }
             // Every active row has at least one free nonzero entry (checked in
             // `reduce`), so the norm is positive.
-            let scale = 1.0 / norm2(&self.matrix[start..start + n_u]);
-            for value in &mut self.matrix[start..start + n_u] {
+            let scale = 1.0 / norm2(&self.scaled_values[start..]);
+            for value in &mut self.scaled_values[start..] {
                 *value *= scale;
             }
+            self.scaled_start.push(self.scaled_values.len());
             self.row_scale.push(scale);
             self.load
                 .push(problem.required_n_m[j] / max_abs_load * scale);
         }
+        let m_e = self.active_rows.len();
+        self.matrix.clear();
+        self.matrix.resize(m_e * n_u, 0.0);
+        self.pattern.clear();
+        self.pattern.resize(m_e * n_u, false);
+        for a in 0..m_e {
+            let range = self.scaled_start[a]..self.scaled_start[a + 1];
+            for (&k, &value) in self.scaled_cols[range.clone()]
+                .iter()
+                .zip(&self.scaled_values[range])
+            {
+                self.matrix[a * n_u + k] = value;
+                self.pattern[a * n_u + k] = true;
+            }
+        }
+        self.columns.fill_from_rows(
+            m_e,
+            n_u,
+            &self.scaled_start,
+            &self.scaled_cols,
+            &self.scaled_values,
+        );
         let load_norm = norm2(&self.load);
         for value in &mut self.load {
             *value /= load_norm;

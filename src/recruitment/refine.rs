@@ -21,6 +21,7 @@
 //! at the interior-point guess); if that does not settle, the caller keeps the
 //! interior-point solution.
 
+use super::columns::{mirror_lower, Columns};
 use super::polish::solve_semidefinite;
 
 /// Newton steps per active set.
@@ -47,7 +48,7 @@ pub(super) struct Refiner {
     target: Vec<f64>,
     equation: Vec<f64>,
     jacobian: Vec<f64>,
-    /// One muscle's column of the matrix (Jacobian build).
+    /// Per equation: the magnitude of its terms (rounding tolerance).
     column: Vec<f64>,
     step: Vec<f64>,
     /// `sets` and `y` hold a converged state usable by `warm_start`.
@@ -55,7 +56,7 @@ pub(super) struct Refiner {
 }
 
 impl Refiner {
-    /// Refines `u` (scaled activities, `M` dense row-major
+    /// Refines `u` (scaled activities, `M` by columns,
     /// `load.len() x u.len()`) to the exact optimum of `sum u^p` on the
     /// active set read from the interior-point duals. Returns `true` and
     /// overwrites `u` when the result satisfies the KKT conditions; leaves
@@ -63,7 +64,7 @@ impl Refiner {
     #[allow(clippy::too_many_arguments)]
     pub fn refine(
         &mut self,
-        matrix: &[f64],
+        matrix: &Columns,
         load: &[f64],
         u: &mut [f64],
         lower_duals: &[f64],
@@ -73,7 +74,7 @@ impl Refiner {
     ) -> bool {
         let n_u = u.len();
         let m_e = load.len();
-        if n_u == 0 || m_e == 0 || matrix.len() != n_u * m_e {
+        if n_u == 0 || m_e == 0 || matrix.n_cols() != n_u || matrix.n_rows() != m_e {
             return false;
         }
         let u_max = upper.unwrap_or(f64::INFINITY);
@@ -104,7 +105,7 @@ impl Refiner {
     /// the problem's shape changes.
     pub fn warm_start(
         &mut self,
-        matrix: &[f64],
+        matrix: &Columns,
         load: &[f64],
         u: &mut [f64],
         upper: Option<f64>,
@@ -112,7 +113,11 @@ impl Refiner {
     ) -> bool {
         let n_u = u.len();
         let m_e = load.len();
-        if !self.warm || self.sets.len() != n_u || self.y.len() != m_e || matrix.len() != n_u * m_e
+        if !self.warm
+            || self.sets.len() != n_u
+            || self.y.len() != m_e
+            || matrix.n_cols() != n_u
+            || matrix.n_rows() != m_e
         {
             return false;
         }
@@ -128,7 +133,7 @@ impl Refiner {
     /// success writes `u` and keeps the state for `warm_start`.
     fn iterate(
         &mut self,
-        matrix: &[f64],
+        matrix: &Columns,
         load: &[f64],
         u: &mut [f64],
         u_max: f64,
@@ -179,7 +184,7 @@ impl Refiner {
 
     /// Least-squares fit of `M_F' y = p u_F^(p-1)` over the free muscles:
     /// the multipliers the interior-point activities imply.
-    fn initial_multipliers(&mut self, matrix: &[f64], u: &[f64], m_e: usize, p: f64) {
+    fn initial_multipliers(&mut self, matrix: &Columns, u: &[f64], m_e: usize, p: f64) {
         let n_u = u.len();
         self.jacobian.clear();
         self.jacobian.resize(m_e * m_e, 0.0);
@@ -187,14 +192,10 @@ impl Refiner {
         self.y.resize(m_e, 0.0);
         for k in (0..n_u).filter(|&k| self.sets[k] == Set::Free) {
             let h = p * u[k].max(0.0).powf(p - 1.0);
-            for a in 0..m_e {
-                let m_a = matrix[a * n_u + k];
-                self.y[a] += m_a * h;
-                for b in 0..m_e {
-                    self.jacobian[a * m_e + b] += m_a * matrix[b * n_u + k];
-                }
-            }
+            matrix.add_scaled(k, h, &mut self.y);
+            matrix.add_outer_lower(k, 1.0, &mut self.jacobian);
         }
+        mirror_lower(&mut self.jacobian, m_e);
         solve_semidefinite(&mut self.jacobian, &mut self.y, m_e);
     }
 
@@ -252,14 +253,12 @@ impl Refiner {
     /// Newton's method on the dual system for the current sets, from
     /// `self.y`; leaves `g = M' y` of the result in `self.g`. Returns `false`
     /// if it does not converge.
-    fn newton(&mut self, matrix: &[f64], load: &[f64], n_u: usize, u_max: f64, p: f64) -> bool {
+    fn newton(&mut self, matrix: &Columns, load: &[f64], n_u: usize, u_max: f64, p: f64) -> bool {
         let m_e = load.len();
         self.target.clear();
         self.target.extend_from_slice(load);
         for k in (0..n_u).filter(|&k| self.sets[k] == Set::Saturated) {
-            for (a, t) in self.target.iter_mut().enumerate() {
-                *t -= matrix[a * n_u + k] * u_max;
-            }
+            matrix.add_scaled(k, -u_max, &mut self.target);
         }
         let mut norm = self.evaluate(matrix, n_u, p);
         for _ in 0..NEWTON_STEPS {
@@ -277,29 +276,15 @@ impl Refiner {
             // is summed from each free muscle's column, then mirrored).
             self.jacobian.clear();
             self.jacobian.resize(m_e * m_e, 0.0);
-            self.column.resize(m_e, 0.0);
             for k in (0..n_u).filter(|&k| self.sets[k] == Set::Free) {
                 let g = self.g[k];
                 if g == 0.0 {
                     continue;
                 }
                 let derivative = extended_activity(g, p) / ((p - 1.0) * g);
-                for (a, c) in self.column.iter_mut().enumerate() {
-                    *c = matrix[a * n_u + k];
-                }
-                for a in 0..m_e {
-                    let m_a = self.column[a] * derivative;
-                    let row = &mut self.jacobian[a * m_e..a * m_e + a + 1];
-                    for (j, m_b) in row.iter_mut().zip(&self.column[..=a]) {
-                        *j += m_a * m_b;
-                    }
-                }
+                matrix.add_outer_lower(k, derivative, &mut self.jacobian);
             }
-            for a in 0..m_e {
-                for b in 0..a {
-                    self.jacobian[b * m_e + a] = self.jacobian[a * m_e + b];
-                }
-            }
+            mirror_lower(&mut self.jacobian, m_e);
             self.step.clear();
             self.step.extend_from_slice(&self.equation);
             solve_semidefinite(&mut self.jacobian, &mut self.step, m_e);
@@ -344,34 +329,29 @@ impl Refiner {
     /// backtracking stalls at about 1e-12 of the terms; an absolute 1e-13
     /// alone rejected every warm start of the 222-muscle trunk at p = 5 (the
     /// interior-point fallback is accurate only to about 1e-8).
-    fn rounding_tolerance(&self, matrix: &[f64], n_u: usize, p: f64) -> f64 {
-        let mut sum_squares = 0.0;
-        for (a, t) in self.target.iter().enumerate() {
-            let mut magnitude = t.abs();
-            for k in (0..n_u).filter(|&k| self.sets[k] == Set::Free) {
-                magnitude += (matrix[a * n_u + k] * extended_activity(self.g[k], p)).abs();
+    fn rounding_tolerance(&mut self, matrix: &Columns, n_u: usize, p: f64) -> f64 {
+        self.column.clear();
+        self.column.extend(self.target.iter().map(|t| t.abs()));
+        for k in (0..n_u).filter(|&k| self.sets[k] == Set::Free) {
+            let u = extended_activity(self.g[k], p).abs();
+            let (rows, values) = matrix.column(k);
+            for (&a, v) in rows.iter().zip(values) {
+                self.column[a] += (v * u).abs();
             }
-            sum_squares += magnitude * magnitude;
         }
+        let sum_squares: f64 = self.column.iter().map(|m| m * m).sum();
         (1e-11 * sum_squares.sqrt()).max(1e-13)
     }
 
     /// Sets `g = M' y` and `equation = M_F u_F(y) - target`; returns its norm.
-    fn evaluate(&mut self, matrix: &[f64], n_u: usize, p: f64) -> f64 {
-        let m_e = self.y.len();
+    fn evaluate(&mut self, matrix: &Columns, n_u: usize, p: f64) -> f64 {
         self.g.clear();
-        self.g.extend((0..n_u).map(|k| {
-            (0..m_e)
-                .map(|a| matrix[a * n_u + k] * self.y[a])
-                .sum::<f64>()
-        }));
+        self.g.extend((0..n_u).map(|k| matrix.dot(k, &self.y)));
         self.equation.clear();
         self.equation.extend(self.target.iter().map(|t| -t));
         for k in (0..n_u).filter(|&k| self.sets[k] == Set::Free) {
             let u = extended_activity(self.g[k], p);
-            for (a, e) in self.equation.iter_mut().enumerate() {
-                *e += matrix[a * n_u + k] * u;
-            }
+            matrix.add_scaled(k, u, &mut self.equation);
         }
         self.equation.iter().map(|e| e * e).sum::<f64>().sqrt()
     }
@@ -424,6 +404,7 @@ mod tests {
         let c = 1.0 / (root * root);
         let want = [(0.6 * c).sqrt(), (0.8 * c).sqrt()];
         let mut u = vec![want[0] * 1.01, want[1] * 0.98];
+        let matrix = Columns::from_dense(&matrix, 1, 2);
         let mut refiner = Refiner::default();
         assert!(refiner.refine(&matrix, &load, &mut u, &[0.0, 0.0], &[], None, 3.0));
         for k in 0..2 {

@@ -30,28 +30,34 @@ pub fn record_values(
 }
 
 /// The scene of one recorded step: its pose, its external force at the
-/// protocol's load node (`load_node`), and the muscles coloured by `mode`.
+/// protocol's load nodes (`load_nodes`, an equal share at each; none to draw
+/// no load), and the muscles coloured by `mode`.
 pub fn build_from_record(
     model: &Model,
     history: &History,
     record: &StepRecord,
-    load_node: Option<usize>,
+    load_nodes: &[usize],
     run: RunKind,
     mode: ColorMode,
     options: &BuildOptions,
 ) -> Result<Scene, SceneError> {
     let values = record_values(history, record, run, mode);
     let mut options = options.clone();
-    options.loads = Some(
-        load_node
-            .map(|node| NodeLoad {
-                node,
-                force_n: DVec3::from_array(record.external_force_n),
-                torque_n_m: DVec3::ZERO,
-                frame: LoadFrame::Global,
-            })
-            .into_iter()
-            .collect(),
-    );
+    options.loads = Some(recorded_loads(record, load_nodes));
     build(model, &record.q_rad, &values, mode, &options)
+}
+
+/// The recorded step's external force as node loads: the record holds the
+/// whole force, and each of the protocol's load nodes takes an equal share.
+pub fn recorded_loads(record: &StepRecord, load_nodes: &[usize]) -> Vec<NodeLoad> {
+    let share = DVec3::from_array(record.external_force_n) / load_nodes.len().max(1) as f64;
+    load_nodes
+        .iter()
+        .map(|&node| NodeLoad {
+            node,
+            force_n: share,
+            torque_n_m: DVec3::ZERO,
+            frame: LoadFrame::Global,
+        })
+        .collect()
 }

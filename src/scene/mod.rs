@@ -19,7 +19,7 @@ pub mod shapes;
 
 pub use build::{build, BuildOptions, SceneError};
 pub use colormap::{ColorMode, Colormap, LegendSpec};
-pub use from_sim::{build_from_record, record_values};
+pub use from_sim::{build_from_record, record_values, recorded_loads};
 pub use mesh::Mesh;
 
 use glam::{Mat4, Vec3};

@@ -43,7 +43,7 @@ pub fn max_external_torque_n_m(
     let state = MotionState::at_rest(q.to_vec());
     let mut activity_at = |torque: f64| -> Result<Option<f64>, SimError> {
         let load = geometry.load_for_torque(torque);
-        let eq = equilibrium_over(model, &state, &[load], rows)?;
+        let eq = equilibrium_over(model, &state, &load, rows)?;
         let problem = RecruitmentProblem {
             coordinate_names: &eq.coordinate_names,
             muscle_names: &eq.muscle_names,

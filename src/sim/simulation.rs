@@ -35,7 +35,7 @@ pub struct Simulation {
     model: Model,
     inputs: Vec<MuscleFatigueInput>,
     driven_coordinate: usize,
-    load_node: usize,
+    load_nodes: Vec<usize>,
     /// Coordinates whose moments the muscles balance (model's balanced
     /// coordinates minus those the protocol's rig supports).
     balanced_rows: Vec<usize>,
@@ -109,12 +109,17 @@ impl Simulation {
                 p.coordinate, model.name
             ))
         })?;
-        let load_node = model.node_index(&p.node).ok_or_else(|| {
-            SimError::Setup(format!(
-                "protocol loads node '{}', which model '{}' does not have",
-                p.node, model.name
-            ))
-        })?;
+        let load_nodes = p
+            .load_node_names()
+            .map(|name| {
+                model.node_index(name).ok_or_else(|| {
+                    SimError::Setup(format!(
+                        "protocol loads node '{name}', which model '{}' does not have",
+                        model.name
+                    ))
+                })
+            })
+            .collect::<Result<Vec<_>, _>>()?;
         for (name, _) in &p.fixed_deg {
             if model.coordinate_index(name).is_none() {
                 return Err(SimError::Setup(format!(
@@ -224,7 +229,7 @@ impl Simulation {
             model,
             inputs,
             driven_coordinate,
-            load_node,
+            load_nodes,
             balanced_rows,
             max_torque_table: Vec::new(),
             fatigued,
@@ -303,7 +308,7 @@ impl Simulation {
             &self.model,
             pose,
             self.driven_coordinate,
-            self.load_node,
+            &self.load_nodes,
             self.config.protocol.resist,
         )
     }
@@ -339,9 +344,10 @@ impl Simulation {
         }
     }
 
-    /// Index of the node the protocol loads.
-    pub fn load_node(&self) -> usize {
-        self.load_node
+    /// Indices of the nodes the protocol loads (one, or several sharing
+    /// the force equally).
+    pub fn load_nodes(&self) -> &[usize] {
+        &self.load_nodes
     }
     pub fn config(&self) -> &SimConfig {
         &self.config
@@ -376,7 +382,7 @@ impl Simulation {
     fn boundary_conditions(
         &self,
         t_s: f64,
-    ) -> Result<(MotionState, Option<NodeLoad>, f64, f64), SimError> {
+    ) -> Result<(MotionState, Vec<NodeLoad>, f64, f64), SimError> {
         let sample = self.config.protocol.sample(t_s);
         let mut q = self.base_coordinates();
         let nc = q.len();
@@ -395,30 +401,29 @@ impl Simulation {
         let geometry = self.geometry(&pose)?;
         let angle = q[self.driven_coordinate];
         let max_t = self.max_torque_at(angle);
-        let (load, percent) = match sample.load {
-            LoadDemand::PercentOfMax(p) => (geometry.load_for_torque(max_t * p / 100.0), p),
-            LoadDemand::Torque(t) => (
-                geometry.load_for_torque(t),
-                if max_t > 0.0 { 100.0 * t / max_t } else { 0.0 },
+        let lever = geometry.lever_m.abs();
+        let (force, percent) = match sample.load {
+            LoadDemand::PercentOfMax(p) => (max_t * p / 100.0 / lever, p),
+            LoadDemand::Torque(t) => (t / lever, if max_t > 0.0 { 100.0 * t / max_t } else { 0.0 }),
+            LoadDemand::Force(f) => (
+                f,
+                if max_t > 0.0 {
+                    100.0 * f * lever / max_t
+                } else {
+                    0.0
+                },
             ),
-            LoadDemand::Force(f) => {
-                let t = f * geometry.lever_m.abs();
-                (
-                    geometry.load_for_force(f),
-                    if max_t > 0.0 { 100.0 * t / max_t } else { 0.0 },
-                )
-            }
         };
-        let torque = geometry.lever_m * load.force_n.length();
-        Ok((MotionState { q, qd, qdd }, Some(load), torque, percent))
+        let loads = geometry.load_for_force(force);
+        let torque = geometry.lever_m * force.abs();
+        Ok((MotionState { q, qd, qdd }, loads, torque, percent))
     }
 
     /// Advance one step: record time t, then move both runs' fatigue to t + dt.
     /// A failing step leaves the simulation as it was.
     pub fn step(&mut self) -> Result<&StepRecord, SimError> {
         let t_s = self.time_s();
-        let (state, load, torque, percent) = self.boundary_conditions(t_s)?;
-        let loads: Vec<NodeLoad> = load.into_iter().collect();
+        let (state, loads, torque, percent) = self.boundary_conditions(t_s)?;
         let reuse = self
             .last_equilibrium
             .as_ref()
@@ -500,9 +505,9 @@ impl Simulation {
             }
         }
         let force = loads
-            .first()
-            .map(|l| l.force_n.to_array())
-            .unwrap_or([0.0; 3]);
+            .iter()
+            .fold(glam::DVec3::ZERO, |sum, l| sum + l.force_n)
+            .to_array();
         self.history.records.push(StepRecord {
             t_s,
             q_rad: state.q,

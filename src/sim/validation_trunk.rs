@@ -364,9 +364,9 @@ fn unloaded_l5s1_moment(sim: &Simulation, angle_deg: f64) -> Result<f64, SimErro
     q[c] = angle_deg.to_radians();
     model.apply_couplings(&mut q, None, None);
     let pose = crate::model::Pose::new(model, &q)?;
-    let geometry = LoadGeometry::new(model, &pose, c, sim.load_node(), p.resist)?;
+    let geometry = LoadGeometry::new(model, &pose, c, sim.load_nodes(), p.resist)?;
     let load = geometry.load_for_torque(resistance);
-    let (tau, _) = inverse_dynamics(model, &MotionState::at_rest(q), &[load])?;
+    let (tau, _) = inverse_dynamics(model, &MotionState::at_rest(q), &load)?;
     // tau is what the muscles supply about the flexion axis; extension is negative.
     Ok(-tau[l5s1])
 }

@@ -6,10 +6,10 @@
 use super::{
     dynamic_loss_without_recovery, run_coactivation_scan, run_trunk_config, run_trunk_config_on,
     run_trunk_validation, trunk_study_subject, trunk_trial_config, weight_supported_trunk,
-    CoactivationResult, TrunkTrialResult, TRUNK_DYNAMIC_LOADS,
+    CoactivationResult, TrunkTrialResult, TRUNK_DYNAMIC_LOADS, TRUNK_ISOMETRIC_LOADS,
 };
 use crate::fatigue::StudyParams;
-use crate::protocol::Protocol;
+use crate::protocol::{Protocol, TrunkPad};
 use crate::recruitment::Criterion;
 use crate::sim::error::SimError;
 use crate::sim::regions::RegionAnalysis;
@@ -34,6 +34,9 @@ pub struct TrunkValidation {
     /// The same trial for the full duration with the body's weight carried
     /// by the rig ([`weight_supported_trunk`]).
     pub weight_supported: Option<TrunkTrialResult>,
+    /// The isometric trials with the rig's pad on the scapulae
+    /// ([`TrunkPad::Scapulae`]) instead of the thorax.
+    pub pad_on_scapulae: Vec<TrunkTrialResult>,
 }
 
 /// Durations (s) beside the trials' 120 s at which the dynamic trial is
@@ -99,6 +102,12 @@ pub fn run_trunk_report(dt_s: f64) -> Result<TrunkValidation, SimError> {
         ),
         &weight_supported_trunk()?,
     )?);
+    let mut pad_on_scapulae = Vec::new();
+    for load in TRUNK_ISOMETRIC_LOADS {
+        let mut config = trunk_trial_config(false, load, Protocol::TRUNK_TRIAL_DURATION_S, dt_s);
+        config.protocol.node = TrunkPad::Scapulae.node().to_string();
+        pad_on_scapulae.push(run_trunk_config(config)?);
+    }
     Ok(TrunkValidation {
         dt_s,
         trials,
@@ -109,6 +118,7 @@ pub fn run_trunk_report(dt_s: f64) -> Result<TrunkValidation, SimError> {
         strength_scan,
         duration_scan,
         weight_supported,
+        pad_on_scapulae,
     })
 }
 
@@ -196,6 +206,7 @@ pub fn trunk_markdown(v: &TrunkValidation) -> String {
         ));
     }
     s.push_str("| published | | trapezius rises from start to end at every load (Figure 3.22) | falls | | | | lower-back fatigue in 84.9 % of measurements | RA and EO inactive in the simulation; abdominal activation in 49.9 % of measurements |\n\n");
+    s.push_str(&pad_markdown(v));
     s.push_str(&format!(
         "### Dynamic, 5-25 deg at {:.0} deg/s\n\n",
         Protocol::TRUNK_DYNAMIC_VELOCITY_DEG_S
@@ -297,6 +308,35 @@ pub fn trunk_markdown(v: &TrunkValidation) -> String {
         ));
     }
     s.push_str(&trunk_differences(v));
+    s
+}
+
+/// The isometric trials with the pad on the scapulae beside those with the
+/// study's pad on the thorax.
+fn pad_markdown(v: &TrunkValidation) -> String {
+    if v.pad_on_scapulae.is_empty() {
+        return String::new();
+    }
+    let mut s = String::from("With the rig's pad on the scapulae instead (`--pad scapulae`: the force shared by `scapula_pad_r` and `scapula_pad_l`, the middle of each scapula's posterior surface; the study shows it on the thorax), the trapezius and rhomboids hold the pad's push on the scapulae directly:\n\n| load | pad | max. torque | trapezius force, control, last tenth | upper back = trapezius (normalised), first -> last tenth | upper / lower back | lower-back capacity loss |\n|---|---|---|---|---|---|---|\n");
+    let thorax = v.trials.iter().filter(|r| !r.dynamic);
+    let mut rows: Vec<(&str, &TrunkTrialResult)> = thorax.map(|r| ("thorax", r)).collect();
+    rows.extend(v.pad_on_scapulae.iter().map(|r| ("scapulae", r)));
+    rows.sort_by(|a, b| a.1.load_percent.total_cmp(&b.1.load_percent));
+    for (pad, r) in rows {
+        let a = &r.analysis;
+        let (u0, u1) = window(a, "upper_back");
+        let (q0, q1) = ratio_windows(a, "upper_back", "lower_back");
+        let force = a
+            .region("upper_back")
+            .map_or(0.0, |x| x.last_window.control);
+        s.push_str(&format!(
+            "| {:.0} % | {pad} | {:.1} N m | {force:.0} N | {u0:.3} -> {u1:.3} | {q0:.3} -> {q1:.3} | -{:.1} % |\n",
+            r.load_percent,
+            r.max_torque_n_m,
+            r.lower_back_capacity_loss * 100.0
+        ));
+    }
+    s.push('\n');
     s
 }
 
