@@ -137,7 +137,10 @@ fn takeover(h: &History, from_s: f64) -> Vec<(String, f64, f64)> {
         })
         .filter(|(_, c, f)| f > c)
         .collect();
-    rises.sort_by(|a, b| (b.2 - b.1).total_cmp(&(a.2 - a.1)));
+    // Largest rise first; rises equal to a micronewton (a left/right pair)
+    // by name, so the order does not hang on rounding.
+    let micro = |r: &(String, f64, f64)| ((r.2 - r.1) * 1e6).round();
+    rises.sort_by(|a, b| micro(b).total_cmp(&micro(a)).then_with(|| a.0.cmp(&b.0)));
     rises.truncate(TAKEOVER_MUSCLES);
     rises
 }
