@@ -10,6 +10,7 @@ pub mod dynamics;
 pub mod emg;
 pub mod fatigue;
 pub mod import;
+pub mod input;
 pub mod model;
 pub mod protocol;
 pub mod recruitment;

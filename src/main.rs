@@ -16,6 +16,9 @@ use clap::{Parser, Subcommand};
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
+    /// Largest input file read, in MiB [default: 1024, or MYOFATIGUE_MAX_INPUT_MB].
+    #[arg(long, global = true, value_parser = clap::value_parser!(u64).range(1..))]
+    max_input_mb: Option<u64>,
     /// Smoke test of the window: step, write a screenshot of the window to
     /// this PNG and exit.
     #[arg(long, hide = true, global = false)]
@@ -58,9 +61,26 @@ fn restore_default_sigpipe() {
     }
 }
 
+/// Parses the command line; every command takes negative numbers as flag
+/// values (`--angle -10`, `--rate -1` reaches the range check instead of
+/// being taken for an unknown flag).
+fn parse_cli() -> Cli {
+    use clap::{CommandFactory, FromArgMatches};
+    fn allow_negative(cmd: clap::Command) -> clap::Command {
+        cmd.allow_negative_numbers(true)
+            .mut_subcommands(allow_negative)
+    }
+    let matches = allow_negative(Cli::command()).get_matches();
+    Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit())
+}
+
 fn main() -> std::process::ExitCode {
     restore_default_sigpipe();
-    let cli = Cli::parse();
+    myofatigue::atomic::install_signal_cleanup();
+    let cli = parse_cli();
+    if let Some(mb) = cli.max_input_mb {
+        myofatigue::input::set_max_input_bytes(mb.saturating_mul(1 << 20));
+    }
     let result: anyhow::Result<()> = match cli.command {
         None => cli::gui::run(
             cli::gui::Args {
@@ -83,7 +103,7 @@ fn main() -> std::process::ExitCode {
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(err) => {
-            eprintln!("error: {err:#}");
+            eprintln!("error: {}", cli::error_message(&err));
             std::process::ExitCode::FAILURE
         }
     }

@@ -414,3 +414,280 @@ fn deeply_nested_xml_and_self_couplings_are_refused() {
     let e = e.to_string();
     assert!(e.contains("mtp_angle") && e.contains("itself"), "{e}");
 }
+
+fn myofatigue(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_myofatigue"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn stderr(out: &std::process::Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+/// A fresh folder of its own for one test.
+fn folder(name: &str) -> PathBuf {
+    let dir = scratch(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Temporary files left in `dir` (`.NAME.XXXXXX.tmp`).
+fn temporaries(dir: &Path) -> Vec<PathBuf> {
+    myofatigue::atomic::leftover_temporaries(dir).unwrap()
+}
+
+/// Outputs replace only writable regular files that are not inputs:
+/// `--out` at a folder, at /dev/null (a device) or at a read-only file is
+/// refused, naming the path and why, and leaves it as it was; an output that
+/// is the command's own input (`emg analyze rec.txt --csv rec.txt`, here
+/// through a second spelling of the path) is refused and the recording kept.
+#[test]
+fn outputs_never_replace_devices_folders_read_only_files_or_inputs() {
+    let dir = folder("outputs");
+    let short = ["simulate", "--duration", "0.05", "--out"];
+    let run = |out: &Path| {
+        let mut args = short.to_vec();
+        let out = out.to_str().unwrap().to_string();
+        args.push(&out);
+        myofatigue(&args)
+    };
+    let o = run(&dir);
+    assert!(
+        !o.status.success() && stderr(&o).contains("is a folder"),
+        "{}",
+        stderr(&o)
+    );
+    #[cfg(unix)]
+    {
+        let o = run(Path::new("/dev/null"));
+        assert!(
+            !o.status.success() && stderr(&o).contains("not a regular file"),
+            "{}",
+            stderr(&o)
+        );
+        assert!(std::fs::metadata("/dev/null")
+            .unwrap()
+            .file_type()
+            .is_char_device_like());
+    }
+    let locked = dir.join("locked.csv");
+    std::fs::write(&locked, "keep").unwrap();
+    let mut p = std::fs::metadata(&locked).unwrap().permissions();
+    p.set_readonly(true);
+    std::fs::set_permissions(&locked, p).unwrap();
+    let o = run(&locked);
+    assert!(
+        !o.status.success() && stderr(&o).contains("read-only"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(std::fs::read_to_string(&locked).unwrap(), "keep");
+
+    let rec = dir.join("rec.txt");
+    let text: String = (0..2000)
+        .map(|i| format!("{}\n", ((i as f64) * 0.7).sin()))
+        .collect();
+    std::fs::write(&rec, &text).unwrap();
+    let again = dir.join(".").join("rec.txt");
+    let o = myofatigue(&[
+        "emg",
+        "analyze",
+        rec.to_str().unwrap(),
+        "--channel",
+        "1",
+        "--rate",
+        "1000",
+        "--whole",
+        "--csv",
+        again.to_str().unwrap(),
+    ]);
+    assert!(
+        !o.status.success() && stderr(&o).contains("same file as the input"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(std::fs::read_to_string(&rec).unwrap(), text);
+    assert!(temporaries(&dir).is_empty(), "{:?}", temporaries(&dir));
+}
+
+#[cfg(unix)]
+trait CharDevice {
+    fn is_char_device_like(&self) -> bool;
+}
+#[cfg(unix)]
+impl CharDevice for std::fs::FileType {
+    fn is_char_device_like(&self) -> bool {
+        use std::os::unix::fs::FileTypeExt;
+        self.is_char_device()
+    }
+}
+
+/// Inputs are regular files of bounded size: a model, recording or
+/// boundary file at /dev/zero (endless) is refused before reading, naming
+/// it; a recording above `--max-input-mb` is refused with the limit and how
+/// to raise it.
+#[test]
+fn endless_and_oversized_inputs_are_refused_before_reading() {
+    #[cfg(unix)]
+    for args in [
+        &["simulate", "--model", "/dev/zero"][..],
+        &["emg", "info", "/dev/zero"][..],
+        &["simulate", "--protocol", "measured", "--bc", "/dev/zero"][..],
+    ] {
+        let o = myofatigue(args);
+        let e = stderr(&o);
+        assert!(
+            !o.status.success() && e.contains("/dev/zero") && e.contains("character device"),
+            "{args:?}: {e}"
+        );
+    }
+    let dir = folder("inputs");
+    let big = dir.join("big.txt");
+    std::fs::write(&big, "0.5\n".repeat(300_000)).unwrap();
+    let o = myofatigue(&["--max-input-mb", "1", "emg", "info", big.to_str().unwrap()]);
+    let e = stderr(&o);
+    assert!(
+        !o.status.success() && e.contains("above the 1 MiB limit") && e.contains("--max-input-mb"),
+        "{e}"
+    );
+}
+
+/// Interrupted while writing its output (SIGINT or SIGTERM), `simulate`
+/// removes its temporary file, keeps the old target whole and exits with
+/// 130.
+#[cfg(unix)]
+#[test]
+fn an_interrupted_write_leaves_the_old_file_and_no_temporary() {
+    for signal in [libc_signal::INT, libc_signal::TERM] {
+        let dir = folder(&format!("signal-{signal}"));
+        let out = dir.join("run.csv");
+        std::fs::write(&out, "old").unwrap();
+        let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_myofatigue"))
+            .args([
+                "simulate",
+                "--duration",
+                "1500",
+                "--fatigue",
+                "none",
+                "--out",
+            ])
+            .arg(&out)
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .expect("spawn");
+        let start = std::time::Instant::now();
+        while temporaries(&dir).is_empty() && start.elapsed().as_secs() < 120 {
+            std::thread::sleep(std::time::Duration::from_millis(5));
+        }
+        assert!(!temporaries(&dir).is_empty(), "the write never started");
+        std::process::Command::new("kill")
+            .args([&format!("-{signal}"), &child.id().to_string()])
+            .status()
+            .expect("kill");
+        let status = child.wait().expect("wait");
+        assert_eq!(status.code(), Some(130), "{signal}: {status:?}");
+        assert!(temporaries(&dir).is_empty(), "{:?}", temporaries(&dir));
+        assert_eq!(std::fs::read_to_string(&out).unwrap(), "old");
+    }
+}
+
+#[cfg(unix)]
+mod libc_signal {
+    pub const INT: &str = "INT";
+    pub const TERM: &str = "TERM";
+}
+
+/// Negative numbers are flag values: `--rate -1` reaches the rate's own
+/// check (it used to be "unexpected argument").
+#[test]
+fn negative_numbers_are_flag_values() {
+    let dir = folder("negative");
+    let rec = dir.join("rec.txt");
+    std::fs::write(&rec, "0.1\n0.2\n0.3\n").unwrap();
+    let o = myofatigue(&["emg", "info", rec.to_str().unwrap(), "--rate", "-1"]);
+    let e = stderr(&o);
+    assert!(
+        !o.status.success() && e.contains("-1 is not a positive sampling rate"),
+        "{e}"
+    );
+}
+
+/// A run whose recruitment cannot be solved any more (the default set-up
+/// held past exhaustion: at about 614.6 s every elbow flexor is below 0.03 %
+/// of its strength) stops with the steps before it kept: `--out` holds them,
+/// the summary says "cut short", the error names the time and the failed
+/// step's reason once (not repeated), and the exit status is 1. The steps
+/// where the interior-point solver stopped short and a fallback recovered
+/// are counted in the summary.
+#[test]
+fn a_run_that_cannot_go_on_keeps_and_writes_its_history() {
+    let dir = folder("cut-short");
+    let out = dir.join("run.csv");
+    let o = myofatigue(&[
+        "simulate",
+        "--duration",
+        "700",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{e}");
+    assert!(e.contains("the run was cut short at t = "), "{e}");
+    assert!(e.contains(&format!("is in {}", out.display())), "{e}");
+    assert_eq!(e.matches("cannot be balanced").count(), 1, "{e}");
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        stdout.contains("(cut short: the protocol runs 700.00 s)"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("recruitment fallbacks, fatigued run"),
+        "{stdout}"
+    );
+    let rows = std::fs::read_to_string(&out).unwrap().lines().count();
+    assert!(rows > 60_000, "{rows} rows");
+}
+
+/// An output that cannot be written is said before the work starts:
+/// `validate --out missing/dir/x.md` fails at once (it used to run every
+/// trial first), naming the folder.
+#[test]
+fn an_unwritable_output_is_refused_before_the_work() {
+    let dir = folder("unwritable");
+    let out = dir.join("missing").join("x.md");
+    let o = myofatigue(&["validate", "--out", out.to_str().unwrap()]);
+    let e = stderr(&o);
+    assert!(
+        !o.status.success()
+            && e.contains("cannot create a file in the folder")
+            && e.contains("does not exist"),
+        "{e}"
+    );
+    // The report is printed when the trials are done: nothing was printed.
+    assert!(o.stdout.is_empty(), "it ran the trials first");
+}
+
+/// An unknown `WGPU_BACKEND` is named in the error with the names wgpu
+/// knows (it used to print the empty set `Backends(0x0)`).
+#[test]
+fn an_unknown_graphics_backend_is_named() {
+    let dir = folder("backend");
+    let out = dir.join("frame.png");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_myofatigue"))
+        .args(["render", "--size", "64x64", "--out"])
+        .arg(&out)
+        .env("WGPU_BACKEND", "nonsense")
+        .output()
+        .expect("the binary runs");
+    let e = stderr(&o);
+    assert!(
+        !o.status.success() && e.contains("WGPU_BACKEND='nonsense' names no graphics backend"),
+        "{e}"
+    );
+    assert!(!e.contains("Backends(0x0)"), "{e}");
+    assert!(!out.exists());
+}

@@ -8,7 +8,7 @@ mod fixtures;
 
 use fixtures::*;
 use myofatigue::recruitment::{
-    solve, Criterion, Recruiter, RecruitmentError, RecruitmentOptions, SolveStatus,
+    solve, Criterion, Fallback, Recruiter, RecruitmentError, RecruitmentOptions, SolveStatus,
 };
 
 fn two_muscle_case(moment: f64) -> Case {
@@ -406,21 +406,41 @@ fn a_solution_above_the_residual_limit_is_reported_inaccurate() {
     }
 }
 
-/// An interior-point solver stopped by its iteration limit gives
-/// `SolverFailed` naming the status, not a panic or zero forces.
+/// An interior-point solver stopped by its iteration limit on a feasible
+/// problem is recovered by the fallback chain, not reported as a failure:
+/// for p = 3 (one iteration allowed) the stalled iterate's active set is
+/// refined to the exact optimum (the closed form, 1e-9 relative), the path is
+/// named in `fallback`, and the status says the solve was not a clean one.
+/// For min/max, which has no refinement, a result that balances the load
+/// (1e-9) comes from one of the later paths.
 #[test]
-fn an_iteration_limit_gives_solver_failed() {
+fn an_iteration_limit_is_recovered_by_the_fallback_chain() {
     let case = two_muscle_case(10.0);
     let starved = RecruitmentOptions {
         max_iterations: 1,
         ..RecruitmentOptions::default()
     };
-    match solve(&case.problem(), &starved) {
-        Err(RecruitmentError::SolverFailed { status }) => {
-            assert!(status.contains("MaxIterations"), "{status}");
+    let s = solve(&case.problem(), &starved).expect("recovered");
+    assert_ne!(s.fallback, Fallback::None);
+    assert_eq!(s.status, SolveStatus::AlmostSolved);
+    let want = single_joint_optimum(&case.moment_arms_m, &case.strengths_n, 10.0, 3.0);
+    if s.refined {
+        for i in 0..2 {
+            assert_rel(s.forces_n[i], want[i], 1e-9, &case.muscles[i]);
         }
-        other => panic!("expected SolverFailed, got {other:?}"),
     }
+    assert!(s.residual_rel < 1e-9, "{}", s.residual_rel);
+    let minmax = RecruitmentOptions {
+        criterion: Criterion::MinMax,
+        ..starved
+    };
+    let s = solve(&case.problem(), &minmax).expect("recovered");
+    assert!(
+        matches!(s.fallback, Fallback::OtherSettings | Fallback::LeastSquares),
+        "{:?}",
+        s.fallback
+    );
+    assert!(s.residual_rel < 1e-9, "{}", s.residual_rel);
 }
 
 /// Magnitudes at the ends of the floating-point range: a load of 1e-300 N m

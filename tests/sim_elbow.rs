@@ -285,3 +285,46 @@ fn strength_factor_calibrates_to_a_measured_mvc_force() {
     let config = elbow_trial_config(ElbowGroup::Biceps, false, 50.0, 1.0, 0.01);
     assert!(calibrate_strength_factor(&config, -1.0).is_err());
 }
+
+/// The control run (no fatigue) counts its state of fatigue (E14) with the
+/// configured model's subject factor c: the elbow's MET is proportional to
+/// c, so with c = 0.8 instead of the default 0.95 the control state of
+/// fatigue of every muscle on the elbow's endurance curve (the elbow
+/// flexors here) is 0.95 / 0.8 times as large, and every other muscle's is
+/// unchanged (1e-9 relative; the control run's activities do not depend on
+/// c). It used to keep the default c.
+#[test]
+fn the_control_run_counts_its_state_of_fatigue_with_the_configured_c() {
+    let end_sof = |c: Option<&str>| {
+        let mut config = SimConfig::elbow_isometric(50.0, 5.0);
+        config.dt_s = 0.05;
+        if let Some(c) = c {
+            config.fatigue.apply_params(&format!("c={c}")).expect("c");
+        }
+        let sim = run(config);
+        let h = sim.history();
+        let last = h.last().expect("records");
+        h.muscle_names
+            .iter()
+            .cloned()
+            .zip(last.control.state_of_fatigue_percent.iter().copied())
+            .collect::<Vec<(String, f64)>>()
+    };
+    let default = end_sof(None);
+    let smaller = end_sof(Some("0.8"));
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs().max(1e-12);
+    let mut scaled = Vec::new();
+    for ((name, d), (_, s)) in default.iter().zip(&smaller) {
+        if close(*s, d * 0.95 / 0.8) && *d > 0.0 {
+            scaled.push(name.as_str());
+        } else {
+            assert!(
+                close(*s, *d),
+                "{name}: {s} vs {d} (neither scaled nor unchanged)"
+            );
+        }
+    }
+    for flexor in ["BIClong", "BICshort", "BRA"] {
+        assert!(scaled.contains(&flexor), "{flexor} not scaled: {scaled:?}");
+    }
+}

@@ -21,6 +21,7 @@ fn history() -> History {
             region_moment_n_m: Vec::new(),
             residual_rel: 0.0,
             iterations: 0,
+            fallback: Default::default(),
         };
         StepRecord {
             t_s: t,

@@ -115,7 +115,7 @@ impl Session {
     /// Reads and checks a session file; returns it with the simulation its
     /// set-up builds (at t = 0, to be stepped up to the history's end).
     pub fn load(path: &Path) -> Result<(Session, Simulation), SessionError> {
-        let text = std::fs::read_to_string(path).map_err(|source| SessionError::Read {
+        let text = crate::input::read_text(path).map_err(|source| SessionError::Read {
             path: path.to_path_buf(),
             source,
         })?;

@@ -63,7 +63,7 @@ pub fn run(args: Args) -> Result<()> {
 fn load(spec: &str, regions: &Option<PathBuf>) -> Result<Imported> {
     let mut options = ImportOptions::default();
     if let Some(path) = regions {
-        let text = std::fs::read_to_string(path)
+        let text = myofatigue::input::read_text(path)
             .with_context(|| format!("reading region rules {}", path.display()))?;
         options.regions = RegionMap::from_toml(&text, &path.display().to_string())?;
     }

@@ -4,7 +4,9 @@ use super::setup::SetupArgs;
 use anyhow::{Context, Result};
 use clap::Args as ClapArgs;
 use indicatif::{ProgressBar, ProgressStyle};
-use myofatigue::sim::{write_csv, write_json, RegionAnalysis, RunSummary, Simulation};
+use myofatigue::sim::{
+    write_csv, write_json, RegionAnalysis, RunKind, RunSummary, SimError, Simulation,
+};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 
@@ -22,6 +24,10 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> Result<()> {
+    if let Some(out) = &args.out {
+        myofatigue::atomic::check_writable(out)
+            .with_context(|| format!("--out {}", out.display()))?;
+    }
     let config = args.setup.to_config()?;
     let mut sim = Simulation::new(config).context("setting up the simulation")?;
     let total = sim.total_steps();
@@ -33,14 +39,50 @@ pub fn run(args: Args) -> Result<()> {
         );
         bar
     });
+    // A step that cannot be solved cuts the run short: the steps before it
+    // are kept, written and summarised, and the error says where and why.
+    let mut cut_short: Option<SimError> = None;
     while !sim.is_finished() {
-        let n = sim.step_n(200)?;
-        if let Some(b) = &bar {
-            b.inc(n as u64);
+        match sim.step_n(200) {
+            Ok(n) => {
+                if let Some(b) = &bar {
+                    b.inc(n as u64);
+                }
+            }
+            Err(e) => {
+                cut_short = Some(e);
+                break;
+            }
         }
     }
     if let Some(b) = bar {
         b.finish_and_clear();
+    }
+    let result = report(&args, &sim, cut_short.as_ref());
+    match cut_short {
+        None => result,
+        Some(e) => {
+            let kept = sim.history().last().map_or(0.0, |r| r.t_s);
+            let written = args
+                .out
+                .as_ref()
+                .filter(|_| !sim.history().is_empty() && result.is_ok())
+                .map(|p| format!("; the history to t = {kept:.3} s is in {}", p.display()))
+                .unwrap_or_default();
+            result?;
+            Err(anyhow::Error::new(e).context(format!(
+                "the run was cut short at t = {:.3} s of {:.3} s{written}",
+                sim.time_s(),
+                sim.config().protocol.duration_s
+            )))
+        }
+    }
+}
+
+/// Writes `--out` and prints the summary of what `sim` recorded.
+fn report(args: &Args, sim: &Simulation, cut_short: Option<&SimError>) -> Result<()> {
+    if sim.history().is_empty() {
+        return Ok(());
     }
     if let Some(out) = &args.out {
         if out.extension().is_some_and(|e| e == "json") {
@@ -49,6 +91,13 @@ pub fn run(args: Args) -> Result<()> {
             write_csv(sim.history(), out)?;
         }
     }
+    let fallbacks = |run: RunKind| {
+        sim.history()
+            .fallback_counts(run)
+            .into_iter()
+            .map(|(f, n)| (f.label(), n))
+            .collect::<Vec<_>>()
+    };
     let summary = RunSummary::of(sim.history()).context("the simulation recorded no step")?;
     if args.json {
         let muscles: Vec<_> = summary
@@ -84,6 +133,14 @@ pub fn run(args: Args) -> Result<()> {
             "max_torque_n_m": sim.max_torque_at(sim.history().records.first().map(|r| r.q_rad[sim.model().coordinate_index(&sim.config().protocol.coordinate).unwrap_or(0)]).unwrap_or(0.0)),
             "muscles": muscles,
             "regions": RegionAnalysis::of(sim.history()),
+            "recruitment_fallbacks": {
+                "fatigued": fallbacks(RunKind::Fatigued),
+                "control": fallbacks(RunKind::Control),
+            },
+            "cut_short": cut_short.map(|e| serde_json::json!({
+                "at_s": sim.time_s(),
+                "reason": e.to_string(),
+            })),
         });
         println!("{}", serde_json::to_string_pretty(&out)?);
         return Ok(());
@@ -105,13 +162,34 @@ pub fn run(args: Args) -> Result<()> {
         sim.max_torque_at(q0)
     );
     println!(
-        "model {}, fatigue {}, {} steps of {} s over {:.2} s",
+        "model {}, fatigue {}, {} steps of {} s over {:.2} s{}",
         sim.model().name,
         sim.config().fatigue.name(),
         summary.steps,
         sim.dt_s(),
-        summary.duration_s
+        summary.duration_s,
+        if cut_short.is_some() {
+            format!(
+                " (cut short: the protocol runs {:.2} s)",
+                sim.config().protocol.duration_s
+            )
+        } else {
+            String::new()
+        }
     );
+    for (run, name) in [
+        (RunKind::Fatigued, "fatigued"),
+        (RunKind::Control, "control"),
+    ] {
+        let counts = fallbacks(run);
+        if !counts.is_empty() {
+            let list: Vec<String> = counts.iter().map(|(f, n)| format!("{n} {f}")).collect();
+            println!(
+                "recruitment fallbacks, {name} run (steps where the interior-point solver stopped short): {}",
+                list.join(", ")
+            );
+        }
+    }
     println!(
         "{:<22} {:<14} {:>9} {:>9} {:>9} {:>9} {:>8} {:>9}",
         "muscle", "region", "act0", "act_end", "Fcem_end", "ctl_act", "SoF %", "change"

@@ -78,7 +78,7 @@ pub fn from_comments(comments: &[String], out: &mut Attribution) {
 /// Title and attribution sections (reference, source, citation, licence,
 /// authors) of a README.
 pub fn from_readme(path: &Path, out: &mut Attribution) {
-    let Ok(text) = std::fs::read_to_string(path) else {
+    let Ok(text) = crate::input::read_text(path) else {
         return;
     };
     let mut keep = false;
@@ -117,7 +117,7 @@ pub fn find_license(dir: &Path, out: &mut Attribution) {
     for d in dir.ancestors().take(3) {
         for name in ["LICENSE", "LICENSE.txt", "LICENSE.md", "LICENCE", "COPYING"] {
             let p = d.join(name);
-            if let Ok(t) = std::fs::read_to_string(&p) {
+            if let Ok(t) = crate::input::read_text(&p) {
                 out.license_text = Some(t);
                 out.license_file = Some(p);
                 return;

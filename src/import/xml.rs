@@ -159,7 +159,7 @@ fn read_tree_depth(
     missing: &mut Vec<(String, usize, String)>,
     depth: usize,
 ) -> Result<Elem, ModelError> {
-    let text = std::fs::read_to_string(path).map_err(|source| ModelError::Io {
+    let text = crate::input::read_text(path).map_err(|source| ModelError::Io {
         path: path.to_path_buf(),
         source,
     })?;

@@ -307,7 +307,7 @@ pub(crate) fn line_at(text: &str, offset: usize) -> usize {
 
 /// Read and validate a model file.
 pub fn load_model_file(path: &Path) -> Result<Model, ModelError> {
-    let text = std::fs::read_to_string(path).map_err(|source| ModelError::Io {
+    let text = crate::input::read_text(path).map_err(|source| ModelError::Io {
         path: path.to_path_buf(),
         source,
     })?;

@@ -34,7 +34,7 @@ pub struct MeasuredSample {
 impl MeasuredBoundary {
     /// Read, validate and filter a boundary-condition file.
     pub fn read(path: &Path) -> Result<MeasuredBoundary, ProtocolError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ProtocolError::Io {
+        let text = crate::input::read_text(path).map_err(|source| ProtocolError::Io {
             path: path.to_path_buf(),
             source,
         })?;

@@ -131,6 +131,20 @@ pub(super) fn settings(options: &RecruitmentOptions) -> DefaultSettings<f64> {
     }
 }
 
+/// Settings of the fallback solve after the configured ones stalled:
+/// clarabel's own equilibration on (the numbers of one step, solved once, so
+/// history does not enter), ten times the iterations, and a larger static
+/// regularisation of the KKT system. Rows and loads stay scaled as always.
+pub(super) fn fallback_settings(options: &RecruitmentOptions) -> DefaultSettings<f64> {
+    let base = settings(options);
+    DefaultSettings {
+        max_iter: base.max_iter.saturating_mul(10),
+        equilibrate_enable: true,
+        static_regularization_constant: 1e-7,
+        ..base
+    }
+}
+
 /// A clarabel solver set up for one problem shape, with the buffers to
 /// overwrite its numbers.
 pub(super) struct Formulation {
@@ -157,6 +171,16 @@ impl Formulation {
         kind: Kind,
         upper: Option<f64>,
         options: &RecruitmentOptions,
+    ) -> Result<Self, RecruitmentError> {
+        Self::build_with(reduction, kind, upper, settings(options))
+    }
+
+    /// `build` with the given clarabel settings (the fallback's).
+    pub fn build_with(
+        reduction: &Reduction,
+        kind: Kind,
+        upper: Option<f64>,
+        settings: DefaultSettings<f64>,
     ) -> Result<Self, RecruitmentError> {
         let n_u = reduction.free_cols.len();
         let m_e = reduction.active_rows.len();
@@ -253,7 +277,7 @@ impl Formulation {
             &assembled.matrix,
             &formulation_b,
             &cones,
-            settings(options),
+            settings,
         )
         .map_err(|e| RecruitmentError::SolverFailed {
             status: format!("could not set up the solver: {e}"),

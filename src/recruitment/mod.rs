@@ -26,8 +26,12 @@
 //!    tie-break stage, which a reused `Recruiter` first tries by Newton's
 //!    method from the previous step's tie-break active set), reusing the
 //!    solver between calls of the same shape;
-//! 5. if the solver finds no solution, diagnose the coordinates that cannot be
-//!    balanced with a least-squares phase-1 problem (`phase1.rs`);
+//! 5. if the solver stops without a solution, recover in turn from its last
+//!    iterate (refined and KKT-checked), from the quadratic criterion's
+//!    solution, with other solver settings, or with the least-squares balance
+//!    (feasible, not optimal); the path taken is `RecruitmentSolution::fallback`.
+//!    Only when none balances the load, diagnose the coordinates that cannot
+//!    be balanced with the least-squares phase-1 problem (`phase1.rs`);
 //! 6. for the polynomial criterion, refine the interior-point optimum by
 //!    Newton's method on its active set, checked by the KKT conditions
 //!    (`refine.rs`): an interior-point solution is accurate only to ~1e-5 in
@@ -57,5 +61,5 @@ mod refine;
 
 pub use error::RecruitmentError;
 pub use options::{Criterion, RecruitmentOptions};
-pub use problem::{RecruitmentProblem, RecruitmentSolution, SolveStatus};
+pub use problem::{Fallback, RecruitmentProblem, RecruitmentSolution, SolveStatus};
 pub use recruiter::{solve, Recruiter};

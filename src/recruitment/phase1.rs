@@ -90,6 +90,15 @@ fn unbalanced_loads(
     reduction: &Reduction,
     options: &RecruitmentOptions,
 ) -> Result<Vec<f64>, String> {
+    least_squares_balance(reduction, options).map(|(_, slack)| slack)
+}
+
+/// The phase-1 problem's activities `u` (scaled, one per free muscle) and
+/// unbalanced loads `s` (per active row).
+pub(super) fn least_squares_balance(
+    reduction: &Reduction,
+    options: &RecruitmentOptions,
+) -> Result<(Vec<f64>, Vec<f64>), String> {
     let n_u = reduction.free_cols.len();
     let m_e = reduction.active_rows.len();
     let n_x = n_u + m_e;
@@ -130,10 +139,8 @@ fn unbalanced_loads(
     if !matches!(status, SolverStatus::Solved | SolverStatus::AlmostSolved) {
         return Err(format!("status {status:?}"));
     }
-    Ok(solver
-        .solution
-        .x
-        .get(n_u..n_x)
-        .map(<[f64]>::to_vec)
-        .unwrap_or_default())
+    let x = &solver.solution.x;
+    let u = x.get(..n_u).map(<[f64]>::to_vec).unwrap_or_default();
+    let slack = x.get(n_u..n_x).map(<[f64]>::to_vec).unwrap_or_default();
+    Ok((u, slack))
 }

@@ -115,6 +115,68 @@ impl std::fmt::Display for SolveStatus {
     }
 }
 
+/// What recovered a step after the interior-point solver stopped without a
+/// solution (iteration limit, insufficient progress) on a problem that is
+/// feasible; tried in this order.
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    Default,
+    PartialEq,
+    Eq,
+    Hash,
+    PartialOrd,
+    Ord,
+    serde::Serialize,
+    serde::Deserialize,
+)]
+#[serde(rename_all = "snake_case")]
+pub enum Fallback {
+    /// None was needed.
+    #[default]
+    None,
+    /// The solver's last iterate gave the active set, and the dual Newton
+    /// refinement solved it to a KKT-checked optimum (polynomial criteria).
+    StalledIterate,
+    /// The quadratic criterion's solution (p = 2, a QP) gave the active set
+    /// for the refinement of the criterion's own optimum, KKT-checked.
+    FromQuadratic,
+    /// A fresh solver with clarabel's equilibration, more iterations and a
+    /// larger regularisation solved it.
+    OtherSettings,
+    /// Only the least-squares balance succeeded: the forces balance every
+    /// coordinate but are not the criterion's optimum.
+    LeastSquares,
+}
+
+impl Fallback {
+    /// Whether no fallback was needed (serde's skip test).
+    pub fn is_none(&self) -> bool {
+        *self == Fallback::None
+    }
+
+    /// Every path, in the order they are tried.
+    pub const ALL: [Fallback; 5] = [
+        Fallback::None,
+        Fallback::StalledIterate,
+        Fallback::FromQuadratic,
+        Fallback::OtherSettings,
+        Fallback::LeastSquares,
+    ];
+
+    /// A short name for summaries.
+    pub fn label(self) -> &'static str {
+        match self {
+            Fallback::None => "none",
+            Fallback::StalledIterate => "stalled iterate refined",
+            Fallback::FromQuadratic => "from the quadratic solution",
+            Fallback::OtherSettings => "other solver settings",
+            Fallback::LeastSquares => "least-squares balance (not optimal)",
+        }
+    }
+}
+
 /// The muscle forces of one recruitment problem, with diagnostics.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct RecruitmentSolution {
@@ -155,4 +217,7 @@ pub struct RecruitmentSolution {
     /// True when the solver's structure from an earlier call was reused (only
     /// the numbers were updated).
     pub reused_structure: bool,
+    /// How the step was recovered when the interior-point solver stopped
+    /// short ([`Fallback::None`] when it did not).
+    pub fallback: Fallback,
 }

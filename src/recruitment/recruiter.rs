@@ -5,11 +5,11 @@ use std::time::Instant;
 use clarabel::solver::SolverStatus;
 
 use super::error::RecruitmentError;
-use super::formulation::{Formulation, Kind};
+use super::formulation::{fallback_settings, Formulation, Kind};
 use super::options::{Criterion, RecruitmentOptions};
 use super::phase1;
 use super::polish::{residual_norm, Polisher};
-use super::problem::{RecruitmentProblem, RecruitmentSolution, SolveStatus};
+use super::problem::{Fallback, RecruitmentProblem, RecruitmentSolution, SolveStatus};
 use super::reduce::{Outcome, Reduction};
 use super::refine::Refiner;
 
@@ -46,6 +46,8 @@ pub struct Recruiter {
     primary: Option<Formulation>,
     /// The min/max tie-break QP.
     tie_break: Option<Formulation>,
+    /// The quadratic programme of the fallback chain (polynomial p != 2).
+    fallback_qp: Option<Formulation>,
     polisher: Polisher,
     refiner: Refiner,
     u: Vec<f64>,
@@ -55,6 +57,17 @@ pub struct Recruiter {
     duals: Vec<f64>,
     upper_duals: Vec<f64>,
     builds: u64,
+}
+
+/// Which of the recruiter's solvers a stage uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Slot {
+    /// The criterion's own programme.
+    Primary,
+    /// The min/max tie-break QP.
+    TieBreak,
+    /// The fallback chain's QP.
+    FallbackQuadratic,
 }
 
 /// What one interior-point stage returned.
@@ -74,6 +87,7 @@ impl Recruiter {
             reduction: Reduction::default(),
             primary: None,
             tie_break: None,
+            fallback_qp: None,
             polisher: Polisher::default(),
             refiner: Refiner::default(),
             u: Vec::new(),
@@ -125,6 +139,7 @@ impl Recruiter {
         solution.refined = false;
         solution.warm_started = false;
         solution.tie_break_warm_started = false;
+        solution.fallback = Fallback::None;
         solution.setup_time_s = 0.0;
         solution.solve_time_s = 0.0;
         solution.polish_time_s = 0.0;
@@ -171,20 +186,28 @@ impl Recruiter {
             self.refiner.invalidate();
         }
 
-        let stage = self.run_stage(false, self.kind, bound, solution)?;
+        let stage = self.run_stage(Slot::Primary, self.kind, bound, solution)?;
         solution.reused_structure = stage.reused;
         solution.status = match stage.status {
             SolverStatus::Solved => SolveStatus::Solved,
             SolverStatus::AlmostSolved => SolveStatus::AlmostSolved,
             other => {
+                let stopped = format!(
+                    "interior-point status {other:?} after {} iterations",
+                    stage.iterations
+                );
+                let recovery = Instant::now();
+                let recovered = self.recover(problem, bound, solution)?;
+                solution.polish_time_s += recovery.elapsed().as_secs_f64();
+                if recovered {
+                    return Ok(());
+                }
+                self.refiner.invalidate();
                 return Err(phase1::diagnose(
                     problem,
                     &self.reduction,
                     &self.options,
-                    &format!(
-                        "interior-point status {other:?} after {} iterations",
-                        stage.iterations
-                    ),
+                    &format!("{stopped}; no fallback balanced the load"),
                 ));
             }
         };
@@ -196,7 +219,7 @@ impl Recruiter {
                 solution.refined = self.polish_activities(self.kind, bound);
             } else {
                 // The retry's solution is unusable: go back to the first.
-                self.run_stage(false, self.kind, bound, solution)?;
+                self.run_stage(Slot::Primary, self.kind, bound, solution)?;
                 self.polish_activities(self.kind, bound);
             }
             polish_start = Instant::now();
@@ -219,7 +242,8 @@ impl Recruiter {
                 if let Some(b) = bound {
                     limit = limit.min(b.max(s_max));
                 }
-                let stage = self.run_stage(true, Kind::Quadratic, Some(limit), solution)?;
+                let stage =
+                    self.run_stage(Slot::TieBreak, Kind::Quadratic, Some(limit), solution)?;
                 let polish_start = Instant::now();
                 solution.reused_structure &= stage.reused;
                 let accepted = matches!(
@@ -331,7 +355,7 @@ impl Recruiter {
         if let Some(f) = self.primary.as_mut() {
             f.set_tolerances(tight, tight.min(self.options.tolerance_feasibility))?;
         }
-        let stage = self.run_stage(false, self.kind, bound, solution);
+        let stage = self.run_stage(Slot::Primary, self.kind, bound, solution);
         if let Some(f) = self.primary.as_mut() {
             f.set_tolerances(
                 self.options.tolerance_gap,
@@ -349,16 +373,16 @@ impl Recruiter {
     /// solve times and iterations to `solution`.
     fn run_stage(
         &mut self,
-        tie_break: bool,
+        slot: Slot,
         kind: Kind,
         upper: Option<f64>,
         solution: &mut RecruitmentSolution,
     ) -> Result<Stage, RecruitmentError> {
         let start = Instant::now();
-        let slot = if tie_break {
-            &mut self.tie_break
-        } else {
-            &mut self.primary
+        let slot = match slot {
+            Slot::Primary => &mut self.primary,
+            Slot::TieBreak => &mut self.tie_break,
+            Slot::FallbackQuadratic => &mut self.fallback_qp,
         };
         let reused = slot
             .as_ref()
@@ -380,16 +404,14 @@ impl Recruiter {
         };
         let set_up = Instant::now();
         let status = formulation.solve();
+        copy_interior(
+            formulation,
+            &mut self.u_interior,
+            &mut self.duals,
+            &mut self.upper_duals,
+        );
         let iterations = formulation.iterations();
         let solved = Instant::now();
-        self.u_interior.clear();
-        self.u_interior.extend_from_slice(formulation.activities());
-        self.duals.clear();
-        self.duals
-            .extend_from_slice(formulation.lower_bound_duals());
-        self.upper_duals.clear();
-        self.upper_duals
-            .extend_from_slice(formulation.upper_bound_duals());
         solution.setup_time_s += (set_up - start).as_secs_f64();
         solution.solve_time_s += (solved - set_up).as_secs_f64();
         solution.iterations += iterations;
@@ -398,6 +420,110 @@ impl Recruiter {
             iterations,
             reused,
         })
+    }
+
+    /// The fallback chain after the primary stage stopped without a
+    /// solution (see [`Fallback`]); on success `solution` holds the forces
+    /// (residual checked) and the path taken.
+    fn recover(
+        &mut self,
+        problem: &RecruitmentProblem,
+        bound: Option<f64>,
+        solution: &mut RecruitmentSolution,
+    ) -> Result<bool, RecruitmentError> {
+        let p = match self.kind {
+            Kind::Quadratic => Some(2.0),
+            Kind::Power { p } => Some(p),
+            Kind::MinMax => None,
+        };
+        let refines = self.options.polish && p.is_some();
+        // 1. The stalled iterate's active set, refined and KKT-checked.
+        if refines && self.polish_activities(self.kind, bound) {
+            solution.refined = true;
+            if self.accept(problem, solution, Fallback::StalledIterate) {
+                return Ok(true);
+            }
+        }
+        // 2. The quadratic programme's active set, refined for p.
+        if refines && self.kind != Kind::Quadratic {
+            let stage =
+                self.run_stage(Slot::FallbackQuadratic, Kind::Quadratic, bound, solution)?;
+            if matches!(
+                stage.status,
+                SolverStatus::Solved | SolverStatus::AlmostSolved
+            ) && self.polish_activities(self.kind, bound)
+            {
+                solution.refined = true;
+                if self.accept(problem, solution, Fallback::FromQuadratic) {
+                    return Ok(true);
+                }
+            }
+        }
+        // 3. A fresh solver with other settings.
+        let mut formulation = Formulation::build_with(
+            &self.reduction,
+            self.kind,
+            bound,
+            fallback_settings(&self.options),
+        )?;
+        let status = formulation.solve();
+        solution.iterations += formulation.iterations();
+        if matches!(status, SolverStatus::Solved | SolverStatus::AlmostSolved) {
+            copy_interior(
+                &formulation,
+                &mut self.u_interior,
+                &mut self.duals,
+                &mut self.upper_duals,
+            );
+            solution.refined = self.polish_activities(self.kind, bound);
+            if self.accept(problem, solution, Fallback::OtherSettings) {
+                return Ok(true);
+            }
+        }
+        // 4. The least-squares balance: feasible, not optimal.
+        if let Ok((u, slack)) = phase1::least_squares_balance(&self.reduction, &self.options) {
+            if slack
+                .iter()
+                .all(|s| s.abs() <= self.options.unbalanced_tolerance_rel)
+            {
+                self.u.clear();
+                self.u.extend(u.iter().map(|v| v.max(0.0)));
+                self.polisher.polish(
+                    &self.reduction.columns,
+                    &self.reduction.load,
+                    &mut self.u,
+                    &[],
+                    bound,
+                    false,
+                );
+                solution.refined = false;
+                if self.accept(problem, solution, Fallback::LeastSquares) {
+                    return Ok(true);
+                }
+            }
+        }
+        Ok(false)
+    }
+
+    /// Writes `self.u` into `solution` and keeps it if it balances the load
+    /// to `max_residual_rel` with finite forces.
+    fn accept(
+        &mut self,
+        problem: &RecruitmentProblem,
+        solution: &mut RecruitmentSolution,
+        path: Fallback,
+    ) -> bool {
+        self.write_solution(problem, solution);
+        let ok = solution.residual_rel <= self.options.max_residual_rel
+            && solution.forces_n.iter().all(|f| f.is_finite());
+        if ok {
+            solution.fallback = path;
+            solution.status = SolveStatus::AlmostSolved;
+            if !solution.refined {
+                self.refiner.invalidate();
+            }
+        }
+        ok
     }
 
     /// Fills `self.u` (scaled activities) from the interior-point solution
@@ -493,6 +619,22 @@ impl Recruiter {
             Criterion::MinMax => solution.activities.iter().copied().fold(0.0, f64::max),
         };
     }
+}
+
+/// Copies a solved formulation's activities and bound duals into the
+/// recruiter's work buffers.
+fn copy_interior(
+    formulation: &Formulation,
+    u_interior: &mut Vec<f64>,
+    duals: &mut Vec<f64>,
+    upper_duals: &mut Vec<f64>,
+) {
+    u_interior.clear();
+    u_interior.extend_from_slice(formulation.activities());
+    duals.clear();
+    duals.extend_from_slice(formulation.lower_bound_duals());
+    upper_duals.clear();
+    upper_duals.extend_from_slice(formulation.upper_bound_duals());
 }
 
 /// Solves one recruitment problem (a fresh `Recruiter`; use a `Recruiter`

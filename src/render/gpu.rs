@@ -77,6 +77,12 @@ impl GpuContext {
         }
         .with_env();
         let backends = desc.backends;
+        if backends.is_empty() {
+            // wgpu reads an unknown name as no backend at all.
+            return Err(RenderError::UnknownBackend {
+                given: std::env::var("WGPU_BACKEND").unwrap_or_default(),
+            });
+        }
         let instance = wgpu::Instance::new(desc);
         let power_preference =
             wgpu::PowerPreference::from_env().unwrap_or(wgpu::PowerPreference::HighPerformance);

@@ -36,6 +36,14 @@ use crate::scene::mesh::MeshError;
 /// Errors of the render layer.
 #[derive(Debug, thiserror::Error)]
 pub enum RenderError {
+    /// `WGPU_BACKEND` names no backend wgpu knows.
+    #[error(
+        "WGPU_BACKEND='{given}' names no graphics backend: use vulkan, metal, dx12 or gl (several separated by commas), or unset it to try them all"
+    )]
+    UnknownBackend {
+        /// The variable's value.
+        given: String,
+    },
     /// No adapter on any backend.
     #[error(
         "no graphics adapter found (backends {backends}; tried: {tried}); on a machine without \

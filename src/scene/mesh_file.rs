@@ -23,8 +23,8 @@ pub fn load_mesh(path: &Path) -> Result<Arc<Mesh>, String> {
     {
         return Ok(m.clone());
     }
-    let mut file = std::fs::File::open(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let stl = stl_io::read_stl(&mut file)
+    let bytes = crate::input::read_bytes(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let stl = stl_io::read_stl(&mut std::io::Cursor::new(bytes))
         .map_err(|e| format!("{}: not a readable STL file: {e}", path.display()))?;
     let positions: Vec<Vec3> = stl
         .vertices

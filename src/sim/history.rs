@@ -1,6 +1,7 @@
 //! The recorded history of a simulation: one [`StepRecord`] per step, with
 //! queries by muscle, region and time range.
 
+use crate::recruitment::Fallback;
 use serde::{Deserialize, Serialize};
 
 /// Values of one run (fatigued or control) at one step, per muscle.
@@ -20,6 +21,10 @@ pub struct RunRecord {
     pub region_moment_n_m: Vec<f64>,
     pub residual_rel: f64,
     pub iterations: u32,
+    /// How the recruitment recovered when its interior-point solver stopped
+    /// short (absent when it did not).
+    #[serde(default, skip_serializing_if = "Fallback::is_none")]
+    pub fallback: Fallback,
 }
 
 /// Everything recorded at one instant.
@@ -28,7 +33,7 @@ pub struct StepRecord {
     pub t_s: f64,
     /// Every coordinate (radians).
     pub q_rad: Vec<f64>,
-    /// External force at the load node, world axes (N).
+    /// The whole external force (summed over the load nodes), world axes (N).
     pub external_force_n: [f64; 3],
     /// External torque about the driven coordinate (N m, signed).
     pub external_torque_n_m: f64,
@@ -89,6 +94,24 @@ impl History {
     }
     pub fn region_index(&self, name: &str) -> Option<usize> {
         self.regions.iter().position(|n| n == name)
+    }
+
+    /// How many steps of `run` each recruitment fallback recovered (paths
+    /// that never ran are left out; empty when none was needed).
+    pub fn fallback_counts(&self, run: RunKind) -> Vec<(Fallback, usize)> {
+        Fallback::ALL
+            .into_iter()
+            .filter(|f| !f.is_none())
+            .map(|f| {
+                let n = self
+                    .records
+                    .iter()
+                    .filter(|r| run_of(r, run).fallback == f)
+                    .count();
+                (f, n)
+            })
+            .filter(|(_, n)| *n > 0)
+            .collect()
     }
 
     /// Records with `from_s <= t <= to_s`.

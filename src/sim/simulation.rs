@@ -7,9 +7,7 @@ use super::history::{History, RunRecord, StepRecord};
 use super::loads::LoadGeometry;
 use super::max_torque::max_external_torque_n_m;
 use crate::dynamics::{equilibrium_over, Equilibrium, MotionState};
-use crate::fatigue::{
-    FatigueModel, FatigueModelKind, JointClass, MuscleFatigueInput, MuscleFatigueState,
-};
+use crate::fatigue::{FatigueModel, JointClass, MuscleFatigueInput, MuscleFatigueState};
 use crate::model::{kinematics::Pose, resolve_model, scaling::scale_model, Model, NodeLoad};
 use crate::protocol::{LoadDemand, ProtocolKind};
 use crate::recruitment::{Recruiter, RecruitmentProblem};
@@ -168,8 +166,7 @@ impl Simulation {
                 region: m.region.clone(),
             });
         }
-        let build_run = |kind: &FatigueModelKind| -> Result<Run, SimError> {
-            let fm = kind.build();
+        let build_run = |fm: Box<dyn FatigueModel>| -> Result<Run, SimError> {
             for input in &inputs {
                 fm.validate_muscle(input)
                     .map_err(|source| SimError::MuscleFatigue {
@@ -191,8 +188,9 @@ impl Simulation {
                 recruiter,
             })
         };
-        let fatigued = build_run(&config.fatigue)?;
-        let control = build_run(&FatigueModelKind::None)?;
+        let fatigued = build_run(config.fatigue.build())?;
+        // No fatigue, with the configured model's c for the state of fatigue (E14).
+        let control = build_run(Box::new(config.fatigue.control_model()))?;
         let regions = model.regions();
         let muscle_region: Vec<usize> = model
             .muscles
@@ -486,6 +484,7 @@ impl Simulation {
                     region_moment_n_m,
                     residual_rel: sol.residual_rel,
                     iterations: sol.iterations,
+                    fallback: sol.fallback,
                 };
                 Ok((record, sol.forces_n))
             };

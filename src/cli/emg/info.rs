@@ -52,8 +52,8 @@ struct Info {
 
 /// Runs the subcommand.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let bytes =
-        std::fs::read(&args.file).with_context(|| format!("reading {}", args.file.display()))?;
+    let bytes = myofatigue::input::read_bytes(&args.file)
+        .with_context(|| format!("reading {}", args.file.display()))?;
     let kind = file_kind(&args.file, &bytes);
     let (recording, markers) = match kind {
         FileKind::C3d => {

@@ -242,7 +242,7 @@ pub fn file_kind(path: &Path, first_bytes: &[u8]) -> FileKind {
 
 /// Reads a recording, choosing the reader by extension or content.
 pub fn read_recording(path: &Path, options: &ReadOptions) -> Result<Recording, EmgError> {
-    let bytes = std::fs::read(path).map_err(|source| EmgError::Io {
+    let bytes = crate::input::read_bytes(path).map_err(|source| EmgError::Io {
         path: path.to_path_buf(),
         source,
     })?;

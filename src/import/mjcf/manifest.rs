@@ -89,7 +89,7 @@ pub fn folder_files(dir: &Path) -> Result<Vec<PathBuf>, ModelError> {
 }
 
 pub fn read_manifest(path: &Path) -> Result<Manifest, ModelError> {
-    let text = std::fs::read_to_string(path).map_err(|source| ModelError::Io {
+    let text = crate::input::read_text(path).map_err(|source| ModelError::Io {
         path: path.to_path_buf(),
         source,
     })?;

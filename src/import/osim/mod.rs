@@ -32,7 +32,7 @@ use std::collections::HashMap;
 use std::path::Path;
 
 pub fn import_osim(path: &Path, options: &ImportOptions) -> Result<Imported, ModelError> {
-    let text = std::fs::read_to_string(path).map_err(|source| ModelError::Io {
+    let text = crate::input::read_text(path).map_err(|source| ModelError::Io {
         path: path.to_path_buf(),
         source,
     })?;
