@@ -5,7 +5,8 @@ use anyhow::{Context, Result};
 use clap::Args as ClapArgs;
 use glam::DVec3;
 use myofatigue::dynamics::{equilibrium, MotionState};
-use myofatigue::model::{resolve_model, LoadFrame, NodeLoad};
+use myofatigue::import::resolve_model;
+use myofatigue::model::{LoadFrame, NodeLoad};
 use myofatigue::recruitment::{solve, RecruitmentOptions, RecruitmentProblem};
 
 /// Solve the muscle recruitment at one static pose under node loads.

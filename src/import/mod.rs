@@ -132,6 +132,16 @@ pub fn resolve(spec: &str) -> Result<Imported, ModelError> {
     resolve_with(spec, &ImportOptions::default())
 }
 
+/// A built-in name or a path to a model: our TOML format, a MuJoCo MJCF
+/// entry file (`.xml`), a folder of MJCF fragments, an MJCF manifest
+/// (`.mjcf.toml`) or an OpenSim model (`.osim`). The import report (what
+/// was approximated or not supported) is dropped; use [`resolve`] to keep
+/// it. (Loading by name or path lives here, above `model`, because it
+/// reaches the importers.)
+pub fn resolve_model(spec: &str) -> Result<Model, ModelError> {
+    resolve(spec).map(|imported| imported.model)
+}
+
 /// Load any supported model: built-in name, `.toml`, MJCF `.xml`, fragment
 /// folder, `.mjcf.toml` manifest or `.osim`.
 pub fn resolve_with(spec: &str, options: &ImportOptions) -> Result<Imported, ModelError> {

@@ -29,15 +29,6 @@ pub fn load_builtin(name: &str) -> Result<Model, ModelError> {
     parse_model(text, &format!("assets/models/{name}.toml"))
 }
 
-/// A built-in name or a path to a model: our TOML format, a MuJoCo MJCF
-/// entry file (`.xml`), a folder of MJCF fragments, an MJCF manifest
-/// (`.mjcf.toml`) or an OpenSim model (`.osim`). The import report (what
-/// was approximated or not supported) is dropped; use
-/// [`crate::import::resolve`] to keep it.
-pub fn resolve_model(spec: &str) -> Result<Model, ModelError> {
-    crate::import::resolve(spec).map(|imported| imported.model)
-}
-
 /// Whether `spec` names a built-in model.
 pub fn is_builtin(spec: &str) -> bool {
     BUILTIN.iter().any(|(n, _)| *n == spec)

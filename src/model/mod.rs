@@ -21,7 +21,7 @@ pub mod wrap;
 mod write;
 
 pub(crate) use builtin::resolve_native;
-pub use builtin::{builtin_names, is_builtin, load_builtin, resolve_model};
+pub use builtin::{builtin_names, is_builtin, load_builtin};
 pub use error::ModelError;
 pub use file::{load_model_file, parse_model, FORMAT_VERSION};
 pub use kinematics::{

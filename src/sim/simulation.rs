@@ -8,7 +8,8 @@ use super::loads::LoadGeometry;
 use super::max_torque::max_external_torque_n_m;
 use crate::dynamics::{equilibrium_over, Equilibrium, MotionState};
 use crate::fatigue::{FatigueModel, JointClass, MuscleFatigueInput, MuscleFatigueState};
-use crate::model::{kinematics::Pose, resolve_model, scaling::scale_model, Model, NodeLoad};
+use crate::import::resolve_model;
+use crate::model::{kinematics::Pose, scaling::scale_model, Model, NodeLoad};
 use crate::protocol::{LoadDemand, ProtocolKind};
 use crate::recruitment::{Recruiter, RecruitmentProblem};
 
