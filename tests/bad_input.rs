@@ -691,3 +691,62 @@ fn an_unknown_graphics_backend_is_named() {
     assert!(!e.contains("Backends(0x0)"), "{e}");
     assert!(!out.exists());
 }
+
+/// The fatigue-rate fit and the regressions refuse what they cannot fit
+/// instead of panicking or printing `inf`/`NaN`: loads of 1e308 whose sums
+/// overflow (this panicked inside statrs), a negative load, slopes of 1e200;
+/// on the command line the same pairs exit with an error (not 101), and
+/// `--alpha NaN` is refused by the flag's parser.
+#[test]
+fn rate_fits_refuse_overflowing_negative_and_nan_values() {
+    use myofatigue::emg::fit_rate::{fit_rate, RatePoint};
+    use myofatigue::emg::regression::linear_regression;
+    let pair = |load_pct, slope_pct_per_s| RatePoint {
+        load_pct,
+        slope_pct_per_s,
+    };
+    let e = fit_rate(&[pair(50.0, 1e308), pair(30.0, -1e308)])
+        .expect_err("overflow")
+        .to_string();
+    assert!(e.contains("too large"), "{e}");
+    let e = fit_rate(&[pair(-50.0, 0.1), pair(30.0, 0.05)])
+        .expect_err("negative load")
+        .to_string();
+    assert!(e.contains("-50 % is negative"), "{e}");
+    let e = linear_regression(&[0.0, 1.0, 2.0], &[1e200, -1e200, 1e200], "slopes")
+        .expect_err("overflow")
+        .to_string();
+    assert!(e.contains("too large"), "{e}");
+    let e = linear_regression(&[0.0, 0.0495, 0.1], &[1.0, f64::NAN, 2.0], "MPF")
+        .expect_err("NaN")
+        .to_string();
+    assert!(
+        e.contains("x = 0.0495, y = NaN") && !e.contains("Some("),
+        "{e}"
+    );
+
+    let o = myofatigue(&[
+        "emg",
+        "fit-rate",
+        "--pair",
+        "50,1e308",
+        "--pair",
+        "30,-1e308",
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("too large"), "{}", stderr(&o));
+    let o = myofatigue(&[
+        "emg",
+        "analyze",
+        "x.txt",
+        "--channel",
+        "1",
+        "--alpha",
+        "NaN",
+    ]);
+    assert!(
+        !o.status.success() && stderr(&o).contains("significance level"),
+        "{}",
+        stderr(&o)
+    );
+}

@@ -63,6 +63,12 @@ pub fn fit_rate(points: &[RatePoint]) -> Result<RateFit, EmgError> {
             message: format!("({}, {}) is not finite", p.load_pct, p.slope_pct_per_s),
         });
     }
+    if let Some(p) = points.iter().find(|p| p.load_pct < 0.0) {
+        return Err(EmgError::InvalidParameter {
+            name: "load".into(),
+            message: format!("{} % is negative: loads are percentages of MVC", p.load_pct),
+        });
+    }
     let sll: f64 = points.iter().map(|p| p.load_pct * p.load_pct).sum();
     if sll <= 0.0 {
         return Err(EmgError::InvalidParameter {
@@ -90,6 +96,13 @@ pub fn fit_rate(points: &[RatePoint]) -> Result<RateFit, EmgError> {
     };
     let freedom = (n - 1) as f64;
     let a_std_error = (ss_res / freedom / sll).sqrt();
+    if !(a.is_finite() && a_std_error.is_finite() && r_squared.is_finite()) {
+        return Err(EmgError::InvalidParameter {
+            name: "load/slope pair".into(),
+            message: "the values are too large for the fit's sums (they overflow): scale them"
+                .into(),
+        });
+    }
     Ok(RateFit {
         a,
         r_squared,

@@ -53,10 +53,10 @@ pub fn linear_regression(x: &[f64], y: &[f64], what: &str) -> Result<LinearFit, 
         return Err(EmgError::Signal {
             channel: what.into(),
             message: format!(
-                "point {} is not finite (x = {:?}, y = {:?})",
+                "point {} is not finite (x = {}, y = {}): a flat or empty window gives no frequency",
                 i + 1,
-                x.get(i),
-                y.get(i)
+                x.get(i).copied().unwrap_or(f64::NAN),
+                y.get(i).copied().unwrap_or(f64::NAN)
             ),
         });
     }
@@ -83,6 +83,18 @@ pub fn linear_regression(x: &[f64], y: &[f64], what: &str) -> Result<LinearFit, 
     let s2 = ss_res / (nf - 2.0);
     let slope_std_error = (s2 / sxx).sqrt();
     let intercept_std_error = (s2 * (1.0 / nf + mx * mx / sxx)).sqrt();
+    if !(slope.is_finite()
+        && intercept.is_finite()
+        && r_squared.is_finite()
+        && slope_std_error.is_finite()
+        && intercept_std_error.is_finite())
+    {
+        return Err(EmgError::Signal {
+            channel: what.into(),
+            message: "the values are too large for the fit's sums (they overflow): scale them"
+                .into(),
+        });
+    }
     let slope_p_value = p_value(slope, slope_std_error, nf - 2.0);
     Ok(LinearFit {
         slope,
@@ -101,6 +113,12 @@ pub fn p_value(estimate: f64, std_error: f64, freedom: f64) -> f64 {
         return if estimate == 0.0 { 1.0 } else { 0.0 };
     }
     let t = (estimate / std_error).abs();
+    if t.is_infinite() {
+        return 0.0;
+    }
+    if t.is_nan() {
+        return f64::NAN;
+    }
     match StudentsT::new(0.0, 1.0, freedom) {
         Ok(dist) => (2.0 * (1.0 - dist.cdf(t))).clamp(0.0, 1.0),
         Err(_) => f64::NAN,

@@ -71,7 +71,7 @@ pub struct Args {
     #[arg(long)]
     pub flexion_decreasing: bool,
     /// Treat a slope as flat unless its p-value is below ALPHA (default: signs only, as in the study).
-    #[arg(long)]
+    #[arg(long, value_parser = parse_alpha)]
     pub alpha: Option<f64>,
     /// Fill missing EMG samples by linear interpolation instead of refusing the channel.
     #[arg(long)]
@@ -127,6 +127,21 @@ pub fn params(args: &Args) -> AnalysisParams {
     }
     p.fill_missing = args.fill_missing;
     p
+}
+
+/// A significance level: a number strictly between 0 and 1.
+fn parse_alpha(text: &str) -> Result<f64, String> {
+    let alpha: f64 = text
+        .trim()
+        .parse()
+        .map_err(|_| format!("'{text}' is not a number"))?;
+    if alpha > 0.0 && alpha < 1.0 {
+        Ok(alpha)
+    } else {
+        Err(format!(
+            "{alpha} is not a significance level strictly between 0 and 1"
+        ))
+    }
 }
 
 fn channel<'a>(rec: &'a Recording, spec: &str, what: &str) -> anyhow::Result<&'a Channel> {
