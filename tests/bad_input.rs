@@ -750,3 +750,38 @@ fn rate_fits_refuse_overflowing_negative_and_nan_values() {
         stderr(&o)
     );
 }
+
+/// A time column that goes wrong is reported at the line where it does
+/// (it always cited line 1): a step backwards on line 5, an uneven step on
+/// line 4, a missing time on line 3 (a header on line 1).
+#[test]
+fn time_column_errors_cite_the_line_where_the_column_goes_wrong() {
+    let dir = folder("time-column");
+    for (name, body, line) in [
+        (
+            "back.txt",
+            "time,emg\n0.000,1\n0.001,2\n0.002,3\n0.0015,4\n0.003,5\n",
+            5,
+        ),
+        (
+            "uneven.txt",
+            "time,emg\n0.000,1\n0.001,2\n0.0035,3\n0.0045,4\n0.0055,5\n",
+            4,
+        ),
+        (
+            "missing.txt",
+            "time,emg\n0.000,1\n,2\n0.002,3\n0.003,4\n",
+            3,
+        ),
+    ] {
+        let path = dir.join(name);
+        std::fs::write(&path, body).unwrap();
+        let e = read_recording(&path, &ReadOptions::default())
+            .expect_err(name)
+            .to_string();
+        assert!(
+            e.contains(&format!("{}, line {line}:", path.display())),
+            "{name}: {e}"
+        );
+    }
+}

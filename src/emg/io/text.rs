@@ -160,7 +160,11 @@ pub fn parse_text(path: &Path, bytes: &[u8], options: &ReadOptions) -> Result<Re
         }
     }
     let rate_from_time = match time_column.and_then(|tc| data.get(tc)) {
-        Some(times) => Some(rate_from_times(times).map_err(|m| fail(first_line_no, m))?),
+        Some(times) => Some(rate_from_times(times).map_err(|(row, m)| {
+            // The row's own line (rows follow the data lines one to one).
+            let line = data_lines.get(row).map_or(first_line_no, |(n, _)| *n);
+            fail(line, m)
+        })?),
         None => None,
     };
     let rate_hz = match (options.rate_hz, rate_from_time) {
@@ -306,27 +310,33 @@ fn split_unit(label: &str) -> (String, Option<String>) {
 
 /// Rate from a time column: 1 / median step, requiring every step within 1 %
 /// of it so that a non-uniform or garbled time column is not taken silently.
-fn rate_from_times(times: &[f64]) -> Result<f64, String> {
-    if times.iter().any(|t| t.is_nan()) {
-        return Err("the time column has missing values".into());
+/// An error names the data row (0-based) where the column goes wrong.
+fn rate_from_times(times: &[f64]) -> Result<f64, (usize, String)> {
+    if let Some(row) = times.iter().position(|t| t.is_nan()) {
+        return Err((row, "the time column has a missing value".into()));
     }
-    let mut steps: Vec<f64> = times.windows(2).map(|w| w[1] - w[0]).collect();
-    if steps.is_empty() {
-        return Err("the time column needs at least two rows".into());
+    let raw: Vec<f64> = times.windows(2).map(|w| w[1] - w[0]).collect();
+    if raw.is_empty() {
+        return Err((0, "the time column needs at least two rows".into()));
     }
+    let mut steps = raw.clone();
     steps.sort_by(f64::total_cmp);
     let median = steps.get(steps.len() / 2).copied().unwrap_or(0.0);
     if median <= 0.0 {
-        return Err("the time column does not increase".into());
+        let row = raw.iter().position(|&s| s <= 0.0).map_or(1, |i| i + 1);
+        return Err((row, "the time column does not increase".into()));
     }
-    let worst = steps
+    if let Some((i, s)) = raw
         .iter()
-        .map(|s| ((s - median) / median).abs())
-        .fold(0.0, f64::max);
-    if worst > 0.01 {
-        return Err(format!(
-            "the time column is not uniformly sampled (a step differs from the median {median} s by {:.1} %)",
-            worst * 100.0
+        .enumerate()
+        .find(|(_, s)| ((*s - median) / median).abs() > 0.01)
+    {
+        return Err((
+            i + 1,
+            format!(
+                "the time column is not uniformly sampled (the step to this row, {s} s, differs from the median {median} s by {:.1} %)",
+                ((s - median) / median).abs() * 100.0
+            ),
         ));
     }
     Ok(1.0 / median)
