@@ -134,8 +134,30 @@ pub fn child_numbers(
 /// body chain is about 20).
 pub const MAX_XML_DEPTH: usize = 256;
 
-fn line_of(doc: &roxmltree::Document, node: roxmltree::Node) -> usize {
-    doc.text_pos_at(node.range().start).row as usize
+/// Line numbers of byte offsets, from the newlines of the text found in one
+/// pass (`roxmltree::Document::text_pos_at` counts from the start of the
+/// text on every call, which made loading quadratic in element count).
+struct Lines {
+    newlines: Vec<usize>,
+}
+
+impl Lines {
+    fn new(text: &str) -> Self {
+        Lines {
+            newlines: text
+                .bytes()
+                .enumerate()
+                .filter(|(_, b)| *b == b'\n')
+                .map(|(i, _)| i)
+                .collect(),
+        }
+    }
+
+    /// 1-based line of a node's start.
+    fn of(&self, node: roxmltree::Node) -> usize {
+        let at = node.range().start;
+        self.newlines.partition_point(|&n| n < at) + 1
+    }
 }
 
 /// Read an XML file into an element tree. With `mjcf_includes`, every
@@ -196,6 +218,7 @@ pub fn parse_tree(
     // The converters walk the tree recursively: refuse nesting no model
     // needs before it can exhaust the stack. `ancestors` includes the node
     // itself, and stops being counted past the limit.
+    let lines = Lines::new(text);
     if let Some(n) = doc.descendants().find(|n| {
         n.ancestors()
             .filter(|a| a.is_element())
@@ -204,7 +227,7 @@ pub fn parse_tree(
     }) {
         return Err(ModelError::Syntax {
             file: path.display().to_string(),
-            line: line_of(&doc, n),
+            line: lines.of(n),
             message: format!("elements nested more than {MAX_XML_DEPTH} deep"),
         });
     }
@@ -229,16 +252,18 @@ pub fn parse_tree(
     }
     let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
     let mut ctx = Ctx {
+        lines,
         files,
         mjcf_includes,
         missing,
         depth,
         dir,
     };
-    convert(&doc, doc.root_element(), file, &mut ctx)
+    convert(doc.root_element(), file, &mut ctx)
 }
 
 struct Ctx<'a, 'b> {
+    lines: Lines,
     files: &'a mut XmlFiles,
     mjcf_includes: Option<&'b Path>,
     missing: &'a mut Vec<(String, usize, String)>,
@@ -246,12 +271,7 @@ struct Ctx<'a, 'b> {
     dir: PathBuf,
 }
 
-fn convert(
-    doc: &roxmltree::Document,
-    node: roxmltree::Node,
-    file: usize,
-    ctx: &mut Ctx,
-) -> Result<Elem, ModelError> {
+fn convert(node: roxmltree::Node, file: usize, ctx: &mut Ctx) -> Result<Elem, ModelError> {
     let mut elem = Elem {
         tag: node.tag_name().name().to_string(),
         attrs: node
@@ -261,7 +281,7 @@ fn convert(
         children: Vec::new(),
         text: String::new(),
         file,
-        line: line_of(doc, node),
+        line: ctx.lines.of(node),
     };
     let mut text = String::new();
     for child in node.children() {
@@ -274,7 +294,7 @@ fn convert(
         }
         if child.tag_name().name() == "include" {
             if let Some(base) = ctx.mjcf_includes {
-                let line = line_of(doc, child);
+                let line = ctx.lines.of(child);
                 let Some(rel) = child.attribute("file") else {
                     ctx.missing
                         .push((ctx.files.name(file), line, "(include without file)".into()));
@@ -308,7 +328,7 @@ fn convert(
                 continue;
             }
         }
-        elem.children.push(convert(doc, child, file, ctx)?);
+        elem.children.push(convert(child, file, ctx)?);
     }
     elem.text = text.trim().to_string();
     Ok(elem)
