@@ -5,7 +5,7 @@
 use crate::import::frame::{body_xyz, Frame};
 use crate::import::xml::{child_numbers, vec3_of, Elem, XmlFiles};
 use crate::model::ModelError;
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 
 #[derive(Debug, Clone)]
 struct Offset {
@@ -18,7 +18,7 @@ struct Offset {
 /// Every frame of a model by the names socket paths use.
 #[derive(Debug, Default)]
 pub struct Frames {
-    bodies: Vec<String>,
+    bodies: HashSet<String>,
     /// Keys: "/jointset/J/F", "/bodyset/B/F", "/ground/F", "/F" (model
     /// components), and "J::F" for a joint's own frames.
     offsets: HashMap<String, Offset>,
@@ -30,7 +30,7 @@ pub const GROUND_BODY: &str = "ground";
 
 impl Frames {
     pub fn add_body(&mut self, name: &str) {
-        self.bodies.push(name.to_string());
+        self.bodies.insert(name.to_string());
     }
 
     fn add_offset(
@@ -147,8 +147,7 @@ impl Frames {
             return Some((GROUND_BODY.to_string(), Frame::IDENTITY));
         }
         self.bodies
-            .iter()
-            .any(|b| b == name)
+            .contains(name)
             .then(|| (name.to_string(), Frame::IDENTITY))
     }
 }
