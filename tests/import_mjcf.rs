@@ -467,3 +467,201 @@ fn ball_joints_become_three_rotations() {
     );
     assert!((muscle_length(m, &p, 0) - (0.25f64 + 1.0).sqrt()).abs() < 1e-12);
 }
+
+/// Writes `text` as `name` in a fresh temporary folder and imports it; the
+/// folder lives as long as the returned guard.
+fn import_written(
+    text: &str,
+    name: &str,
+) -> (
+    tempfile::TempDir,
+    Result<myofatigue::import::Imported, ModelError>,
+) {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join(name);
+    std::fs::write(&path, text).unwrap();
+    let result = import_mjcf(&path, &ImportOptions::default());
+    (dir, result)
+}
+
+/// The error names the file, the line of the element holding `needle`, and
+/// every piece of `wanted`.
+fn assert_error_at(text: &str, needle: &str, e: &ModelError, wanted: &[&str]) {
+    let msg = e.to_string();
+    let line = text.lines().position(|l| l.contains(needle)).unwrap() + 1;
+    assert_eq!(line_of(e), line, "{msg}");
+    assert!(msg.contains("bad.xml:"), "{msg}");
+    for w in wanted {
+        assert!(msg.contains(w), "{msg} lacks {w}");
+    }
+}
+
+/// Importing `text` as `bad.xml` fails with an error at the line holding
+/// `needle` that names every piece of `wanted`.
+fn assert_refused(text: &str, needle: &str, wanted: &[&str]) {
+    let (_dir, r) = import_written(text, "bad.xml");
+    assert_error_at(text, needle, &r.unwrap_err(), wanted);
+}
+
+/// A body with 20 000 sites loads with every one of them: a tendon through
+/// all of them becomes a muscle whose path has one point per site, each at
+/// its site's position (loading is linear in element count; its time is in
+/// `cargo bench --bench import`).
+#[test]
+fn twenty_thousand_sites_load_and_every_site_is_kept() {
+    const N: usize = 20_000;
+    let mut sites = String::new();
+    let mut path = String::new();
+    for k in 0..N {
+        sites.push_str(&format!(
+            "      <site name=\"many{k}\" pos=\"{} 0.001 -0.1\"/>\n",
+            k as f64 * 1e-5
+        ));
+        path.push_str(&format!("<site site=\"many{k}\"/>"));
+    }
+    let text = SMALL
+        .replace(
+            "      <site name=\"s1\"",
+            &format!("{sites}      <site name=\"s1\""),
+        )
+        .replace(
+            "<fixed name=\"f\">",
+            &format!("<spatial name=\"all\">{path}</spatial>\n    <fixed name=\"f\">"),
+        )
+        .replace(
+            "<motor name=\"drive\"",
+            "<muscle name=\"through_all\" tendon=\"all\" force=\"10\"/>\n    <motor name=\"drive\"",
+        );
+    let (_dir, imported) = import_written(&text, "many.xml");
+    let m = imported.unwrap().model;
+    let k = m.muscle_index("through_all").unwrap();
+    let p = &m.muscles[k].path;
+    assert_eq!(p.len(), N);
+    let seg = m.segment_index("a").unwrap();
+    for (k, point) in p.iter().enumerate() {
+        assert_eq!(point.segment, seg);
+        assert!(
+            (point.position_m.x - k as f64 * 1e-5).abs() < 1e-12,
+            "site {k}"
+        );
+    }
+    // The other muscle still finds its sites among the many.
+    assert_eq!(m.muscles[m.muscle_index("m").unwrap()].path.len(), 3);
+}
+
+/// Masses as MuJoCo's compiler takes them: max(mass, boundmass), so a
+/// negative mass counts as 0 (noted); a moving body with no mass on itself
+/// or on a body welded to it is an error, as in MuJoCo; a massless moving
+/// body whose welded child has mass, and a massless body without joints,
+/// load with a note; a negative boundmass leaves a negative mass, an error.
+#[test]
+fn masses_follow_mujoco() {
+    let b_mass = "<inertial pos=\"0 0 -0.1\" mass=\"1\" diaginertia=\"0.01 0.01 0.01\"/>\n        <site name=\"s2\"";
+    // Moving body 'b' with mass 0 or -2: refused.
+    for m in ["0", "-2"] {
+        let text = SMALL.replacen(
+            b_mass,
+            &b_mass.replace("mass=\"1\"", &format!("mass=\"{m}\"")),
+            1,
+        );
+        let (_dir, r) = import_written(&text, "bad.xml");
+        let e = r.unwrap_err();
+        let needle = format!("mass=\"{m}\"");
+        assert_error_at(&text, &needle, &e, &["body 'b'", "mjMINVAL"]);
+    }
+    // The same body with a welded child carrying mass: accepted, noted.
+    let text = SMALL.replacen(
+        b_mass,
+        &b_mass.replace("mass=\"1\"", "mass=\"-2\"").replace(
+            "<site name=\"s2\"",
+            "<body name=\"welded\"><inertial pos=\"0 0 0\" mass=\"0.5\" diaginertia=\"0.001 0.001 0.001\"/></body>\n        <site name=\"s2\"",
+        ),
+        1,
+    );
+    let (_dir, r) = import_written(&text, "ok.xml");
+    let imp = r.unwrap();
+    let notes = imp.report.notes.join("\n");
+    assert!(notes.contains("body 'b': mass -2 taken as 0"), "{notes}");
+    assert!(notes.contains("body 'welded' welded to it"), "{notes}");
+    let welded = imp.model.segment_index("welded").unwrap();
+    assert_eq!(imp.model.segments[welded].mass_kg, 0.5);
+    // A massless body without joints is a frame of its parent.
+    let text = SMALL.replacen(
+        "<site name=\"s1\"",
+        "<body name=\"frame\"><inertial pos=\"0 0 0\" mass=\"0\" diaginertia=\"0 0 0\"/></body>\n      <site name=\"s1\"",
+        1,
+    );
+    let (_dir, r) = import_written(&text, "ok.xml");
+    let notes = r.unwrap().report.notes.join("\n");
+    assert!(
+        notes.contains("body 'frame': mass 0 and no joints"),
+        "{notes}"
+    );
+    // A negative boundmass leaves the mass negative: refused.
+    let text = SMALL
+        .replacen(
+            "<compiler angle=\"degree\"/>",
+            "<compiler angle=\"degree\" boundmass=\"-5\"/>",
+            1,
+        )
+        .replacen(b_mass, &b_mass.replace("mass=\"1\"", "mass=\"-2\""), 1);
+    assert_refused(&text, "mass=\"-2\"", &["body 'b'", "negative"]);
+}
+
+/// `force="nan"`, a NaN or infinite entry of `gainprm` (on the actuator or
+/// in a class default) are errors naming the actuator, file and line.
+#[test]
+fn non_finite_actuator_values_are_errors_naming_the_actuator() {
+    let text = SMALL.replace(
+        "<muscle name=\"m\" tendon=\"t\" force=\"100\"/>",
+        "<muscle name=\"m\" tendon=\"t\" force=\"nan\"/>",
+    );
+    assert_refused(&text, "force=\"nan\"", &["actuator 'm'", "force=\"nan\""]);
+    for bad in ["nan", "inf"] {
+        let text = SMALL.replace(
+            "<muscle name=\"m\" tendon=\"t\" force=\"100\"/>",
+            &format!("<general name=\"m\" tendon=\"t\" gaintype=\"muscle\" gainprm=\"0.75 1.05 {bad} 200\"/>"),
+        );
+        assert_refused(&text, "gainprm=", &["actuator 'm'", "gainprm"]);
+    }
+    let text = SMALL
+        .replace(
+            "<worldbody>",
+            "<default><default class=\"strong\"><general gainprm=\"0.75 1.05 NaN\"/></default></default>\n  <worldbody>",
+        )
+        .replace(
+            "<muscle name=\"m\" tendon=\"t\" force=\"100\"/>",
+            "<general name=\"m\" class=\"strong\" tendon=\"t\" gaintype=\"muscle\"/>",
+        );
+    assert_refused(
+        &text,
+        "class=\"strong\" tendon",
+        &["actuator 'm'", "class 'strong'"],
+    );
+}
+
+/// Fixed-size attributes need exactly their count of numbers, as in MuJoCo
+/// ("attribute 'pos' has too much data"): a site `pos` with 5 numbers, a
+/// joint `axis` with 2 are errors at their line.
+#[test]
+fn attributes_with_the_wrong_count_of_numbers_are_errors() {
+    let text = SMALL.replace("pos=\"0.02 0 -0.05\"", "pos=\"0.02 0 -0.05 1 2\"");
+    assert_refused(
+        &text,
+        "0.02 0 -0.05 1 2",
+        &["site 's2'", "exactly 3", "has 5"],
+    );
+    let text = SMALL.replace(
+        "<joint name=\"k\" axis=\"0 1 0\"/>",
+        "<joint name=\"k\" axis=\"0 1\"/>",
+    );
+    assert_refused(&text, "axis=\"0 1\"", &["joint 'k'", "exactly 3"]);
+}
+
+/// A limited joint whose range is inverted or empty is an error, as in
+/// MuJoCo ("range[0] should be smaller than range[1]").
+#[test]
+fn inverted_joint_ranges_are_errors() {
+    let text = SMALL.replace("range=\"-90 90\"", "range=\"90 -90\"");
+    assert_refused(&text, "range=\"90 -90\"", &["joint 'j'", "lower limit"]);
+}

@@ -80,7 +80,8 @@ pub fn parse_numbers(text: &str) -> Option<Vec<f64>> {
         .collect()
 }
 
-/// Read an attribute as exactly `n` numbers (or, with `at_least`, the first `n` of more).
+/// Read an attribute as exactly `n` numbers: MuJoCo refuses fixed-size
+/// attributes with more data ("attribute 'pos' has too much data") or less.
 pub fn numbers_attr(
     files: &XmlFiles,
     e: &Elem,
@@ -88,6 +89,19 @@ pub fn numbers_attr(
     name: &str,
     value: &str,
     n: usize,
+) -> Result<Vec<f64>, ModelError> {
+    numbers_attr_between(files, e, item, name, value, n, n)
+}
+
+/// Read an attribute as `min..=max` finite numbers.
+pub fn numbers_attr_between(
+    files: &XmlFiles,
+    e: &Elem,
+    item: &str,
+    name: &str,
+    value: &str,
+    min: usize,
+    max: usize,
 ) -> Result<Vec<f64>, ModelError> {
     let v = parse_numbers(value).ok_or_else(|| {
         err_at(
@@ -97,12 +111,17 @@ pub fn numbers_attr(
             format!("{name}=\"{value}\" is not a list of finite numbers"),
         )
     })?;
-    if v.len() < n {
+    if v.len() < min || v.len() > max {
+        let want = match (min, max) {
+            (a, b) if a == b => format!("exactly {a}"),
+            (a, usize::MAX) => format!("at least {a}"),
+            (a, b) => format!("{a} to {b}"),
+        };
         return Err(err_at(
             files,
             e,
             item,
-            format!("{name}=\"{value}\" needs {n} numbers, has {}", v.len()),
+            format!("{name}=\"{value}\" needs {want} numbers, has {}", v.len()),
         ));
     }
     Ok(v)
@@ -126,7 +145,9 @@ pub fn child_numbers(
 ) -> Result<Option<Vec<f64>>, ModelError> {
     match e.child(tag) {
         None => Ok(None),
-        Some(c) => numbers_attr(files, c, item, tag, &c.text, n).map(Some),
+        // OpenSim values keep the importer's earlier reading: the first
+        // `n` of at least `n` numbers.
+        Some(c) => numbers_attr_between(files, c, item, tag, &c.text, n, usize::MAX).map(Some),
     }
 }
 

@@ -71,6 +71,29 @@ pub struct BodyOut<'a> {
     pub unnamed: usize,
 }
 
+/// Stand-in mass of a massless moving body whose welded child carries the
+/// mass (MuJoCo accepts it; our segments need a positive mass).
+const ZERO_MASS_KG: f64 = 1e-9;
+
+/// A body welded to `e` (no joints on the way) whose inertial has a mass.
+fn welded_mass(e: &Elem) -> Option<String> {
+    e.children_named("body")
+        .filter(|c| c.child("joint").is_none() && c.child("freejoint").is_none())
+        .find_map(|c| {
+            let own = c
+                .child("inertial")
+                .and_then(|i| i.attr("mass"))
+                .and_then(parse_numbers)
+                .and_then(|v| v.first().copied())
+                .is_some_and(|m| m > 0.0);
+            if own {
+                Some(c.attr("name").unwrap_or("(unnamed)").to_string())
+            } else {
+                welded_mass(c)
+            }
+        })
+}
+
 fn item_name(e: &Elem, kind: &str) -> String {
     match e.attr("name") {
         Some(n) => format!("{kind} '{n}'"),
@@ -270,6 +293,58 @@ impl BodyOut<'_> {
             }
             None => 0.0,
         };
+        // Mass as MuJoCo's compiler takes it (user_objects.cc, mjCBody::Compile):
+        // mass = max(mass, boundmass), so with the default boundmass 0 a
+        // negative mass counts as 0 (noted); a mass still negative (a negative
+        // boundmass) is refused ("mass and inertia cannot be negative"); a
+        // moving body needs a mass on itself or on a body welded to it
+        // ("mass and inertia of moving bodies must be larger than mjMINVAL",
+        // an error here too); a massless body without joints is a frame of
+        // its parent, which MuJoCo accepts (noted).
+        let mut mass = mass;
+        let mut carried_by = None;
+        if let Some(i) = inertial {
+            let ii = format!("inertial of body '{name}'");
+            let bound = self.settings.boundmass;
+            if mass < bound {
+                if mass <= 0.0 {
+                    self.report.note(format!(
+                        "body '{name}': mass {mass} taken as {bound} kg: MuJoCo's compiler uses max(mass, boundmass)"
+                    ));
+                }
+                mass = bound;
+            }
+            if mass < 0.0 {
+                return Err(err_at(
+                    self.files,
+                    i,
+                    &ii,
+                    format!("mass {mass} is negative: MuJoCo refuses negative masses (\"mass and inertia cannot be negative\")"),
+                ));
+            }
+            if mass == 0.0 && !joints.is_empty() {
+                match welded_mass(e) {
+                    Some(b) => {
+                        self.report.note(format!(
+                            "body '{name}': mass 0 on a moving body, which MuJoCo accepts because body '{b}' welded to it carries mass; given {ZERO_MASS_KG} kg (segments need a positive mass)"
+                        ));
+                        carried_by = Some(b);
+                    }
+                    None => {
+                        return Err(err_at(
+                            self.files,
+                            i,
+                            &ii,
+                            "mass 0 on a body with joints and no body with mass welded to it: MuJoCo refuses it (\"mass and inertia of moving bodies must be larger than mjMINVAL\"); give the body a mass or the compiler a boundmass",
+                        ));
+                    }
+                }
+            } else if mass == 0.0 {
+                self.report.note(format!(
+                    "body '{name}': mass 0 and no joints: a massless frame of its parent body, as in MuJoCo"
+                ));
+            }
+        }
         let is_segment = !joints.is_empty() || mass > 0.0;
 
         let (owner, seg_from_body) = if is_segment {
@@ -294,6 +369,19 @@ impl BodyOut<'_> {
                 let range = match attr(j, self.defaults, cls, "joint", "range") {
                     Some(v) if limited != "false" => {
                         let r = self.numbers(j, &jitem, "range", v, 2)?;
+                        // MuJoCo (mjCJoint::Compile) refuses a limited joint
+                        // whose range is empty or inverted ("range[0] should be
+                        // smaller than range[1] in joint"); with limited="auto"
+                        // a range "0 0" means no limits.
+                        let unset = limited == "auto" && r[0] == 0.0 && r[1] == 0.0;
+                        if r[0] >= r[1] && !unset {
+                            return Err(err_at(
+                                self.files,
+                                j,
+                                &jitem,
+                                                format!("range=\"{v}\": the lower limit must be below the upper one (MuJoCo refuses it)"),
+                            ));
+                        }
                         Some((r[0], r[1]))
                     }
                     _ => None,
@@ -406,6 +494,10 @@ impl BodyOut<'_> {
                     };
                     let r = DMat3::from_quat(f.rot);
                     inertia = r * principal * r.transpose();
+                }
+                Some(_) if carried_by.is_some() => {
+                    mass_kg = ZERO_MASS_KG;
+                    inertia = DMat3::from_diagonal(DVec3::splat(ZERO_MASS_KG * 1e-3));
                 }
                 _ => {
                     mass_kg = if self.settings.boundmass > 0.0 {

@@ -33,6 +33,9 @@ pub const ACTUATOR_TAGS: &[&str] = &[
     "adhesion",
 ];
 
+/// One actuator default: element type, attributes, and the class it is in.
+pub type ActuatorDefault = (String, Vec<(String, String)>, String);
+
 impl Defaults {
     /// Add the classes of one top-level `<default>` element.
     pub fn add(&mut self, e: &Elem) {
@@ -97,8 +100,9 @@ impl Defaults {
     }
 
     /// Default attributes of the actuator types along the class chain, the
-    /// root class first (so later entries override earlier ones).
-    pub fn actuator_chain(&self, class: &str) -> Vec<(String, Vec<(String, String)>)> {
+    /// root class first (so later entries override earlier ones), each with
+    /// the class it comes from.
+    pub fn actuator_chain(&self, class: &str) -> Vec<ActuatorDefault> {
         let mut chain = Vec::new();
         let mut cur = Some(class);
         let mut guard = 0;
@@ -109,7 +113,7 @@ impl Defaults {
             let mut here = Vec::new();
             for tag in ACTUATOR_TAGS {
                 if let Some(a) = c.attrs.get(*tag) {
-                    here.push((tag.to_string(), a.clone()));
+                    here.push((tag.to_string(), a.clone(), name.to_string()));
                 }
             }
             chain.push(here);

@@ -9,12 +9,12 @@
 use super::bodies::{BodyOut, JointType};
 use super::defaults::{class_of, Defaults};
 use crate::import::common::wrap_index;
-use crate::import::xml::{err_at, numbers_attr, parse_numbers, Elem};
+use crate::import::xml::{err_at, numbers_attr_between, parse_numbers, Elem, XmlFiles};
 use crate::model::{
     Coupling, CouplingMode, ModelError, Muscle, PathPoint, PathWrap, ScalarFunction, Side,
     SidePoint, WrapObject, WrapShape,
 };
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 
 enum TendonItem<'a> {
     Site(&'a str),
@@ -27,15 +27,34 @@ enum TendonItem<'a> {
 const MUSCLE_GAIN_DEFAULT: [f64; 9] = [0.75, 1.05, -1.0, 200.0, 0.5, 1.6, 1.5, 1.3, 1.2];
 
 /// Gain type and gain parameters of an actuator after class defaults.
-fn actuator_gain(e: &Elem, defaults: &Defaults, class: &str) -> (String, Vec<f64>) {
+///
+/// Every number read is checked where it enters: `force="nan"` or a NaN in
+/// `gainprm` is an error naming the actuator (and the class when the value
+/// comes from a default), not a value dropped or a peak force shown as 0.
+/// A NaN or infinite force leaves the static analysis no peak force to
+/// use, so it is refused here, whatever MuJoCo's reader makes of the text.
+fn actuator_gain(
+    files: &XmlFiles,
+    e: &Elem,
+    item: &str,
+    defaults: &Defaults,
+    class: &str,
+) -> Result<(String, Vec<f64>), ModelError> {
     let mut gaintype = "fixed".to_string();
     let mut gain = vec![1.0, 0.0, 0.0];
-    let mut apply = |tag: &str, attrs: &[(String, String)]| {
-        let get = |k: &str| {
-            attrs
-                .iter()
-                .find(|(kk, _)| kk == k)
-                .map(|(_, v)| v.as_str())
+    let mut apply = |tag: &str, attrs: &[(String, String)], from: &str| -> Result<(), ModelError> {
+        let get = |k: &str| -> Result<Option<Vec<f64>>, ModelError> {
+            let Some(v) = attrs.iter().find(|(kk, _)| kk == k).map(|(_, v)| v) else {
+                return Ok(None);
+            };
+            parse_numbers(v).map(Some).ok_or_else(|| {
+                err_at(
+                    files,
+                    e,
+                    item,
+                    format!("{k}=\"{v}\"{from} is not a list of finite numbers"),
+                )
+            })
         };
         if tag == "muscle" {
             if gaintype != "muscle" {
@@ -46,7 +65,7 @@ fn actuator_gain(e: &Elem, defaults: &Defaults, class: &str) -> (String, Vec<f64
                 "range", "force", "scale", "lmin", "lmax", "vmax", "fpmax", "fvmax",
             ];
             for (k, key) in keys.iter().enumerate() {
-                if let Some(v) = get(key).and_then(parse_numbers) {
+                if let Some(v) = get(key)? {
                     if *key == "range" {
                         for (slot, x) in gain.iter_mut().zip(v.iter().take(2)) {
                             *slot = *x;
@@ -59,10 +78,10 @@ fn actuator_gain(e: &Elem, defaults: &Defaults, class: &str) -> (String, Vec<f64
                 }
             }
         } else if tag == "general" {
-            if let Some(t) = get("gaintype") {
+            if let Some((_, t)) = attrs.iter().find(|(k, _)| k == "gaintype") {
                 gaintype = t.to_string();
             }
-            if let Some(v) = get("gainprm").and_then(parse_numbers) {
+            if let Some(v) = get("gainprm")? {
                 if gain.len() < v.len() {
                     gain.resize(v.len(), 0.0);
                 }
@@ -71,12 +90,13 @@ fn actuator_gain(e: &Elem, defaults: &Defaults, class: &str) -> (String, Vec<f64
                 }
             }
         }
+        Ok(())
     };
-    for (tag, attrs) in defaults.actuator_chain(class) {
-        apply(&tag, &attrs);
+    for (tag, attrs, cls) in defaults.actuator_chain(class) {
+        apply(&tag, &attrs, &format!(" (default of class '{cls}')"))?;
     }
-    apply(&e.tag, &e.attrs);
-    (gaintype, gain)
+    apply(&e.tag, &e.attrs, "")?;
+    Ok((gaintype, gain))
 }
 
 /// Build muscles from the actuators. Returns, per muscle added, the scale
@@ -88,7 +108,7 @@ pub fn build_muscles(
 ) -> Result<Vec<(usize, f64)>, ModelError> {
     let files = out.files;
     let mut spatial: HashMap<&str, (&Elem, Vec<TendonItem>)> = HashMap::new();
-    let mut fixed: Vec<&str> = Vec::new();
+    let mut fixed: HashSet<&str> = HashSet::new();
     for t in tendons {
         for c in &t.children {
             match c.tag.as_str() {
@@ -115,7 +135,9 @@ pub fn build_muscles(
                     }
                     spatial.insert(name, (c, items));
                 }
-                "fixed" => fixed.push(c.attr("name").unwrap_or("(unnamed)")),
+                "fixed" => {
+                    fixed.insert(c.attr("name").unwrap_or("(unnamed)"));
+                }
                 other => out.report.unsupported(format!(
                     "<tendon><{other}> ({}:{})",
                     files.name(c.file),
@@ -124,7 +146,7 @@ pub fn build_muscles(
             }
         }
     }
-    let mut used_fixed = Vec::new();
+    let mut used_fixed = HashSet::new();
     let mut pending_acc0 = Vec::new();
     for section in actuators {
         for a in &section.children {
@@ -142,7 +164,7 @@ pub fn build_muscles(
                 continue;
             }
             let class = class_of(a, "main");
-            let (gaintype, gain) = actuator_gain(a, out.defaults, class);
+            let (gaintype, gain) = actuator_gain(files, a, &item, out.defaults, class)?;
             if gaintype != "muscle" {
                 out.report.unsupported(format!(
                     "actuator '{name}': gaintype '{gaintype}' is not a muscle; left out"
@@ -160,7 +182,7 @@ pub fn build_muscles(
                 continue;
             };
             if fixed.contains(&tname) {
-                used_fixed.push(tname);
+                used_fixed.insert(tname);
                 out.report.unsupported(format!(
                     "actuator '{name}': fixed tendon '{tname}' (only spatial tendons are imported); left out"
                 ));
@@ -295,7 +317,7 @@ pub fn build_muscles(
             });
         }
     }
-    let unused_fixed = fixed.iter().filter(|f| !used_fixed.contains(f)).count();
+    let unused_fixed = fixed.iter().filter(|f| !used_fixed.contains(*f)).count();
     if unused_fixed > 0 {
         out.report.note(format!(
             "{unused_fixed} fixed tendon(s) without a muscle ignored"
@@ -328,7 +350,8 @@ pub fn apply_equalities(
                 continue;
             }
             let poly = match e.attr("polycoef") {
-                Some(v) => numbers_attr(files, e, &item, "polycoef", v, 1)?,
+                // MuJoCo reads up to 5 coefficients (missing ones are 0).
+                Some(v) => numbers_attr_between(files, e, &item, "polycoef", v, 1, 5)?,
                 None => vec![0.0, 1.0, 0.0, 0.0, 0.0],
             };
             let j1 = e
