@@ -324,3 +324,136 @@ fn truncated_osim_files_never_panic() {
         }
     }
 }
+
+/// Writes `text` as `bad.osim` in a fresh temporary folder and imports it.
+fn import_written(text: &str) -> Result<myofatigue::import::Imported, ModelError> {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("bad.osim");
+    std::fs::write(&path, text).unwrap();
+    import_osim(&path, &ImportOptions::default())
+}
+
+/// The error names the file, the line holding `needle` (within one line:
+/// the element or its first child), and every piece of `wanted`.
+fn assert_error_at(text: &str, needle: &str, e: &ModelError, wanted: &[&str]) {
+    let msg = e.to_string();
+    let line = text.lines().position(|l| l.contains(needle)).unwrap() + 1;
+    assert!(
+        line_of(e).abs_diff(line) <= 1,
+        "{msg} (expected line {line})"
+    );
+    assert!(msg.contains("bad.osim:"), "{msg}");
+    for w in wanted {
+        assert!(msg.contains(w), "{msg} lacks {w}");
+    }
+}
+
+/// Importing `text` fails with an error at the line holding `needle` that
+/// names every piece of `wanted`.
+fn assert_refused(text: &str, needle: &str, wanted: &[&str]) {
+    assert_error_at(text, needle, &import_written(text).unwrap_err(), wanted);
+}
+
+fn arm_text() -> Option<String> {
+    let arm = Path::new(DIR).join("arm2dof_Millard.osim");
+    present(arm.to_str().unwrap()).then(|| std::fs::read_to_string(arm).unwrap())
+}
+
+/// Two joints declaring the same coordinate name is an error naming both
+/// (it used to make the elbow a follower of the shoulder).
+#[test]
+fn a_coordinate_name_declared_by_two_joints_is_an_error_naming_both() {
+    let Some(text) = arm_text() else { return };
+    let bad = text.replacen(
+        "<Coordinate name=\"elbow_flex\">",
+        "<Coordinate name=\"shoulder_flex\">",
+        1,
+    );
+    let e = import_written(&bad).unwrap_err();
+    let needle = "<Coordinate name=\"shoulder_flex\">";
+    let second = bad.match_indices(needle).nth(1).unwrap().0;
+    let line = bad[..second].lines().count();
+    assert!(
+        line_of(&e).abs_diff(line) <= 1,
+        "{e} (expected line {line})"
+    );
+    let msg = e.to_string();
+    for w in [
+        "bad.osim:",
+        "coordinate 'shoulder_flex'",
+        "joint 'elbow'",
+        "joint 'shoulder'",
+    ] {
+        assert!(msg.contains(w), "{msg} lacks {w}");
+    }
+}
+
+/// Body masses as OpenSim takes them: missing (OpenSim's default is NaN:
+/// "unspecified or negative mass") and negative are errors naming the body;
+/// zero, which OpenSim accepts, loads with a note.
+#[test]
+fn missing_and_negative_body_masses_are_errors_and_zero_is_noted() {
+    let Some(text) = arm_text() else { return };
+    let negative = text.replacen("<mass>1.2</mass>", "<mass>-1.2</mass>", 1);
+    assert_refused(
+        &negative,
+        "<mass>-1.2</mass>",
+        &["body 'radius'", "negative"],
+    );
+    let missing = text.replacen("<mass>1.2</mass>", "", 1);
+    assert_refused(
+        &missing,
+        "<Body name=\"radius\">",
+        &["body 'radius'", "no <mass>"],
+    );
+    let zero = text.replacen("<mass>1.2</mass>", "<mass>0</mass>", 1);
+    let imp = import_written(&zero).unwrap();
+    let notes = imp.report.notes.join("\n");
+    assert!(
+        notes.contains("body 'radius' has mass 0, which OpenSim accepts"),
+        "{notes}"
+    );
+}
+
+/// A zero transform axis that a coordinate turns is an error naming the
+/// joint and axis (it used to remove the coordinate silently).
+#[test]
+fn a_zero_rotation_axis_is_an_error() {
+    let text = std::fs::read_to_string(FEATURES).unwrap();
+    let bad = text.replacen("<axis>0 0 1</axis>", "<axis>0 0 0</axis>", 1);
+    assert_refused(
+        &bad,
+        "<axis>0 0 0</axis>",
+        &["joint 'hip' rotation1", "hip_flexion"],
+    );
+}
+
+/// An inverted coordinate range: OpenSim checks it only for a clamped
+/// coordinate, so unclamped it loads without limits and a note, clamped it
+/// is an error naming the coordinate.
+#[test]
+fn inverted_coordinate_ranges_follow_opensim() {
+    let text = std::fs::read_to_string(FEATURES).unwrap();
+    let inverted = text.replacen("<range>-0.5 2</range>", "<range>2 -0.5</range>", 1);
+    let imp = import_written(&inverted).unwrap();
+    let m = &imp.model;
+    assert_eq!(
+        m.coordinates[m.coordinate_index("hip_flexion").unwrap()].range_rad,
+        None
+    );
+    let notes = imp.report.notes.join("\n");
+    assert!(
+        notes.contains("coordinate 'hip_flexion' of joint 'hip': range 2 -0.5"),
+        "{notes}"
+    );
+    let clamped = inverted.replacen(
+        "<range>2 -0.5</range>",
+        "<range>2 -0.5</range><clamped>true</clamped>",
+        1,
+    );
+    assert_refused(
+        &clamped,
+        "<range>2 -0.5</range>",
+        &["coordinate 'hip_flexion'", "clamped"],
+    );
+}

@@ -17,7 +17,8 @@ use crate::model::{
     ScalarFunction, Segment,
 };
 use glam::{DMat3, DVec3};
-use std::collections::HashMap;
+use std::cmp::Reverse;
+use std::collections::{BinaryHeap, HashMap, HashSet};
 
 enum Source {
     Direct(String),
@@ -32,15 +33,20 @@ struct Stage {
     source: Source,
 }
 
-struct Declared {
+struct Declared<'e> {
+    elem: &'e Elem,
     name: String,
     default: f64,
     range: Option<(f64, f64)>,
     locked: bool,
 }
 
-fn declared_coordinates(ctx: &Ctx, j: &Elem, jname: &str) -> Result<Vec<Declared>, ModelError> {
-    let mut out = Vec::new();
+fn declared_coordinates<'e>(
+    ctx: &mut Ctx,
+    j: &'e Elem,
+    jname: &str,
+) -> Result<Vec<Declared<'e>>, ModelError> {
+    let mut out: Vec<Declared> = Vec::new();
     let Some(list) = j.child("coordinates") else {
         return Ok(out);
     };
@@ -50,14 +56,47 @@ fn declared_coordinates(ctx: &Ctx, j: &Elem, jname: &str) -> Result<Vec<Declared
         if name.is_empty() {
             return Err(err_at(ctx.files, c, item, "a coordinate needs a name"));
         }
+        if out.iter().any(|d| d.name == name) {
+            return Err(err_at(
+                ctx.files,
+                c,
+                item,
+                "the joint declares this coordinate twice",
+            ));
+        }
         let default = child_numbers(ctx.files, c, &item, "default_value", 1)?
             .map(|v| v[0])
             .unwrap_or(0.0);
-        let range = child_numbers(ctx.files, c, &item, "range", 2)?
-            .map(|v| (v[0], v[1]))
-            .filter(|(lo, hi)| lo < hi);
+        // OpenSim 4 (Coordinate::extendFinalizeFromProperties) checks the
+        // range only for a clamped coordinate ("Maximum coordinate range less
+        // than minimum"): an inverted range is an error when clamped, and
+        // otherwise accepted, as OpenSim does, without limits (noted).
+        let clamped = c.child_text("clamped") == Some("true");
+        let range = match child_numbers(ctx.files, c, &item, "range", 2)? {
+            Some(v) if v[0] > v[1] => {
+                if clamped {
+                    return Err(err_at(
+                        ctx.files,
+                        c.child("range").unwrap_or(c),
+                        item,
+                        format!(
+                            "range {} {}: the minimum is above the maximum, which OpenSim refuses for a clamped coordinate",
+                            v[0], v[1]
+                        ),
+                    ));
+                }
+                ctx.report.note(format!(
+                    "{item}: range {} {} has its minimum above its maximum; OpenSim accepts it for a coordinate that is not clamped (it checks the range only when clamped), so the coordinate has no limits here either",
+                    v[0], v[1]
+                ));
+                None
+            }
+            Some(v) => Some((v[0], v[1])).filter(|(lo, hi)| lo < hi),
+            None => None,
+        };
         let locked = c.child_text("locked") == Some("true");
         out.push(Declared {
+            elem: c,
             name,
             default,
             range,
@@ -145,15 +184,30 @@ fn stages_of(
                 let axis = child_numbers(ctx.files, t, &item, "axis", 3)?
                     .map(|v| DVec3::new(v[0], v[1], v[2]))
                     .unwrap_or(DVec3::Z);
-                let Some(axis) = axis.try_normalize() else {
-                    continue;
-                };
                 let names: Vec<String> = t
                     .child_text("coordinates")
                     .unwrap_or("")
                     .split_whitespace()
                     .map(str::to_string)
                     .collect();
+                // A zero axis that a coordinate turns has no direction
+                // (Simbody normalises the axes of a CustomJoint's
+                // mobilizer): an error, not a coordinate dropped. An axis
+                // no coordinate drives moves nothing and is skipped.
+                let Some(axis) = axis.try_normalize() else {
+                    if names.is_empty() {
+                        continue;
+                    }
+                    return Err(err_at(
+                        ctx.files,
+                        t.child("axis").unwrap_or(t),
+                        &item,
+                        format!(
+                            "axis has zero length, but coordinate(s) {} turn it",
+                            names.join(", ")
+                        ),
+                    ));
+                };
                 let f = match function_child(t) {
                     Some(fe) => {
                         let mut notes = Vec::new();
@@ -265,16 +319,49 @@ pub fn build_tree(
     }
     let mut couplings: Vec<(usize, String, ScalarFunction, String)> = Vec::new();
     let mut coord_index: HashMap<String, usize> = HashMap::new();
-    loop {
-        let next = pending
-            .iter()
-            .position(|p| ctx.bodies.contains_key(&p.parent.0));
-        let Some(k) = next else { break };
-        let p = pending.swap_remove(k);
+    let mut coord_names: HashSet<String> = HashSet::new();
+    let mut coord_owner: HashMap<String, String> = HashMap::new();
+    // Joints are placed parents first, the earliest in the file among those
+    // whose parent is placed; joints wait by parent body name (one lookup
+    // per joint, not a scan of the waiting ones per joint placed).
+    let mut waiting: HashMap<&str, Vec<usize>> = HashMap::new();
+    let mut ready = BinaryHeap::new();
+    for (k, p) in pending.iter().enumerate() {
+        if ctx.bodies.contains_key(&p.parent.0) {
+            ready.push(Reverse(k));
+        } else {
+            waiting.entry(p.parent.0.as_str()).or_default().push(k);
+        }
+    }
+    let mut placed = vec![false; pending.len()];
+    while let Some(Reverse(k)) = ready.pop() {
+        if std::mem::replace(&mut placed[k], true) {
+            continue;
+        }
+        let p = &pending[k];
+        if let Some(next) = waiting.remove(p.child.0.as_str()) {
+            ready.extend(next.into_iter().map(Reverse));
+        }
         let parent_info = ctx.bodies[&p.parent.0].clone();
         let frame_in_parent = parent_info.seg_from_body.then(p.parent.1);
         let seg_index = model.segments.len();
         let declared = declared_coordinates(ctx, p.elem, &p.name)?;
+        // Coordinate names are one namespace in OpenSim models (the
+        // CoordinateSet, coupler constraints and muscles' moving path points
+        // name them): a name declared by two joints is an error naming both,
+        // not the second joint's coordinate becoming a follower of the first.
+        for d in &declared {
+            if let Some(other) = coord_owner.insert(d.name.clone(), p.name.clone()) {
+                return Err(err_at(
+                    files,
+                    d.elem,
+                    format!("coordinate '{}' of joint '{}'", d.name, p.name),
+                    format!(
+                        "joint '{other}' declares a coordinate of the same name; coordinate names must be unique"
+                    ),
+                ));
+            }
+        }
         let stages = stages_of(ctx, p.elem, &p.name, &declared)?.unwrap_or_default();
         // Coordinates only reached through functions: their first axis uses
         // them directly (our coordinates each turn one joint axis).
@@ -356,7 +443,7 @@ pub fn build_tree(
                     coord.default_rad = v;
                 }
             }
-            if model.coordinates.iter().any(|c| c.name == coord.name) {
+            if !coord_names.insert(coord.name.clone()) {
                 return Err(err_at(
                     files,
                     p.elem,
@@ -405,7 +492,12 @@ pub fn build_tree(
             },
         );
     }
-    for p in &pending {
+    for p in pending
+        .iter()
+        .zip(&placed)
+        .filter(|(_, d)| !**d)
+        .map(|(p, _)| p)
+    {
         ctx.report.unsupported(format!(
             "joint '{}': its parent '{}' does not connect to ground; left out",
             p.name, p.parent.0

@@ -254,9 +254,28 @@ fn bodies_mass_and_geometry(
             continue;
         };
         let item = format!("body '{bname}'");
+        // OpenSim 4's Body mass defaults to NaN and Body::getMassProperties
+        // throws "Body ... has unspecified or negative mass": a missing or
+        // negative mass is an error here too. A zero mass OpenSim accepts (a
+        // massless body); it gets a small stand-in mass, noted below.
         let mass = child_numbers(files, b, &item, "mass", 1)?
             .map(|v| v[0])
-            .unwrap_or(0.0);
+            .ok_or_else(|| {
+                err_at(
+                    files,
+                    b,
+                    &item,
+                    "no <mass>: OpenSim refuses a body with unspecified mass (its default is NaN)",
+                )
+            })?;
+        if mass < 0.0 {
+            return Err(err_at(
+                files,
+                b.child("mass").unwrap_or(b),
+                &item,
+                format!("mass {mass} is negative, which OpenSim refuses"),
+            ));
+        }
         let com = child_numbers(files, b, &item, "mass_center", 3)?
             .map(|v| vec3_of(&v))
             .unwrap_or_default();
@@ -271,8 +290,9 @@ fn bodies_mass_and_geometry(
             seg.mass_kg = mass;
         } else {
             seg.mass_kg = 1e-6;
-            ctx.report
-                .note(format!("body '{bname}' has no mass; given 1e-6 kg"));
+            ctx.report.note(format!(
+                "body '{bname}' has mass 0, which OpenSim accepts (a massless body); given 1e-6 kg, as our segments need a positive mass"
+            ));
         }
         seg.com_m = info.seg_from_body.apply(com);
         let (inertia, changed) =
