@@ -343,3 +343,140 @@ fn a_missing_file_is_an_error_naming_it() {
     let err = read_recording(Path::new("no/such/file.txt"), &at_1000_hz()).unwrap_err();
     assert!(err.to_string().contains("no/such/file.txt"), "{err}");
 }
+
+/// Each record of a C3D parameter section: (its byte offset, the offset of
+/// its pointer to the next, its id, its name).
+fn c3d_records(b: &[u8]) -> Vec<(usize, usize, i8, Vec<u8>)> {
+    let mut out = Vec::new();
+    let mut at = (b[0] as usize - 1) * 512 + 4;
+    loop {
+        let n = (b[at] as i8).unsigned_abs() as usize;
+        if n == 0 {
+            break;
+        }
+        let ptr = at + 2 + n;
+        out.push((at, ptr, b[at + 1] as i8, b[at + 2..ptr].to_vec()));
+        let next = i16::from_le_bytes([b[ptr], b[ptr + 1]]);
+        if next == 0 {
+            break;
+        }
+        at = ptr + next as usize;
+    }
+    out
+}
+
+fn set_pointer(b: &mut [u8], ptr: usize, target: i64) {
+    let next = (target - ptr as i64) as i16;
+    b[ptr..ptr + 2].copy_from_slice(&next.to_le_bytes());
+}
+
+/// Writes `bytes` as a C3D file in a fresh folder and reads it as a user would.
+fn read_c3d_copy(
+    bytes: &[u8],
+) -> (
+    Result<myofatigue::emg::io::Recording, EmgError>,
+    tempfile::TempDir,
+) {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("mangled.c3d");
+    std::fs::write(&path, bytes).unwrap();
+    (read_recording(&path, &ReadOptions::default()), dir)
+}
+
+/// A parameter record pointing back to an earlier record (the chain loops)
+/// is an error naming the file and the record's byte offset; before, the
+/// reader stopped there and lost every analog channel after it.
+#[test]
+fn a_c3d_parameter_chain_that_loops_is_an_error_naming_the_byte() {
+    let Some(path) = data("c3d/gait_emg_2000hz.c3d") else {
+        return;
+    };
+    let original = std::fs::read(&path).unwrap();
+    let records = c3d_records(&original);
+    let analog = records
+        .iter()
+        .position(|r| r.2 < 0 && r.3 == b"ANALOG")
+        .expect("an ANALOG group");
+    assert!(analog >= 3);
+    let (at, ptr, _, _) = records[analog - 1];
+    let mut b = original.clone();
+    set_pointer(&mut b, ptr, records[1].0 as i64);
+    let (got, _dir) = read_c3d_copy(&b);
+    let msg = got.unwrap_err().to_string();
+    assert!(msg.contains("mangled.c3d"), "{msg}");
+    assert!(msg.contains(&format!("record at byte {at}")), "{msg}");
+    assert!(
+        msg.contains(&format!("points to byte {}", records[1].0)),
+        "{msg}"
+    );
+    assert!(msg.contains("loop"), "{msg}");
+
+    // A record pointing to itself or to a place before it, not a record.
+    let mut b = original.clone();
+    set_pointer(&mut b, ptr, at as i64);
+    let msg = read_c3d_copy(&b).0.unwrap_err().to_string();
+    assert!(msg.contains(&format!("record at byte {at}")), "{msg}");
+    let mut b = original.clone();
+    set_pointer(&mut b, ptr, at as i64 - 3);
+    let msg = read_c3d_copy(&b).0.unwrap_err().to_string();
+    assert!(msg.contains("at or before itself"), "{msg}");
+}
+
+/// A pointer past the parameter section's end, and a section cut short by
+/// the file's end, are errors naming the byte, not a silent stop.
+#[test]
+fn c3d_pointers_out_of_range_and_cut_sections_are_errors() {
+    let Some(path) = data("c3d/gait_emg_2000hz.c3d") else {
+        return;
+    };
+    let original = std::fs::read(&path).unwrap();
+    let records = c3d_records(&original);
+    let start = (original[0] as usize - 1) * 512;
+    let section_end = start + original[start + 2] as usize * 512;
+    let (at, ptr, _, _) = records[4];
+    let mut b = original.clone();
+    set_pointer(&mut b, ptr, section_end as i64 + 100);
+    let msg = read_c3d_copy(&b).0.unwrap_err().to_string();
+    assert!(msg.contains(&format!("record at byte {at}")), "{msg}");
+    assert!(msg.contains("past the section's end"), "{msg}");
+
+    // Cut inside the parameter section: every cut is an error, none an
+    // empty recording.
+    for cut in (520..section_end).step_by(97) {
+        let err = parse_c3d(&path, &original[..cut]).unwrap_err();
+        assert!(matches!(err, EmgError::C3dFormat { .. }), "{cut}: {err}");
+    }
+}
+
+/// Control bytes and bytes that are not UTF-8 in a C3D parameter's name
+/// appear escaped in the error naming it, and in a channel label (which
+/// `emg info` prints) likewise.
+#[test]
+fn control_bytes_in_c3d_names_and_labels_are_escaped() {
+    let Some(path) = data("c3d/gait_emg_2000hz.c3d") else {
+        return;
+    };
+    let original = std::fs::read(&path).unwrap();
+    let records = c3d_records(&original);
+    let (at, ptr, _, name) = records.iter().find(|r| r.2 > 0).cloned().unwrap();
+    assert!(name.len() >= 3);
+    let mut b = original.clone();
+    b[at + 2] = 0x1b;
+    b[at + 3] = 0xff;
+    b[ptr + 2] = 7; // no such data type
+    let msg = read_c3d_copy(&b).0.unwrap_err().to_string();
+    assert!(
+        msg.contains("\\x1b\\xff") && msg.contains("unknown data type 7"),
+        "{msg}"
+    );
+    assert!(
+        !msg.contains('\u{1b}') && !msg.contains('\u{fffd}'),
+        "{msg}"
+    );
+
+    let mut b = original.clone();
+    let label_at = b.windows(6).position(|w| w == b"FP1_Fx").unwrap();
+    b[label_at + 1] = 0x07;
+    let c3d = parse_c3d(&path, &b).unwrap();
+    assert_eq!(c3d.analog[0].label, "F\\x071_Fx");
+}

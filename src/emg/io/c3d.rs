@@ -10,13 +10,21 @@
 //! processors. Analog values are `(raw - ANALOG:OFFSET) * ANALOG:SCALE *
 //! ANALOG:GEN_SCALE`, as the C3D format defines them.
 //!
+//! The parameter records form a chain, each pointing to the next: a
+//! pointer back to an earlier record (a loop), before its own record, past
+//! the section's end or past the file's end is an error naming the record's
+//! byte offset, not an early stop that would lose the channels after it.
+//! Names, labels and units are read as text with control characters and
+//! bytes that are not UTF-8 escaped (`\x1b`), so no message or table prints
+//! a file's raw bytes to a terminal.
+//!
 //! Limits: the frame count is the header's (16 bits unsigned) or
 //! `POINT:FRAMES`, whichever is larger, so files of more than 65535 frames
 //! that rely on `TRIAL:ACTUAL_END_FIELD` are read only up to 65535 frames.
 
 use std::path::{Path, PathBuf};
 
-use crate::emg::io::{Channel, Recording};
+use crate::emg::io::{escape_bytes, Channel, Recording};
 use crate::emg::EmgError;
 
 /// Byte order and float format of a C3D file.
@@ -353,25 +361,43 @@ pub fn parse_c3d(path: &Path, bytes: &[u8]) -> Result<C3dData, EmgError> {
 
 fn read_parameters(r: &Reader, start: usize) -> Result<Vec<Param>, EmgError> {
     let part = "parameter section";
+    // The section's end: its block count (byte 3), or the file's end when
+    // the count is 0 (some writers leave it so).
+    let blocks = r.u8(start + 2, part)? as usize;
+    let end = if blocks == 0 {
+        r.bytes.len()
+    } else {
+        start + blocks * 512
+    };
     let mut groups: Vec<(u8, String)> = Vec::new();
     let mut raw: Vec<(u8, Param)> = Vec::new();
+    let mut visited = std::collections::HashSet::new();
     let mut at = start + 4;
-    // Each record points to the next; a bound on their number stops loops.
-    for _ in 0..100_000 {
+    // Each record points to the next, always forward (checked below), so
+    // the chain ends; a record needs at least five bytes, which bounds their
+    // number as well.
+    let most = end.saturating_sub(start) / 5 + 1;
+    for _ in 0..most {
+        visited.insert(at);
         let name_len = (r.u8(at, part)? as i8).unsigned_abs() as usize;
         if name_len == 0 {
-            break;
+            return Ok(named_groups(groups, raw));
         }
-        let id = r.u8(at + 1, part)? as i8;
-        let name_bytes = r.slice(at + 2, name_len, part)?;
-        let name = String::from_utf8_lossy(name_bytes).trim().to_string();
+        let record = |what: &str| format!("{part}, record at byte {at} ({what})");
+        let id = r.u8(at + 1, &record("its id"))? as i8;
+        let name_bytes = r.slice(at + 2, name_len, &record("its name"))?;
+        let name = escape_bytes(name_bytes.trim_ascii());
+        let what = if id < 0 {
+            format!("group {name}")
+        } else {
+            format!("parameter {name}")
+        };
         let offset_at = at + 2 + name_len;
-        let next = r.i16(offset_at, part)?;
+        let next = r.i16(offset_at, &record(&what))?;
         let body = offset_at + 2;
         if id < 0 {
             groups.push((id.unsigned_abs(), name));
         } else if id > 0 {
-            let what = format!("parameter {name}");
             let kind = r.u8(body, &what)? as i8;
             let ndims = r.u8(body + 1, &what)? as usize;
             let dims: Vec<usize> = r
@@ -406,13 +432,39 @@ fn read_parameters(r: &Reader, start: usize) -> Result<Vec<Param>, EmgError> {
                 },
             ));
         }
-        if next <= 0 {
-            break;
+        if next == 0 {
+            // The last record.
+            return Ok(named_groups(groups, raw));
         }
-        at = offset_at + next as usize;
+        let target = offset_at as i64 + i64::from(next);
+        let here = format!("the record at byte {at} ({what}) points to byte {target}");
+        if target <= at as i64 {
+            let why = if visited.contains(&(target as usize)) {
+                "an earlier record: the records loop"
+            } else {
+                "at or before itself"
+            };
+            return Err(r.err(part, format!("{here}, {why}")));
+        }
+        if target as u64 >= end as u64 {
+            let why = if blocks == 0 {
+                format!("past the end of the file ({} bytes)", r.bytes.len())
+            } else {
+                format!("past the section's end at byte {end} ({blocks} blocks)")
+            };
+            return Err(r.err(part, format!("{here}, {why}")));
+        }
+        at = target as usize;
     }
-    Ok(raw
-        .into_iter()
+    Err(r.err(
+        part,
+        format!("more than {most} records, more than the section can hold"),
+    ))
+}
+
+/// Parameters with their group's name.
+fn named_groups(groups: Vec<(u8, String)>, raw: Vec<(u8, Param)>) -> Vec<Param> {
+    raw.into_iter()
         .map(|(id, mut p)| {
             p.group = groups
                 .iter()
@@ -421,7 +473,7 @@ fn read_parameters(r: &Reader, start: usize) -> Result<Vec<Param>, EmgError> {
                 .unwrap_or_default();
             p
         })
-        .collect())
+        .collect()
 }
 
 fn param_err(r: &Reader, p: &Param, message: &str) -> EmgError {
@@ -467,7 +519,7 @@ fn string_values(p: &Param) -> Vec<String> {
     let len = p.dims.first().copied().unwrap_or(p.data.len()).max(1);
     p.data
         .chunks(len)
-        .map(|c| String::from_utf8_lossy(c).trim().to_string())
+        .map(|c| escape_bytes(c.trim_ascii()))
         .collect()
 }
 

@@ -25,6 +25,42 @@ use crate::emg::EmgError;
 pub use resample::{align, resample_linear, resample_to_rate, sample_at};
 pub use text::{Delimiter, ShortColumns};
 
+/// Text from a file made safe to print: control characters (escape
+/// sequences, bells, line ends inside a name) are written as `\xNN` (or
+/// `\u{NNNN}` beyond U+00FF), everything else as it is.
+pub fn escape_str(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for c in text.chars() {
+        push_escaped(&mut out, c);
+    }
+    out
+}
+
+/// Bytes from a file as printable text: valid UTF-8 as [`escape_str`]
+/// writes it, each byte that is not UTF-8 as `\xNN`.
+pub fn escape_bytes(bytes: &[u8]) -> String {
+    let mut out = String::with_capacity(bytes.len());
+    for chunk in bytes.utf8_chunks() {
+        for c in chunk.valid().chars() {
+            push_escaped(&mut out, c);
+        }
+        for b in chunk.invalid() {
+            out.push_str(&format!("\\x{b:02x}"));
+        }
+    }
+    out
+}
+
+fn push_escaped(out: &mut String, c: char) {
+    if !c.is_control() {
+        out.push(c);
+    } else if (c as u32) < 0x100 {
+        out.push_str(&format!("\\x{:02x}", c as u32));
+    } else {
+        out.push_str(&format!("\\u{{{:04x}}}", c as u32));
+    }
+}
+
 /// One signal of a recording at its own sampling rate.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Channel {
