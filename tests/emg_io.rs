@@ -344,6 +344,174 @@ fn a_missing_file_is_an_error_naming_it() {
     assert!(err.to_string().contains("no/such/file.txt"), "{err}");
 }
 
+/// Labels and sample bits of channels (NaN equals NaN here).
+fn bits(channels: &[Channel]) -> Vec<(String, Vec<u64>)> {
+    channels
+        .iter()
+        .map(|c| {
+            (
+                c.label.clone(),
+                c.samples.iter().map(|x| x.to_bits()).collect(),
+            )
+        })
+        .collect()
+}
+
+/// The same samples with LF, CR LF, CR alone (old Mac files) and a mix of
+/// the three as line ends read alike, and a bad cell is placed on its line
+/// whichever line end counts it.
+#[test]
+fn lf_crlf_and_lone_cr_line_ends_read_alike() {
+    let rows = [
+        "time\tEMG\tangle",
+        "0.000\t1.5\t-2",
+        "0.001\t-2.5\t",
+        "0.002\t0.5\t-3",
+    ];
+    let mut reads = Vec::new();
+    for end in ["\n", "\r\n", "\r"] {
+        let content = rows.join(end) + end;
+        let rec = text(&content, &ReadOptions::default()).unwrap();
+        assert_eq!(rec.channels.len(), 2, "{end:?}");
+        assert_eq!(rec.channels[0].samples, vec![1.5, -2.5, 0.5], "{end:?}");
+        assert_eq!(rec.channels[1].missing, 1, "{end:?}");
+        assert!((rec.channels[0].rate_hz - 1000.0).abs() < 1e-6, "{end:?}");
+        reads.push(bits(&rec.channels));
+    }
+    let mixed = format!("{}\r{}\n{}\r\n{}\r", rows[0], rows[1], rows[2], rows[3]);
+    reads.push(bits(
+        &text(&mixed, &ReadOptions::default()).unwrap().channels,
+    ));
+    assert!(reads.iter().all(|r| r == &reads[0]), "{reads:?}");
+
+    for end in ["\n", "\r\n", "\r"] {
+        let content = ["1\t2", "3\t4", "5\tx"].join(end);
+        let err = text(&content, &at_1000_hz()).unwrap_err().to_string();
+        assert!(
+            err.contains("line 3") && err.contains("column 2"),
+            "{end:?}: {err}"
+        );
+    }
+    // A CR CR LF is a lone CR and then a CR LF: an empty row between.
+    let rec = text("1\r\r\n2\n", &at_1000_hz()).unwrap();
+    assert_eq!(rec.channels[0].samples.len(), 3);
+    assert_eq!(rec.channels[0].missing, 1);
+    // A non-UTF-8 byte is placed on its line with CR line ends too.
+    let err = parse_text(Path::new("cr.txt"), b"1\r2\r\xff\r", &at_1000_hz()).unwrap_err();
+    assert!(err.to_string().contains("line 3"), "{err}");
+}
+
+/// A line of more cells than any recording has channels is refused on its
+/// line, not read as that many one-sample channels.
+#[test]
+fn a_line_wider_than_any_recording_is_refused() {
+    use myofatigue::emg::io::text::MAX_COLUMNS;
+    let line = vec!["0.5"; MAX_COLUMNS + 1].join("\t");
+    let err = text(&format!("# comment\n{line}\n"), &at_1000_hz())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("line 2") && err.contains("cells on one line"),
+        "{err}"
+    );
+    let rec = text(&vec!["0.5"; 300].join("\t"), &at_1000_hz()).unwrap();
+    assert_eq!(rec.channels.len(), 300);
+}
+
+/// The reader's own number parsing gives the very `f64` that `str::parse`
+/// gives, for short and long decimals, signs, exponents and decimal commas.
+#[test]
+fn numbers_read_exactly_as_the_standard_parser_reads_them() {
+    let mut rng = Rng(7);
+    let mut cells: Vec<String> = [
+        "0",
+        "-0",
+        "+1.5",
+        "1.",
+        ".5",
+        "-.25",
+        "1e-5",
+        "2.5E3",
+        "9007199254740993",
+        "12345678901234567890",
+        "0.1234567890123456789012",
+        "123456789.123456789",
+        "-999999.999999",
+        "0.30000000000000004",
+        "1.7976931348623157e308",
+        "4.9e-324",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    for i in 0..5000 {
+        let x = (rng.next() >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+        let scale = 10f64.powi((rng.next() % 12) as i32 - 4);
+        cells.push(match i % 4 {
+            0 => format!("{}", x * scale),
+            1 => format!("{:.6}", x * scale),
+            2 => format!("{:.3}", x * 4096.0),
+            _ => format!("{}", (rng.next() % 100_000) as i64 - 50_000),
+        });
+    }
+    let rec = text(&cells.join("\n"), &at_1000_hz()).unwrap();
+    let samples = &rec.channels[0].samples;
+    assert_eq!(samples.len(), cells.len());
+    for (cell, &v) in cells.iter().zip(samples) {
+        let want = cell.parse::<f64>().unwrap();
+        assert_eq!(v.to_bits(), want.to_bits(), "{cell}");
+    }
+    let comma: Vec<String> = cells
+        .iter()
+        .take(400)
+        .map(|c| c.replace('.', ","))
+        .collect();
+    let rec = text(&comma.join("\n"), &at_1000_hz()).unwrap();
+    for (cell, &v) in cells.iter().zip(&rec.channels[0].samples) {
+        assert_eq!(
+            v.to_bits(),
+            cell.parse::<f64>().unwrap().to_bits(),
+            "{cell}"
+        );
+    }
+}
+
+/// Samples land in columns of about their own size (8 bytes a cell), not
+/// in a list of lines or cells: each column's capacity is within 1/8 of
+/// its length.
+#[test]
+fn text_columns_are_compact() {
+    let mut content = String::new();
+    for i in 0..20_000 {
+        content.push_str(&format!("{}\t{:.4}\t{}\r\n", i, (i as f64).sin(), i % 7));
+    }
+    // Shorter lines later than the first: the reserved room is given back.
+    for i in 0..20_000 {
+        content.push_str(&format!("{}\t0\t1\n", i % 10));
+    }
+    let rec = text(&content, &at_1000_hz()).unwrap();
+    for c in &rec.channels {
+        assert_eq!(c.samples.len(), 40_000);
+        assert!(
+            c.samples.capacity() <= 40_000 + 40_000 / 8 + 16,
+            "{}",
+            c.samples.capacity()
+        );
+    }
+}
+
+/// Control characters in a header label and in a bad cell are written
+/// escaped, so no message or table sends them to a terminal.
+#[test]
+fn control_characters_from_text_files_are_escaped() {
+    let rec = text("EMG\u{1b}[2J\tb\n1\t2\n", &at_1000_hz()).unwrap();
+    assert_eq!(rec.channels[0].label, "EMG\\x1b[2J");
+    let err = text("1\t2\n3\tx\u{7}y\n", &at_1000_hz())
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("'x\\x07y'") && !err.contains('\u{7}'), "{err}");
+}
+
 /// Each record of a C3D parameter section: (its byte offset, the offset of
 /// its pointer to the next, its id, its name).
 fn c3d_records(b: &[u8]) -> Vec<(usize, usize, i8, Vec<u8>)> {

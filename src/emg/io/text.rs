@@ -1,12 +1,15 @@
 //! Delimited text recordings: one column per channel, one row per sample.
 //!
 //! Rules (each chosen so a user can predict what is read):
-//! - Line ends LF or CR LF; lines starting with `#` are comments.
+//! - Line ends LF, CR LF or CR alone (old Mac files), mixed as they come;
+//!   lines starting with `#` are comments.
+//! - At most [`MAX_COLUMNS`] columns.
 //! - Delimiter tab, semicolon, comma or runs of whitespace; detected from the
 //!   first data lines in that order of preference unless given.
 //! - Decimal comma (`1,25`) is accepted when the delimiter is not a comma.
 //! - A first line with a non-numeric, non-empty cell is a header of labels;
-//!   a label may carry its unit as `EMG [mV]` or `Torque (N m)`.
+//!   a label may carry its unit as `EMG [mV]` or `Torque (N m)`; control
+//!   characters in labels and in messages are written escaped (`\x1b`).
 //! - An empty cell, `NaN`, `NA` or `-` is a missing value (NaN, counted).
 //!   A row with fewer cells than columns is missing its last cells; a row
 //!   with more cells than the header is an error.
@@ -17,7 +20,7 @@
 
 use std::path::Path;
 
-use crate::emg::io::{Channel, ReadOptions, Recording};
+use crate::emg::io::{escape_str, Channel, ReadOptions, Recording};
 use crate::emg::EmgError;
 
 /// Column delimiter of a text recording.
@@ -47,7 +50,85 @@ pub enum ShortColumns {
     Stretch,
 }
 
-/// Parses a whole text file (already in memory).
+/// Most columns a text recording may have. A line of more cells is far
+/// beyond any acquisition system's channel count; it is one signal written
+/// across a line (or a file whose line ends were lost), and reading it as
+/// that many one-sample channels would cost hundreds of bytes per cell.
+pub const MAX_COLUMNS: usize = 65_536;
+
+/// Lines of a text, each without its line end (`\n`, `\r\n` or a lone
+/// `\r`), numbered from 1, comment lines (`#` after leading blanks) skipped.
+/// A copy restarts at the same place, which is how the reader looks ahead
+/// (delimiter, header) without keeping a list of lines.
+#[derive(Clone)]
+struct Lines<'a> {
+    rest: &'a str,
+    /// Number of the last line returned (or skipped).
+    line_no: usize,
+    done: bool,
+}
+
+impl<'a> Lines<'a> {
+    fn new(text: &'a str) -> Self {
+        Self {
+            rest: text,
+            line_no: 0,
+            done: false,
+        }
+    }
+
+    /// Next line, comments included.
+    fn next_raw(&mut self) -> Option<(usize, &'a str)> {
+        if self.done {
+            return None;
+        }
+        self.line_no += 1;
+        let bytes = self.rest.as_bytes();
+        match bytes.iter().position(|&b| b == b'\n' || b == b'\r') {
+            Some(i) => {
+                let crlf = bytes.get(i) == Some(&b'\r') && bytes.get(i + 1) == Some(&b'\n');
+                let line = self.rest.get(..i).unwrap_or_default();
+                // Line ends are ASCII, so both cuts fall on character boundaries.
+                self.rest = self
+                    .rest
+                    .get(i + if crlf { 2 } else { 1 }..)
+                    .unwrap_or_default();
+                Some((self.line_no, line))
+            }
+            None => {
+                self.done = true;
+                Some((self.line_no, self.rest))
+            }
+        }
+    }
+}
+
+impl<'a> Iterator for Lines<'a> {
+    type Item = (usize, &'a str);
+
+    fn next(&mut self) -> Option<Self::Item> {
+        loop {
+            let (no, line) = self.next_raw()?;
+            if !line.trim_start().starts_with('#') {
+                return Some((no, line));
+            }
+        }
+    }
+}
+
+/// 1-based line of byte `at`, counting `\n`, `\r\n` and lone `\r` as line ends.
+fn line_of(bytes: &[u8], at: usize) -> usize {
+    let head = bytes.get(..at).unwrap_or(bytes);
+    let lone_cr = head
+        .windows(2)
+        .filter(|w| w.first() == Some(&b'\r') && w.get(1) != Some(&b'\n'))
+        .count()
+        + usize::from(head.last() == Some(&b'\r') && bytes.get(at) != Some(&b'\n'));
+    head.iter().filter(|&&c| c == b'\n').count() + lone_cr + 1
+}
+
+/// Parses a whole text file (already in memory) in one pass, straight into
+/// one `Vec<f64>` per column: about 8 bytes per cell beside the file itself.
 pub fn parse_text(path: &Path, bytes: &[u8], options: &ReadOptions) -> Result<Recording, EmgError> {
     let fail = |line: usize, message: String| EmgError::TextFormat {
         path: path.to_path_buf(),
@@ -55,28 +136,26 @@ pub fn parse_text(path: &Path, bytes: &[u8], options: &ReadOptions) -> Result<Re
         message,
     };
     let text = std::str::from_utf8(bytes).map_err(|e| {
-        let line = bytes
-            .get(..e.valid_up_to())
-            .map_or(0, |b| b.iter().filter(|&&c| c == b'\n').count())
-            + 1;
-        fail(line, "not UTF-8 text (is this a binary file?)".into())
+        fail(
+            line_of(bytes, e.valid_up_to()),
+            "not UTF-8 text (is this a binary file?)".into(),
+        )
     })?;
 
-    // (1-based line number, content without line end) of non-comment lines.
-    let lines: Vec<(usize, &str)> = text
-        .split('\n')
-        .enumerate()
-        .map(|(i, l)| (i + 1, l.strip_suffix('\r').unwrap_or(l)))
-        .filter(|(_, l)| !l.trim_start().starts_with('#'))
-        .collect();
-    let Some(first_nonblank) = lines.iter().position(|(_, l)| !l.trim().is_empty()) else {
-        return Err(fail(1, "the file holds no data".into()));
+    // Position the lines at the first non-blank, non-comment line.
+    let mut probe = Lines::new(text);
+    let lines = loop {
+        let here = probe.clone();
+        match probe.next() {
+            None => return Err(fail(1, "the file holds no data".into())),
+            Some((_, l)) if l.trim().is_empty() => {}
+            Some(_) => break here,
+        }
     };
-    let lines = lines.get(first_nonblank..).unwrap_or_default();
 
     let delimiter = match options.delimiter {
         Some(d) => d,
-        None => detect_delimiter(lines.iter().take(20).map(|(_, l)| *l)),
+        None => detect_delimiter(lines.clone().take(20).map(|(_, l)| l)),
     };
     let decimal_comma = options
         .decimal_comma
@@ -88,55 +167,94 @@ pub fn parse_text(path: &Path, bytes: &[u8], options: &ReadOptions) -> Result<Re
         });
     }
 
-    let (first_line_no, first_line) = lines.first().copied().unwrap_or((1, ""));
-    let first_cells = split(first_line, delimiter);
+    let mut after_first = lines.clone();
+    let (first_line_no, first_line) = after_first.next().unwrap_or((1, ""));
+    let first_cells = cells(first_line, delimiter).count();
+    if first_cells > MAX_COLUMNS {
+        return Err(fail(
+            first_line_no,
+            format!(
+                "{first_cells} cells on one line, more than the {MAX_COLUMNS} columns a recording \
+                 may have (is one signal written across the line, or were the line ends lost?)"
+            ),
+        ));
+    }
     let is_header = match options.header {
         Some(h) => h,
-        None => first_cells
-            .iter()
+        None => cells(first_line, delimiter)
             .any(|c| !c.trim().is_empty() && parse_cell(c, decimal_comma).is_err()),
     };
     let (labels, data_lines) = if is_header {
-        let labels: Vec<String> = first_cells.iter().map(|c| c.trim().to_string()).collect();
-        (Some(labels), lines.get(1..).unwrap_or_default())
+        let labels: Vec<String> = cells(first_line, delimiter)
+            .map(|c| escape_str(c.trim()))
+            .collect();
+        (Some(labels), after_first)
     } else {
         (None, lines)
     };
-    let columns = labels.as_ref().map_or(first_cells.len(), Vec::len);
+    let columns = labels.as_ref().map_or(first_cells, Vec::len);
     if columns == 0 {
         return Err(fail(first_line_no, "no columns found".into()));
     }
 
-    let mut data: Vec<Vec<f64>> = vec![Vec::new(); columns];
+    // Room for the rows the file seems to hold, from the first lines' length
+    // (pages reserved but never written cost no memory).
+    let sampled: Vec<usize> = data_lines
+        .clone()
+        .take(64)
+        .map(|(_, l)| l.len() + 1)
+        .collect();
+    let mean_len = sampled.iter().sum::<usize>() / sampled.len().max(1);
+    let expected_rows = data_lines.rest.len() / mean_len.max(1) + sampled.len() + 1;
+    let mut data: Vec<Vec<f64>> = (0..columns)
+        .map(|_| Vec::with_capacity(expected_rows))
+        .collect();
+    let too_many = |line_no: usize, line: &str| {
+        fail(
+            line_no,
+            format!(
+                "{} cells, but the file has {columns} columns",
+                cells(line, delimiter).count()
+            ),
+        )
+    };
     let mut blank_tail = 0usize; // all-empty rows seen since the last non-empty row
-    for &(line_no, line) in data_lines {
-        let cells = split(line, delimiter);
-        if cells.len() > columns {
-            return Err(fail(
-                line_no,
-                format!("{} cells, but the file has {columns} columns", cells.len()),
-            ));
-        }
+    for (line_no, line) in data_lines.clone() {
         let mut row_empty = true;
-        for (col, column) in data.iter_mut().enumerate() {
-            let value = match cells.get(col) {
-                Some(cell) => parse_cell(cell, decimal_comma).map_err(|()| {
-                    fail(
-                        line_no,
-                        format!("column {}: '{}' is not a number", col + 1, cell.trim()),
-                    )
-                })?,
-                None => f64::NAN,
+        let mut filled = 0usize;
+        for cell in cells(line, delimiter) {
+            let Some(column) = data.get_mut(filled) else {
+                return Err(too_many(line_no, line));
             };
-            if !value.is_nan() || cells.get(col).is_some_and(|c| !is_empty_marker(c)) {
-                row_empty = false;
+            let Ok(value) = parse_cell(cell, decimal_comma) else {
+                if cells(line, delimiter).count() > columns {
+                    return Err(too_many(line_no, line));
+                }
+                return Err(fail(
+                    line_no,
+                    format!(
+                        "column {}: '{}' is not a number",
+                        filled + 1,
+                        escape_str(cell.trim())
+                    ),
+                ));
+            };
+            if row_empty {
+                row_empty = is_empty_marker(cell);
             }
             column.push(value);
+            filled += 1;
+        }
+        for column in data.iter_mut().skip(filled) {
+            column.push(f64::NAN);
         }
         blank_tail = if row_empty { blank_tail + 1 } else { 0 };
     }
     for column in &mut data {
         column.truncate(column.len().saturating_sub(blank_tail));
+        if column.capacity() > column.len() + column.len() / 8 + 16 {
+            column.shrink_to_fit();
+        }
     }
     let rows = data.first().map_or(0, Vec::len);
     if rows == 0 {
@@ -162,7 +280,10 @@ pub fn parse_text(path: &Path, bytes: &[u8], options: &ReadOptions) -> Result<Re
     let rate_from_time = match time_column.and_then(|tc| data.get(tc)) {
         Some(times) => Some(rate_from_times(times).map_err(|(row, m)| {
             // The row's own line (rows follow the data lines one to one).
-            let line = data_lines.get(row).map_or(first_line_no, |(n, _)| *n);
+            let line = data_lines
+                .clone()
+                .nth(row)
+                .map_or(first_line_no, |(n, _)| n);
             fail(line, m)
         })?),
         None => None,
@@ -253,12 +374,30 @@ fn detect_delimiter<'a>(lines: impl Iterator<Item = &'a str>) -> Delimiter {
     }
 }
 
-fn split(line: &str, delimiter: Delimiter) -> Vec<&str> {
+/// The cells of a line, without collecting them.
+#[derive(Clone)]
+enum Cells<'a> {
+    Char(std::str::Split<'a, char>),
+    Whitespace(std::str::SplitWhitespace<'a>),
+}
+
+impl<'a> Iterator for Cells<'a> {
+    type Item = &'a str;
+
+    fn next(&mut self) -> Option<&'a str> {
+        match self {
+            Cells::Char(s) => s.next(),
+            Cells::Whitespace(s) => s.next(),
+        }
+    }
+}
+
+fn cells(line: &str, delimiter: Delimiter) -> Cells<'_> {
     match delimiter {
-        Delimiter::Tab => line.split('\t').collect(),
-        Delimiter::Comma => line.split(',').collect(),
-        Delimiter::Semicolon => line.split(';').collect(),
-        Delimiter::Whitespace => line.split_whitespace().collect(),
+        Delimiter::Tab => Cells::Char(line.split('\t')),
+        Delimiter::Comma => Cells::Char(line.split(',')),
+        Delimiter::Semicolon => Cells::Char(line.split(';')),
+        Delimiter::Whitespace => Cells::Whitespace(line.split_whitespace()),
     }
 }
 
@@ -267,9 +406,54 @@ fn is_empty_marker(cell: &str) -> bool {
     c.is_empty()
 }
 
+/// Powers of ten that an `f64` holds exactly.
+const EXACT_POW10: [f64; 23] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
+    1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+];
+
+/// The common case, `[+-]digits[.digits]` with at most 2^53 as the digits
+/// read as an integer and at most 22 decimals: the integer and the power of
+/// ten are exact, so one division rounds correctly and gives what
+/// `str::parse` gives (Clinger's fast path). `None` for anything else.
+fn fast_decimal(s: &[u8], decimal_comma: bool) -> Option<f64> {
+    let (negative, digits) = match s.split_first() {
+        Some((b'-', rest)) => (true, rest),
+        Some((b'+', rest)) => (false, rest),
+        _ => (false, s),
+    };
+    let mut mantissa: u64 = 0;
+    let mut count = 0usize;
+    let mut decimals = 0usize;
+    let mut point = false;
+    for &b in digits {
+        match b {
+            b'0'..=b'9' => {
+                if count >= 19 {
+                    return None;
+                }
+                mantissa = mantissa * 10 + u64::from(b - b'0');
+                count += 1;
+                decimals += usize::from(point);
+            }
+            b'.' if !point => point = true,
+            b',' if decimal_comma && !point => point = true,
+            _ => return None,
+        }
+    }
+    if count == 0 || mantissa > 1 << 53 {
+        return None;
+    }
+    let value = mantissa as f64 / EXACT_POW10.get(decimals).copied()?;
+    Some(if negative { -value } else { value })
+}
+
 /// A cell's value: NaN for a missing marker, `Err` for anything unreadable.
 fn parse_cell(cell: &str, decimal_comma: bool) -> Result<f64, ()> {
     let c = cell.trim().trim_matches('"');
+    if let Some(v) = fast_decimal(c.as_bytes(), decimal_comma) {
+        return Ok(v);
+    }
     if c.is_empty() || c == "-" || c.eq_ignore_ascii_case("nan") || c.eq_ignore_ascii_case("na") {
         return Ok(f64::NAN);
     }
@@ -315,19 +499,24 @@ fn rate_from_times(times: &[f64]) -> Result<f64, (usize, String)> {
     if let Some(row) = times.iter().position(|t| t.is_nan()) {
         return Err((row, "the time column has a missing value".into()));
     }
-    let raw: Vec<f64> = times.windows(2).map(|w| w[1] - w[0]).collect();
-    if raw.is_empty() {
+    let step = |w: &[f64]| w.get(1).copied().unwrap_or(0.0) - w.first().copied().unwrap_or(0.0);
+    let mut steps: Vec<f64> = times.windows(2).map(step).collect();
+    if steps.is_empty() {
         return Err((0, "the time column needs at least two rows".into()));
     }
-    let mut steps = raw.clone();
-    steps.sort_by(f64::total_cmp);
-    let median = steps.get(steps.len() / 2).copied().unwrap_or(0.0);
+    let middle = steps.len() / 2;
+    let median = *steps.select_nth_unstable_by(middle, f64::total_cmp).1;
+    drop(steps);
     if median <= 0.0 {
-        let row = raw.iter().position(|&s| s <= 0.0).map_or(1, |i| i + 1);
+        let row = times
+            .windows(2)
+            .position(|w| step(w) <= 0.0)
+            .map_or(1, |i| i + 1);
         return Err((row, "the time column does not increase".into()));
     }
-    if let Some((i, s)) = raw
-        .iter()
+    if let Some((i, s)) = times
+        .windows(2)
+        .map(step)
         .enumerate()
         .find(|(_, s)| ((*s - median) / median).abs() > 0.01)
     {
