@@ -377,7 +377,7 @@ fn detect_delimiter<'a>(lines: impl Iterator<Item = &'a str>) -> Delimiter {
 /// The cells of a line, without collecting them.
 #[derive(Clone)]
 enum Cells<'a> {
-    Char(std::str::Split<'a, char>),
+    Byte(ByteSplit<'a>),
     Whitespace(std::str::SplitWhitespace<'a>),
 }
 
@@ -386,17 +386,50 @@ impl<'a> Iterator for Cells<'a> {
 
     fn next(&mut self) -> Option<&'a str> {
         match self {
-            Cells::Char(s) => s.next(),
+            Cells::Byte(s) => s.next(),
             Cells::Whitespace(s) => s.next(),
         }
     }
 }
 
+/// `str::split` at one ASCII byte, by a plain scan: cells are a few bytes
+/// long, where a search set up for long texts costs more than it saves.
+#[derive(Clone)]
+struct ByteSplit<'a> {
+    rest: Option<&'a str>,
+    delimiter: u8,
+}
+
+impl<'a> Iterator for ByteSplit<'a> {
+    type Item = &'a str;
+
+    fn next(&mut self) -> Option<&'a str> {
+        let rest = self.rest?;
+        match rest.bytes().position(|b| b == self.delimiter) {
+            Some(i) => {
+                // An ASCII delimiter: both cuts fall on character boundaries.
+                self.rest = rest.get(i + 1..);
+                rest.get(..i)
+            }
+            None => {
+                self.rest = None;
+                Some(rest)
+            }
+        }
+    }
+}
+
 fn cells(line: &str, delimiter: Delimiter) -> Cells<'_> {
+    let byte = |delimiter| {
+        Cells::Byte(ByteSplit {
+            rest: Some(line),
+            delimiter,
+        })
+    };
     match delimiter {
-        Delimiter::Tab => Cells::Char(line.split('\t')),
-        Delimiter::Comma => Cells::Char(line.split(',')),
-        Delimiter::Semicolon => Cells::Char(line.split(';')),
+        Delimiter::Tab => byte(b'\t'),
+        Delimiter::Comma => byte(b','),
+        Delimiter::Semicolon => byte(b';'),
         Delimiter::Whitespace => Cells::Whitespace(line.split_whitespace()),
     }
 }
@@ -450,6 +483,10 @@ fn fast_decimal(s: &[u8], decimal_comma: bool) -> Option<f64> {
 
 /// A cell's value: NaN for a missing marker, `Err` for anything unreadable.
 fn parse_cell(cell: &str, decimal_comma: bool) -> Result<f64, ()> {
+    // Most cells are bare numbers: no trimming for them.
+    if let Some(v) = fast_decimal(cell.as_bytes(), decimal_comma) {
+        return Ok(v);
+    }
     let c = cell.trim().trim_matches('"');
     if let Some(v) = fast_decimal(c.as_bytes(), decimal_comma) {
         return Ok(v);
