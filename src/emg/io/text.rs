@@ -206,9 +206,10 @@ pub fn parse_text(path: &Path, bytes: &[u8], options: &ReadOptions) -> Result<Re
         .collect();
     let mean_len = sampled.iter().sum::<usize>() / sampled.len().max(1);
     let expected_rows = data_lines.rest.len() / mean_len.max(1) + sampled.len() + 1;
-    let mut data: Vec<Vec<f64>> = (0..columns)
-        .map(|_| Vec::with_capacity(expected_rows))
-        .collect();
+    // At most about one cell a byte in all (a header wider than its rows
+    // must not reserve columns times the file).
+    let reserve = expected_rows.min(data_lines.rest.len() / columns + 64);
+    let mut data: Vec<Vec<f64>> = (0..columns).map(|_| Vec::with_capacity(reserve)).collect();
     let too_many = |line_no: usize, line: &str| {
         fail(
             line_no,
