@@ -540,7 +540,8 @@ fn number_text(rng: &mut Rng, old: &[u8]) -> Vec<u8> {
             // Scale by a power of ten.
             let mut v = old.to_vec();
             let tails: [&[u8]; 4] = [b"e300", b"e-300", b"000000000", b"e20"];
-            v.extend_from_slice(*rng.pick(&tails));
+            let tail: &[u8] = tails[rng.below(tails.len())];
+            v.extend_from_slice(tail);
             v
         }
         _ => rng.pick(NUMBERS).as_bytes().to_vec(),
@@ -954,7 +955,7 @@ fn put_f32(b: &mut [u8], at: usize, v: f32) {
     }
 }
 
-fn mutate_c3d(b: &mut Vec<u8>, rng: &mut Rng) -> bool {
+fn mutate_c3d(b: &mut [u8], rng: &mut Rng) -> bool {
     const WORDS: &[i16] = &[
         0,
         1,
@@ -1783,7 +1784,7 @@ fn fuzz(target: Target) {
         .flatten()
         .filter_map(Result::ok)
         .map(|e| e.path())
-        .filter(|p| p.is_file() && !p.extension().is_some_and(|e| e == "txt"))
+        .filter(|p| p.is_file() && p.extension().is_none_or(|e| e != "txt"))
         .collect();
     saved.sort();
     for path in &saved {
@@ -2046,4 +2047,28 @@ fn mutators_do_what_they_say() {
         let m = c3d_map(&full).expect("c3d map");
         assert!(m.data.len() > 20, "{} parameters", m.data.len());
     }
+}
+
+/// The harness itself: a panic in a target is caught with its message and
+/// location, and an ordinary run returns its outcome.
+#[test]
+fn guarded_runs_catch_panics_with_their_location() {
+    install_hook();
+    let scratch = Scratch::new(
+        std::env::temp_dir().join(format!("fuzz-selftest-{}/in-flight", std::process::id())),
+    );
+    let input = Arc::new(b"abc".to_vec());
+    let (r, _) = guarded("selftest", &input, &scratch, |b| {
+        let i = b.len() + 1;
+        b[i].to_string()
+    });
+    let p = r.expect_err("the out-of-bounds index must panic");
+    assert!(
+        p.message.contains("out of range") || p.message.contains("out of bounds"),
+        "{p:?}"
+    );
+    assert!(p.location.starts_with("tests/fuzz_parsers.rs:"), "{p:?}");
+    let (r, _) = guarded("selftest", &input, &scratch, |b| format!("ok {}", b.len()));
+    assert_eq!(r.expect("no panic"), "ok 3");
+    let _ = std::fs::remove_dir_all(scratch.path.parent().expect("folder"));
 }
