@@ -616,21 +616,24 @@ fn negative_numbers_are_flag_values() {
     );
 }
 
-/// A run whose recruitment cannot be solved any more (the default set-up
-/// held past exhaustion: at about 614.6 s every elbow flexor is below 0.03 %
-/// of its strength) stops with the steps before it kept: `--out` holds them,
-/// the summary says "cut short", the error names the time and the failed
-/// step's reason once (not repeated), and the exit status is 1. The steps
-/// where the interior-point solver stopped short and a fallback recovered
-/// are counted in the summary.
+/// A run whose recruitment truly cannot be solved any more (90 % with the
+/// activity bound on: the tired flexors cannot supply the moment) stops
+/// with the steps before it kept: `--out` holds them, the summary says "cut
+/// short", the error names the time and the failed step's reason once (not
+/// repeated), and the exit status is 1.
 #[test]
 fn a_run_that_cannot_go_on_keeps_and_writes_its_history() {
     let dir = folder("cut-short");
     let out = dir.join("run.csv");
+    // With activity bounded by 1 the tiring flexors can no longer hold 90 %
+    // after about 34 s: that step has no solution at all.
     let o = myofatigue(&[
         "simulate",
+        "--upper-bound",
+        "--load",
+        "90",
         "--duration",
-        "700",
+        "200",
         "--out",
         out.to_str().unwrap(),
     ]);
@@ -641,15 +644,11 @@ fn a_run_that_cannot_go_on_keeps_and_writes_its_history() {
     assert_eq!(e.matches("cannot be balanced").count(), 1, "{e}");
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(
-        stdout.contains("(cut short: the protocol runs 700.00 s)"),
-        "{stdout}"
-    );
-    assert!(
-        stdout.contains("recruitment fallbacks, fatigued run"),
+        stdout.contains("(cut short: the protocol runs 200.00 s)"),
         "{stdout}"
     );
     let rows = std::fs::read_to_string(&out).unwrap().lines().count();
-    assert!(rows > 60_000, "{rows} rows");
+    assert!(rows > 3_000, "{rows} rows");
 }
 
 /// An output that cannot be written is said before the work starts:

@@ -648,3 +648,19 @@ fn control_bytes_in_c3d_names_and_labels_are_escaped() {
     let c3d = parse_c3d(&path, &b).unwrap();
     assert_eq!(c3d.analog[0].label, "F\\x071_Fx");
 }
+
+/// Resampling that would multiply the samples by more than 1000 (a time
+/// column with a step of 1e6 s makes a rate of 1e-6 Hz; the fuzzing
+/// campaign found the 250 Hz resampling of such a file taking 12 s and
+/// 2 GB) is an error naming the channel; an ordinary upsampling works.
+#[test]
+fn resampling_that_would_only_fill_memory_is_refused() {
+    let wild = Channel::new("EMG1", 1e-6, vec![1.0, 2.0]);
+    let e = resample_to_rate(&wild, 250.0).unwrap_err().to_string();
+    assert!(
+        e.contains("EMG1") && e.contains("more than 1000 times"),
+        "{e}"
+    );
+    let fine = Channel::new("EMG1", 1000.0, vec![0.0; 2000]);
+    assert_eq!(resample_to_rate(&fine, 2000.0).unwrap().samples.len(), 3999);
+}

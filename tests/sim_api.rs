@@ -168,3 +168,53 @@ fn protocol_names_missing_from_the_model_are_refused() {
     c.dt_s = 0.0;
     assert!(Simulation::with_model(c, &fixture()).is_err());
 }
+
+/// A history with a memory budget keeps, once its records reach it, every
+/// second step, then every fourth, ...: the kept records stay within the
+/// budget, evenly spaced at the doubled interval, the first step and the
+/// latest step are always there, every step is still counted, and the
+/// values of a kept step equal those of an unbounded run at that step.
+#[test]
+fn a_history_budget_thins_the_records_evenly_and_keeps_the_latest() {
+    let full = {
+        let mut sim = Simulation::with_model(config(40.0, 30.0), &fixture()).unwrap();
+        sim.run_to_end().unwrap();
+        sim.history().clone()
+    };
+    let per_record = full.records[0].bytes();
+    let mut sim = Simulation::with_model(config(40.0, 30.0), &fixture()).unwrap();
+    sim.set_history_budget_bytes(40 * per_record);
+    let dt = sim.dt_s();
+    let mut largest = 0;
+    while !sim.is_finished() {
+        let t = sim.step().unwrap().t_s;
+        let h = sim.history();
+        largest = largest.max(h.records.len());
+        // The latest step is always the last record.
+        assert_eq!(h.records.last().unwrap().t_s, t);
+    }
+    let h = sim.history();
+    assert!(largest <= 40, "{largest} records kept");
+    assert_eq!(h.steps_recorded() as usize, full.records.len());
+    let every = h.record_every as usize;
+    assert!(every >= 8, "every {every}");
+    assert!(h.records.len() >= 20, "{} records", h.records.len());
+    for (k, r) in h.records.iter().enumerate() {
+        let step = if k + 1 == h.records.len() {
+            full.records.len() - 1
+        } else {
+            k * every
+        };
+        assert!(
+            (r.t_s - step as f64 * dt).abs() < 1e-9,
+            "record {k} at {} s",
+            r.t_s
+        );
+        assert_eq!(r, &full.records[step], "record {k}");
+    }
+    // Reset starts over with every step kept.
+    sim.reset();
+    sim.step().unwrap();
+    assert_eq!(sim.history().record_every, 1);
+    assert_eq!(sim.history().steps_recorded(), 1);
+}

@@ -328,3 +328,95 @@ fn the_control_run_counts_its_state_of_fatigue_with_the_configured_c() {
         assert!(scaled.contains(&flexor), "{flexor} not scaled: {scaled:?}");
     }
 }
+
+/// Where every run of `sim` stands after `run_to_end`: it reached
+/// `duration_s`, no strength fell below the floor, and the recruitment
+/// found the criterion's optimum at every step (no least-squares balance).
+fn assert_completes(sim: &Simulation, duration_s: f64, what: &str) {
+    let h = sim.history();
+    let last = h.records.last().expect("records");
+    assert!(
+        sim.is_finished() && last.t_s >= duration_s - 1.5 * sim.config().dt_s,
+        "{what}: stopped at {} s of {duration_s} s",
+        last.t_s
+    );
+    let floor = myofatigue::fatigue::MIN_STRENGTH_FRACTION;
+    for (i, f_max) in h.f_max_n.iter().enumerate() {
+        let f = last.fatigued.f_cem_n[i];
+        assert!(
+            f >= floor * f_max * (1.0 - 1e-12),
+            "{what}: {} at {f} N of {f_max} N",
+            h.muscle_names[i]
+        );
+    }
+    for kind in [RunKind::Fatigued, RunKind::Control] {
+        let counts = h.fallback_counts(kind);
+        assert!(
+            counts
+                .iter()
+                .all(|(path, _)| *path != myofatigue::recruitment::Fallback::LeastSquares),
+            "{what}: {counts:?}"
+        );
+    }
+}
+
+/// The default set-up (50 % at 90 deg, the study's fatigue model) and a 20 %
+/// load run to 1800 s, far past exhaustion (at 50 % the mean endurance time is
+/// about 79 s): the elbow flexors fall to the strength floor around 610 s,
+/// the other muscles take the load (activities in the hundreds reported as
+/// overload), and the recruitment stays optimal. Both used to stop, at
+/// 614.6 s and 1425.8 s, with the interior-point solver's
+/// InsufficientProgress.
+#[test]
+fn the_default_set_up_and_a_light_load_run_to_1800_s() {
+    for load in [50.0, 20.0] {
+        let sim = run(SimConfig::elbow_isometric(load, 1800.0));
+        assert_completes(&sim, 1800.0, &format!("{load} %"));
+        if load == 50.0 {
+            // The flexors really are exhausted: the biceps holds the floor.
+            let h = sim.history();
+            let i = h.muscle_names.iter().position(|n| n == "BIClong").unwrap();
+            let last = h.records.last().unwrap();
+            let floor = myofatigue::fatigue::MIN_STRENGTH_FRACTION * h.f_max_n[i];
+            assert!(
+                (last.fatigued.f_cem_n[i] - floor).abs() <= 1e-9 * floor,
+                "{} vs floor {floor}",
+                last.fatigued.f_cem_n[i]
+            );
+        }
+    }
+}
+
+/// Twice the mean endurance time (E13, elbow c = 0.95) of a relative load,
+/// seconds.
+fn past_exhaustion_s(load_percent: f64) -> f64 {
+    2.0 * myofatigue::fatigue::max_endurance_time_s(
+        myofatigue::fatigue::JointClass::Elbow,
+        load_percent / 100.0,
+        0.95,
+    )
+}
+
+/// Loads 10-90 % under every criterion (p = 2, 3, 5 and min/max) on the arm,
+/// each run to twice its mean endurance time (24 min at 10 %, 42 s at 90 %)
+/// in 5000 steps (1 s steps at 10 %): every run completes with the criterion's optimum at every
+/// step.
+#[test]
+fn a_sweep_of_loads_and_criteria_runs_past_exhaustion_on_the_arm() {
+    use myofatigue::recruitment::Criterion;
+    for load in [10.0, 30.0, 50.0, 70.0, 90.0] {
+        for criterion in [
+            Criterion::Polynomial { p: 2.0 },
+            Criterion::Polynomial { p: 3.0 },
+            Criterion::Polynomial { p: 5.0 },
+            Criterion::MinMax,
+        ] {
+            let duration = past_exhaustion_s(load);
+            let mut config = SimConfig::elbow_isometric(load, duration);
+            config.criterion = criterion;
+            config.dt_s = (duration / 5000.0).min(1.0);
+            let sim = run(config);
+            assert_completes(&sim, duration, &format!("{load} % {criterion:?}"));
+        }
+    }
+}

@@ -45,6 +45,7 @@ fn history() -> History {
         coordinate_names: vec!["trunk_flexion".into()],
         moment_coordinate: None,
         records: (0..=10).map(|k| record(k as f64)).collect(),
+        ..History::default()
     }
 }
 

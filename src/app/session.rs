@@ -209,7 +209,7 @@ fn check_history(h: &History, sim: &Simulation) -> Result<(), String> {
     if h.f_max_n.len() != fresh.f_max_n.len() {
         return Err("f_max_n has the wrong length".into());
     }
-    if h.records.len() > sim.total_steps() {
+    if h.records.len() as u64 > (sim.total_steps() as u64).div_ceil(h.record_every.max(1)) + 1 {
         return Err(format!(
             "{} records, more than the protocol's {} steps",
             h.records.len(),
@@ -222,8 +222,16 @@ fn check_history(h: &History, sim: &Simulation) -> Result<(), String> {
         h.coordinate_names.len(),
     );
     let mut previous_t = f64::NEG_INFINITY;
+    // Kept records lie every `record_every` steps; the last is the latest
+    // step, which may lie between them.
+    let every = h.record_every.max(1) as f64;
+    let last = h.records.len().saturating_sub(1);
     for (k, r) in h.records.iter().enumerate() {
-        let expected_t = k as f64 * sim.dt_s();
+        let expected_t = if k == last && k > 0 {
+            (r.t_s / sim.dt_s()).round() * sim.dt_s()
+        } else {
+            k as f64 * every * sim.dt_s()
+        };
         if !(r.t_s > previous_t && (r.t_s - expected_t).abs() <= 1e-6 * (1.0 + expected_t)) {
             return Err(format!(
                 "record {k}: time {} s, expected {expected_t} s (step {} s)",

@@ -21,6 +21,13 @@ pub struct Args {
     /// Print a JSON summary instead of a table.
     #[arg(long)]
     pub json: bool,
+    /// Memory the history may take (MiB, 0: unbounded). A run whose records
+    /// reach it keeps every second step from then on (then every fourth,
+    /// ...), evenly spaced and with its last step, so that the history and
+    /// --out hold between half and all of it; the summary still counts
+    /// every step.
+    #[arg(long, default_value_t = 224)]
+    pub history_mb: usize,
 }
 
 pub fn run(args: Args) -> Result<()> {
@@ -30,6 +37,7 @@ pub fn run(args: Args) -> Result<()> {
     }
     let config = args.setup.to_config()?;
     let mut sim = Simulation::new(config).context("setting up the simulation")?;
+    sim.set_history_budget_bytes(args.history_mb.saturating_mul(1 << 20));
     let total = sim.total_steps();
     let bar = (total > 2000 && std::io::stderr().is_terminal()).then(|| {
         let bar = ProgressBar::new(total as u64);

@@ -52,6 +52,29 @@ pub use ma2009::Ma2009Params;
 pub use none::NoFatigue;
 pub use params::{parse_param_list, SofReference};
 pub use recovery::recover_toward_max_n;
+
+/// The least strength a muscle keeps, as a fraction of its F_max: a floor
+/// against the collapse of E11 past exhaustion, not a physiological
+/// parameter. With activity unbounded, a muscle that must keep holding load
+/// after every alternative has tired loses strength as F_cem^2 / (F_cem +
+/// a f dt), which once F_cem < a f dt falls to zero, and underflows, within
+/// a few steps; a zero strength cannot be recruited, and the next step has
+/// no solution. At this floor (1 % of F_max) the muscle is exhausted for
+/// every purpose (its activity, tens to hundreds, is reported as overload)
+/// and the run goes on; at 0.1 % the strengths of exhausted and fresh
+/// muscles differed by up to 1e5 and the recruitment of the trunk past
+/// exhaustion failed at some steps. The study's trials end at exhaustion
+/// with 10-15 % of strength lost, far above it; only runs held well past
+/// exhaustion reach it.
+pub const MIN_STRENGTH_FRACTION: f64 = 1e-2;
+
+/// Holds `state`'s strength at or above [`MIN_STRENGTH_FRACTION`] of F_max.
+pub fn keep_minimum_strength(m: &MuscleFatigueInput, state: &mut MuscleFatigueState) {
+    let floor = MIN_STRENGTH_FRACTION * m.f_max_n;
+    if state.f_cem_n.is_nan() || state.f_cem_n < floor {
+        state.f_cem_n = floor;
+    }
+}
 pub use study::StudyParams;
 pub use three_compartment::{RestRecoveryVariant, ThreeCompartmentParams};
 

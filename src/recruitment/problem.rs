@@ -139,6 +139,10 @@ pub enum Fallback {
     /// The solver's last iterate gave the active set, and the dual Newton
     /// refinement solved it to a KKT-checked optimum (polynomial criteria).
     StalledIterate,
+    /// Damped Newton ascent on the criterion's dual from the stalled
+    /// iterate, which converges from any start (polynomial criteria; see
+    /// `Refiner::dual_ascent`).
+    DualAscent,
     /// The quadratic criterion's solution (p = 2, a QP) gave the active set
     /// for the refinement of the criterion's own optimum, KKT-checked.
     FromQuadratic,
@@ -157,9 +161,10 @@ impl Fallback {
     }
 
     /// Every path, in the order they are tried.
-    pub const ALL: [Fallback; 5] = [
+    pub const ALL: [Fallback; 6] = [
         Fallback::None,
         Fallback::StalledIterate,
+        Fallback::DualAscent,
         Fallback::FromQuadratic,
         Fallback::OtherSettings,
         Fallback::LeastSquares,
@@ -170,6 +175,7 @@ impl Fallback {
         match self {
             Fallback::None => "none",
             Fallback::StalledIterate => "stalled iterate refined",
+            Fallback::DualAscent => "dual ascent",
             Fallback::FromQuadratic => "from the quadratic solution",
             Fallback::OtherSettings => "other solver settings",
             Fallback::LeastSquares => "least-squares balance (not optimal)",

@@ -444,7 +444,22 @@ impl Recruiter {
                 return Ok(true);
             }
         }
-        // 2. The quadratic programme's active set, refined for p.
+        // 2. Newton ascent on the dual from the stalled iterate: global, so
+        //    it does not need the active set the iterate failed to give.
+        if let (true, Some(p)) = (refines, p) {
+            let reduction = &self.reduction;
+            self.u.clear();
+            self.u.extend(self.u_interior.iter().map(|v| v.max(0.0)));
+            if self
+                .refiner
+                .dual_ascent(&reduction.columns, &reduction.load, &mut self.u, bound, p)
+            {
+                if self.polish_and_accept(problem, solution, bound, true, Fallback::DualAscent) {
+                    return Ok(true);
+                }
+            }
+        }
+        // 3. The quadratic programme's active set, refined for p.
         if refines && self.kind != Kind::Quadratic {
             let stage =
                 self.run_stage(Slot::FallbackQuadratic, Kind::Quadratic, bound, solution)?;
@@ -459,7 +474,7 @@ impl Recruiter {
                 }
             }
         }
-        // 3. A fresh solver with other settings.
+        // 4. A fresh solver with other settings.
         let mut formulation = Formulation::build_with(
             &self.reduction,
             self.kind,
@@ -480,7 +495,7 @@ impl Recruiter {
                 return Ok(true);
             }
         }
-        // 4. The least-squares balance: feasible, not optimal.
+        // 5. The least-squares balance: feasible, not optimal.
         if let Ok((u, slack)) = phase1::least_squares_balance(&self.reduction, &self.options) {
             if slack
                 .iter()
@@ -488,21 +503,35 @@ impl Recruiter {
             {
                 self.u.clear();
                 self.u.extend(u.iter().map(|v| v.max(0.0)));
-                self.polisher.polish(
-                    &self.reduction.columns,
-                    &self.reduction.load,
-                    &mut self.u,
-                    &[],
-                    bound,
-                    false,
-                );
-                solution.refined = false;
-                if self.accept(problem, solution, Fallback::LeastSquares) {
+                if self.polish_and_accept(problem, solution, bound, false, Fallback::LeastSquares) {
                     return Ok(true);
                 }
             }
         }
         Ok(false)
+    }
+
+    /// Projects `self.u` onto the equilibrium (the feasibility polish, no
+    /// muscle zeroed), then `accept`s it as `path`; `refined` says whether
+    /// `self.u` is a KKT-checked optimum.
+    fn polish_and_accept(
+        &mut self,
+        problem: &RecruitmentProblem,
+        solution: &mut RecruitmentSolution,
+        bound: Option<f64>,
+        refined: bool,
+        path: Fallback,
+    ) -> bool {
+        self.polisher.polish(
+            &self.reduction.columns,
+            &self.reduction.load,
+            &mut self.u,
+            &[],
+            bound,
+            false,
+        );
+        solution.refined = refined;
+        self.accept(problem, solution, path)
     }
 
     /// Writes `self.u` into `solution` and keeps it if it balances the load

@@ -28,6 +28,8 @@ use super::polish::solve_semidefinite;
 const NEWTON_STEPS: usize = 40;
 /// Active-set corrections after the interior-point guess.
 const ACTIVE_SET_ROUNDS: usize = 4;
+/// Damped Newton steps of the dual ascent.
+const DUAL_ASCENT_STEPS: usize = 2000;
 /// Relative slack allowed in the KKT sign checks.
 const KKT_TOLERANCE: f64 = 1e-9;
 
@@ -122,6 +124,181 @@ impl Refiner {
             return false;
         }
         self.iterate(matrix, load, u, upper.unwrap_or(f64::INFINITY), p, false)
+    }
+
+    /// Solves the problem without an active set to start from, by damped
+    /// Newton ascent on the concave dual
+    ///
+    /// ```text
+    /// D(y) = b'y - sum_k psi(M_k' y),   psi(g) = max over 0 <= u <= u_max of (g u - u^p)
+    /// ```
+    ///
+    /// whose gradient is the equilibrium residual `b - sum_k M_k u_k(y)` with
+    /// `u_k = clamp((g_k/p)^(1/(p-1)), 0, u_max)`: every iterate satisfies
+    /// the sign conditions of the KKT system by construction, and a line
+    /// search on `D` makes the method converge from any start, where the
+    /// active-set Newton iteration of `refine` can cycle or diverge (steps
+    /// whose strengths span many orders of magnitude, exhausted muscles
+    /// beside fresh ones). Starts from the multipliers the activities in `u`
+    /// imply (all muscles taken as free); the active set it converges to is
+    /// then solved exactly by `refine`'s iteration when that settles.
+    /// Returns `true` and overwrites `u` on convergence to the rounding
+    /// level of the dual.
+    #[allow(clippy::needless_range_loop)] // u, g and sets side by side
+    pub fn dual_ascent(
+        &mut self,
+        matrix: &Columns,
+        load: &[f64],
+        u: &mut [f64],
+        upper: Option<f64>,
+        p: f64,
+    ) -> bool {
+        let n_u = u.len();
+        let m_e = load.len();
+        self.warm = false;
+        if n_u == 0 || m_e == 0 || matrix.n_cols() != n_u || matrix.n_rows() != m_e {
+            return false;
+        }
+        let u_max = upper.unwrap_or(f64::INFINITY);
+        self.sets.clear();
+        self.sets.resize(n_u, Set::Free);
+        if u.iter().all(|v| *v <= 0.0) {
+            u.fill(1.0);
+        }
+        self.initial_multipliers(matrix, u, m_e, p);
+        self.target.clear();
+        self.target.extend_from_slice(load);
+        let (mut value, mut norm) = self.dual_value(matrix, load, u, u_max, p);
+        let mut converged = false;
+        for _ in 0..DUAL_ASCENT_STEPS {
+            let tolerance = self.ascent_tolerance(matrix, load, u, u_max, p);
+            if norm <= tolerance {
+                converged = true;
+                break;
+            }
+            // Newton direction H^+ r, H = sum over the interior muscles of
+            // M_k M_k' du/dg; steepest ascent where H has no curvature.
+            self.jacobian.clear();
+            self.jacobian.resize(m_e * m_e, 0.0);
+            for k in 0..n_u {
+                let g = self.g[k];
+                if g > 0.0 && u[k] < u_max {
+                    matrix.add_outer_lower(k, u[k] / ((p - 1.0) * g), &mut self.jacobian);
+                }
+            }
+            mirror_lower(&mut self.jacobian, m_e);
+            self.step.clear();
+            self.step.extend_from_slice(&self.equation);
+            solve_semidefinite(&mut self.jacobian, &mut self.step, m_e);
+            let mut slope: f64 = self
+                .step
+                .iter()
+                .zip(&self.equation)
+                .map(|(d, r)| d * r)
+                .sum();
+            if slope.is_nan() || slope <= 0.0 {
+                self.step.clone_from(&self.equation);
+                slope = norm * norm;
+            }
+            self.trial_y.clone_from(&self.y);
+            let mut alpha = 1.0;
+            let mut improved = false;
+            for _ in 0..60 {
+                for ((y, y0), d) in self.y.iter_mut().zip(&self.trial_y).zip(&self.step) {
+                    *y = y0 + alpha * d;
+                }
+                let (trial_value, trial_norm) = self.dual_value(matrix, load, u, u_max, p);
+                if trial_value >= value + 1e-4 * alpha * slope || trial_norm < 0.5 * norm {
+                    value = trial_value;
+                    norm = trial_norm;
+                    improved = true;
+                    break;
+                }
+                alpha *= 0.5;
+            }
+            if !improved {
+                self.y.clone_from(&self.trial_y);
+                let (_, stalled) = self.dual_value(matrix, load, u, u_max, p);
+                converged = stalled <= self.ascent_tolerance(matrix, load, u, u_max, p);
+                break;
+            }
+        }
+        if !converged {
+            return false;
+        }
+        for k in 0..n_u {
+            self.sets[k] = if u[k] <= 0.0 {
+                Set::Slack
+            } else if u[k] >= u_max {
+                Set::Saturated
+            } else {
+                Set::Free
+            };
+        }
+        // The exact solution on the active set found, when it settles.
+        let ascended = u.to_vec();
+        if !self.iterate(matrix, load, u, u_max, p, false) {
+            u.copy_from_slice(&ascended);
+        }
+        self.warm = true;
+        true
+    }
+
+    /// The dual value `D(y)` at `self.y` (see `dual_ascent`), with
+    /// `self.g`, `u` and the residual `self.equation = b - M u` set; returns
+    /// it and the residual norm.
+    #[allow(clippy::needless_range_loop)] // u and g side by side
+    fn dual_value(
+        &mut self,
+        matrix: &Columns,
+        load: &[f64],
+        u: &mut [f64],
+        u_max: f64,
+        p: f64,
+    ) -> (f64, f64) {
+        let n_u = u.len();
+        self.g.clear();
+        self.g.extend((0..n_u).map(|k| matrix.dot(k, &self.y)));
+        self.equation.clear();
+        self.equation.extend_from_slice(load);
+        let mut value: f64 = load.iter().zip(&self.y).map(|(b, y)| b * y).sum();
+        for k in 0..n_u {
+            let g = self.g[k];
+            let activity = free_activity(g, p).min(u_max);
+            u[k] = activity;
+            if activity > 0.0 {
+                value -= g * activity - activity.powf(p);
+                matrix.add_scaled(k, -activity, &mut self.equation);
+            }
+        }
+        let norm = self.equation.iter().map(|e| e * e).sum::<f64>().sqrt();
+        (value, norm)
+    }
+
+    /// `rounding_tolerance` for the sets `u` implies.
+    #[allow(clippy::needless_range_loop)] // u and sets side by side
+    fn ascent_tolerance(
+        &mut self,
+        matrix: &Columns,
+        load: &[f64],
+        u: &[f64],
+        u_max: f64,
+        p: f64,
+    ) -> f64 {
+        let n_u = u.len();
+        self.target.clear();
+        self.target.extend_from_slice(load);
+        for k in 0..n_u {
+            self.sets[k] = if u[k] <= 0.0 {
+                Set::Slack
+            } else if u[k] >= u_max {
+                matrix.add_scaled(k, -u_max, &mut self.target);
+                Set::Saturated
+            } else {
+                Set::Free
+            };
+        }
+        self.rounding_tolerance(matrix, n_u, p)
     }
 
     /// Forgets the state `warm_start` would start from.
@@ -340,7 +517,35 @@ impl Refiner {
             }
         }
         let sum_squares: f64 = self.column.iter().map(|m| m * m).sum();
-        (1e-11 * sum_squares.sqrt()).max(1e-13)
+        let terms = (1e-11 * sum_squares.sqrt()).max(1e-13);
+        // The rounding the multipliers carry into the free activities: g_k
+        // = M_k' y is a sum whose terms can be many orders of magnitude
+        // larger than the result (an exhausted muscle beside fresh ones
+        // needs large multipliers that cancel on the fresh columns), so it is
+        // known only to about m_e ulps of sum |M_ak y_a| (the standard bound
+        // of a dot product), and each free activity to that times du/dg.
+        self.column.clear();
+        self.column.resize(self.target.len(), 0.0);
+        let ulps = self.target.len() as f64 * f64::EPSILON;
+        for k in (0..n_u).filter(|&k| self.sets[k] == Set::Free) {
+            let g = self.g[k];
+            if g == 0.0 {
+                continue;
+            }
+            let (rows, values) = matrix.column(k);
+            let magnitude: f64 = rows
+                .iter()
+                .zip(values)
+                .map(|(&a, v)| (v * self.y[a]).abs())
+                .sum();
+            let slope = (extended_activity(g, p) / ((p - 1.0) * g)).abs();
+            let error = ulps * magnitude * slope;
+            for (&a, v) in rows.iter().zip(values) {
+                self.column[a] += (v * error).abs();
+            }
+        }
+        let carried = self.column.iter().map(|m| m * m).sum::<f64>().sqrt();
+        terms.max(carried)
     }
 
     /// Sets `g = M' y` and `equation = M_F u_F(y) - target`; returns its norm.
@@ -424,5 +629,31 @@ mod tests {
         ));
         assert!((u[1] - 0.74).abs() < 1e-15);
         assert!((u[0] - (1.0 - 0.8 * 0.74) / 0.6).abs() < 1e-14, "{}", u[0]);
+    }
+
+    /// The dual ascent finds the closed-form p = 3 optimum from no guess at
+    /// all (every activity 0), to 1e-12; with one column 1e-5 times the
+    /// other (an exhausted muscle beside a fresh one) and an antagonist it
+    /// still reaches the optimum, the antagonist exactly slack.
+    #[test]
+    fn dual_ascent_converges_from_nothing_and_across_scales() {
+        let matrix = Columns::from_dense(&[0.6, 0.8], 1, 2);
+        let root = 0.6 * 0.6f64.sqrt() + 0.8 * 0.8f64.sqrt();
+        let c = 1.0 / (root * root);
+        let mut u = vec![0.0, 0.0];
+        let mut refiner = Refiner::default();
+        assert!(refiner.dual_ascent(&matrix, &[1.0], &mut u, None, 3.0));
+        assert!((u[0] - (0.6 * c).sqrt()).abs() < 1e-12, "{}", u[0]);
+        assert!((u[1] - (0.8 * c).sqrt()).abs() < 1e-12, "{}", u[1]);
+        // Columns 1e-5, 1 and -0.5 (the antagonist): u_k = sqrt(m_k y / 3)
+        // for the two agonists, sum m_k u_k = 1 gives sqrt(y / 3) = 1 /
+        // (1e-5^1.5 + 1).
+        let matrix = Columns::from_dense(&[1e-5, 1.0, -0.5], 1, 3);
+        let mut u = vec![0.0; 3];
+        assert!(refiner.dual_ascent(&matrix, &[1.0], &mut u, None, 3.0));
+        let s = 1.0 / (1e-5f64.powf(1.5) + 1.0);
+        assert!((u[0] - 1e-5f64.sqrt() * s).abs() < 1e-12, "{u:?}");
+        assert!((u[1] - s).abs() < 1e-12, "{u:?}");
+        assert_eq!(u[2], 0.0);
     }
 }

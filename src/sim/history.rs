@@ -1,5 +1,6 @@
-//! The recorded history of a simulation: one [`StepRecord`] per step, with
-//! queries by muscle, region and time range.
+//! The recorded history of a simulation: one [`StepRecord`] per step (or,
+//! once a long run's records reach their memory budget, per every second,
+//! fourth, ... step), with queries by muscle, region and time range.
 
 use crate::recruitment::Fallback;
 use serde::{Deserialize, Serialize};
@@ -64,7 +65,7 @@ pub enum Quantity {
 }
 
 /// The history of a simulation.
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
 pub struct History {
     pub muscle_names: Vec<String>,
     pub muscle_regions: Vec<String>,
@@ -76,7 +77,80 @@ pub struct History {
     /// (`region_moment_n_m`): who holds the joint.
     #[serde(default)]
     pub moment_coordinate: Option<String>,
+    /// The kept records, in time order. The last is always the latest step.
     pub records: Vec<StepRecord>,
+    /// Steps between kept records (1: every step). Doubles each time the
+    /// records reach the budget (see [`History::set_budget_bytes`]).
+    #[serde(default = "one")]
+    pub record_every: u64,
+    /// Steps recorded, kept or not (0 in histories saved before it was
+    /// counted: then the number of records).
+    #[serde(default)]
+    pub steps: u64,
+    /// Steps of each run that each recruitment fallback recovered, counted
+    /// at every step (kept or not), in the order of [`Fallback::ALL`].
+    #[serde(default)]
+    pub fallback_steps: [Vec<u64>; 2],
+    /// The memory budget of the records and where the thinning stands (not
+    /// saved; see [`History::set_budget_bytes`]).
+    #[serde(skip)]
+    pub budget: RecordBudget,
+}
+
+/// How many records a [`History`] keeps, and the state of its thinning.
+#[derive(Debug, Clone, Default)]
+pub struct RecordBudget {
+    /// The most records kept (0: not yet derived from `bytes`).
+    max_records: usize,
+    /// The budget `max_records` is derived from (bytes; 0: unbounded).
+    bytes: usize,
+    /// Whether the last record lies between the kept ones (to be replaced
+    /// by the next step's).
+    tail_between: bool,
+}
+
+fn one() -> u64 {
+    1
+}
+
+/// Two histories are equal when what they recorded is: the memory budget
+/// and the thinning state (not saved) do not count.
+impl PartialEq for History {
+    fn eq(&self, other: &Self) -> bool {
+        self.muscle_names == other.muscle_names
+            && self.muscle_regions == other.muscle_regions
+            && self.f_max_n == other.f_max_n
+            && self.regions == other.regions
+            && self.coordinate_names == other.coordinate_names
+            && self.moment_coordinate == other.moment_coordinate
+            && self.records == other.records
+            && self.record_every.max(1) == other.record_every.max(1)
+            && self.steps_recorded() == other.steps_recorded()
+            && self.fallback_steps == other.fallback_steps
+    }
+}
+
+/// The memory the records of a history may take by default (bytes): an
+/// 1800 s trunk trial (222 muscles, dt = 0.01 s, 14.5 kB a step) keeps
+/// every 16th step, the study's 120 s trunk trials every step.
+pub const DEFAULT_HISTORY_BUDGET_BYTES: usize = 224 << 20;
+
+impl StepRecord {
+    /// The memory this record takes, heap included (bytes).
+    pub fn bytes(&self) -> usize {
+        let run = |r: &RunRecord| {
+            8 * (r.force_n.capacity()
+                + r.activity.capacity()
+                + r.f_cem_n.capacity()
+                + r.state_of_fatigue_percent.capacity()
+                + r.region_force_n.capacity()
+                + r.region_moment_n_m.capacity())
+        };
+        std::mem::size_of::<StepRecord>()
+            + 8 * self.q_rad.capacity()
+            + run(&self.fatigued)
+            + run(&self.control)
+    }
 }
 
 impl History {
@@ -97,21 +171,96 @@ impl History {
     }
 
     /// How many steps of `run` each recruitment fallback recovered (paths
-    /// that never ran are left out; empty when none was needed).
+    /// that never ran are left out; empty when none was needed). Counted at
+    /// every step, also those whose records were not kept.
     pub fn fallback_counts(&self, run: RunKind) -> Vec<(Fallback, usize)> {
+        let tally = &self.fallback_steps[run_slot(run)];
         Fallback::ALL
             .into_iter()
-            .filter(|f| !f.is_none())
-            .map(|f| {
-                let n = self
+            .enumerate()
+            .filter(|(_, f)| !f.is_none())
+            .map(|(i, f)| {
+                let kept = self
                     .records
                     .iter()
                     .filter(|r| run_of(r, run).fallback == f)
                     .count();
-                (f, n)
+                let counted = tally.get(i).copied().unwrap_or(0) as usize;
+                (f, kept.max(counted))
             })
             .filter(|(_, n)| *n > 0)
             .collect()
+    }
+
+    /// Bounds the memory the records take to about `bytes` (0: unbounded):
+    /// when they reach it, every second kept record is dropped and from
+    /// then on only every second step is kept, so that a run of any length
+    /// keeps between half and all of the budget, evenly spaced in time,
+    /// with its first and latest steps. Short runs keep every step.
+    pub fn set_budget_bytes(&mut self, bytes: usize) {
+        self.budget.bytes = bytes;
+        self.budget.max_records = 0;
+    }
+
+    /// Steps recorded so far, kept or not.
+    pub fn steps_recorded(&self) -> u64 {
+        self.steps.max(self.records.len() as u64)
+    }
+
+    /// Appends the record of the next step (see `set_budget_bytes`).
+    pub fn push(&mut self, record: StepRecord) {
+        for (slot, run) in [&record.fatigued, &record.control].into_iter().enumerate() {
+            if !run.fallback.is_none() {
+                let tally = &mut self.fallback_steps[slot];
+                tally.resize(Fallback::ALL.len(), 0);
+                if let Some(i) = Fallback::ALL.iter().position(|f| *f == run.fallback) {
+                    tally[i] += 1;
+                }
+            }
+        }
+        if self.budget.max_records == 0 && self.budget.bytes > 0 {
+            self.budget.max_records = (self.budget.bytes / record.bytes().max(1)).max(4);
+        }
+        let index = self.steps_recorded();
+        self.steps = index + 1;
+        if self.budget.tail_between {
+            self.records.pop();
+        }
+        self.records.push(record);
+        let every = self.record_every.max(1);
+        self.budget.tail_between = !index.is_multiple_of(every);
+        if self.budget.max_records > 0 && self.records.len() > self.budget.max_records {
+            self.thin();
+        }
+    }
+
+    /// Drops every second kept record (the latest stays) and doubles
+    /// `record_every`.
+    fn thin(&mut self) {
+        let Some(latest) = self.records.pop() else {
+            return;
+        };
+        // The records before the latest lie on the grid, at steps 0, e,
+        // 2e, ...: the even positions are the new grid's.
+        let mut position = 0;
+        self.records.retain(|_| {
+            let keep = position % 2 == 0;
+            position += 1;
+            keep
+        });
+        self.record_every = self.record_every.max(1) * 2;
+        self.budget.tail_between = !(self.steps - 1).is_multiple_of(self.record_every);
+        self.records.push(latest);
+    }
+
+    /// Forgets every record (a reset); the budget stays.
+    pub fn clear_records(&mut self) {
+        self.records.clear();
+        self.record_every = 1;
+        self.steps = 0;
+        self.fallback_steps = Default::default();
+        self.budget.tail_between = false;
+        self.budget.max_records = 0;
     }
 
     /// Records with `from_s <= t <= to_s`.
@@ -205,6 +354,13 @@ impl History {
                 })
                 .collect(),
         )
+    }
+}
+
+fn run_slot(run: RunKind) -> usize {
+    match run {
+        RunKind::Fatigued => 0,
+        RunKind::Control => 1,
     }
 }
 

@@ -18,7 +18,9 @@ pub use calibration::{calibrate_strength_factor, mvc_force_n};
 pub use config::{MaxTorque, SimConfig};
 pub use error::SimError;
 pub use export::{write_atomically, write_csv, write_json};
-pub use history::{History, Quantity, RunKind, RunRecord, StepRecord};
+pub use history::{
+    History, Quantity, RecordBudget, RunKind, RunRecord, StepRecord, DEFAULT_HISTORY_BUDGET_BYTES,
+};
 pub use loads::LoadGeometry;
 pub use max_torque::max_external_torque_n_m;
 pub use regions::{

@@ -213,8 +213,11 @@ impl Simulation {
             coordinate_names: model.coordinates.iter().map(|c| c.name.clone()).collect(),
             moment_coordinate: moment_coordinate.map(|c| model.coordinates[c].name.clone()),
             regions,
-            records: Vec::new(),
+            record_every: 1,
+            ..History::default()
         };
+        let mut history = history;
+        history.set_budget_bytes(super::history::DEFAULT_HISTORY_BUDGET_BYTES);
         let steps = (p.duration_s / config.dt_s).round().max(1.0);
         if steps > MAX_STEPS as f64 {
             return Err(SimError::Setup(format!(
@@ -502,13 +505,14 @@ impl Simulation {
                 .zip(forces.iter())
             {
                 run.model.step(input, st, f, dt);
+                crate::fatigue::keep_minimum_strength(input, st);
             }
         }
         let force = loads
             .iter()
             .fold(glam::DVec3::ZERO, |sum, l| sum + l.force_n)
             .to_array();
-        self.history.records.push(StepRecord {
+        self.history.push(StepRecord {
             t_s,
             q_rad: state.q,
             external_force_n: force,
@@ -540,6 +544,14 @@ impl Simulation {
         self.step_n(usize::MAX)
     }
 
+    /// Bounds the memory the history's records take (bytes, 0: unbounded;
+    /// default [`DEFAULT_HISTORY_BUDGET_BYTES`](super::history::DEFAULT_HISTORY_BUDGET_BYTES)):
+    /// a longer run keeps every second, fourth, ... step (see
+    /// [`History::set_budget_bytes`]). Takes effect from the next step.
+    pub fn set_history_budget_bytes(&mut self, bytes: usize) {
+        self.history.set_budget_bytes(bytes);
+    }
+
     /// Back to t = 0 with fresh muscles and an empty history.
     pub fn reset(&mut self) {
         for run in [&mut self.fatigued, &mut self.control] {
@@ -549,7 +561,7 @@ impl Simulation {
                 .map(|m| run.model.initial_state(m))
                 .collect();
         }
-        self.history.records.clear();
+        self.history.clear_records();
         self.step_index = 0;
     }
 }

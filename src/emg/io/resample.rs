@@ -66,6 +66,11 @@ pub fn resample_linear(
         .collect()
 }
 
+/// The most a resampling may multiply a channel's samples by.
+const MAX_UPSAMPLING: usize = 1000;
+/// A resampled channel may always have this many samples.
+const MIN_RESAMPLE_LIMIT: usize = 1 << 16;
+
 /// The channel resampled to `rate_hz` over its own span: samples at
 /// `k / rate_hz` for every `k` with `k / rate_hz <= last sample time`.
 pub fn resample_to_rate(channel: &Channel, rate_hz: f64) -> Result<Channel, EmgError> {
@@ -78,6 +83,24 @@ pub fn resample_to_rate(channel: &Channel, rate_hz: f64) -> Result<Channel, EmgE
     }
     // A small tolerance keeps the last sample when the spans agree exactly.
     let count = ((channel.last_time_s() * rate_hz + 1e-9).floor() as usize).saturating_add(1);
+    // Upsampling is interpolation: beyond MAX_UPSAMPLING times the samples
+    // there are (a time column with a wild step makes a rate of 1e-6 Hz)
+    // it only fills memory.
+    let limit = channel
+        .samples
+        .len()
+        .saturating_mul(MAX_UPSAMPLING)
+        .max(MIN_RESAMPLE_LIMIT);
+    if count > limit {
+        return Err(EmgError::Signal {
+            channel: channel.label.clone(),
+            message: format!(
+                "resampling its {} samples at {} Hz to {rate_hz} Hz would make {count} samples, more than {MAX_UPSAMPLING} times as many",
+                channel.samples.len(),
+                channel.rate_hz
+            ),
+        });
+    }
     let samples = resample_linear(channel, rate_hz, 0.0, count)?;
     let mut out = Channel::new(channel.label.clone(), rate_hz, samples);
     out.unit = channel.unit.clone();
