@@ -206,3 +206,33 @@ fn a_new_set_up_drops_the_old_comparison_and_export_reads_the_extension_in_any_c
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `snapshot --session` of a session whose saved history differs from its
+/// re-simulation (here one force edited in the file) still writes the
+/// picture, which shows the message, and exits 1 saying so (it used to exit
+/// 0).
+#[test]
+fn a_snapshot_of_a_session_that_re_simulates_differently_fails() {
+    let dir = temp_dir("differs");
+    let path = dir.join("s.json");
+    let mut wb = Workbench::new(SimConfig::elbow_isometric(45.0, 2.0)).expect("set-up");
+    wb.step_now(20).expect("steps");
+    wb.save_session(&path).expect("save");
+    let mut json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    let force = &mut json["history"]["records"][5]["fatigued"]["force_n"][25];
+    *force = serde_json::json!(force.as_f64().unwrap() + 1.0);
+    std::fs::write(&path, serde_json::to_string(&json).unwrap()).unwrap();
+    let png = dir.join("frame.png");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_myofatigue"))
+        .args(["snapshot", "--size", "320x240", "--session"])
+        .arg(&path)
+        .arg("--out")
+        .arg(&png)
+        .output()
+        .expect("runs");
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{e}");
+    assert!(e.contains("differs from the saved one"), "{e}");
+    assert!(png.is_file(), "the picture is written");
+}

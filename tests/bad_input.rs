@@ -784,3 +784,70 @@ fn time_column_errors_cite_the_line_where_the_column_goes_wrong() {
         );
     }
 }
+
+/// A supported coordinate the model lacks is an error naming it and the
+/// model's coordinates (`--supported NOPE` used to be ignored, and the
+/// shoulder then took the load: 87.11 instead of 94.93 N m).
+#[test]
+fn a_supported_coordinate_the_model_lacks_is_refused() {
+    let o = myofatigue(&["simulate", "--supported", "NOPE", "--duration", "1"]);
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{e}");
+    assert!(
+        e.contains("'NOPE'") && e.contains("does not have") && e.contains("elbow_flexion"),
+        "{e}"
+    );
+}
+
+/// A boundary-condition file sets the run's length: without --duration the
+/// whole file runs (a file longer than 92 s used to be cut to 92 s without
+/// notice), and a --duration longer than the file is refused naming both
+/// (it used to run the file's 3 s as if asked for them).
+#[test]
+fn a_boundary_condition_file_sets_the_length_of_the_run() {
+    let dir = folder("bc-length");
+    let bc = dir.join("bc.csv");
+    let mut text = String::from("time_s,elbow_flexion_deg,force_n\n");
+    for i in 0..=1200 {
+        let t = i as f64 / 10.0;
+        text.push_str(&format!("{t},90,50\n"));
+    }
+    std::fs::write(&bc, text).unwrap();
+    let csv = dir.join("run.csv");
+    let bc_arg = bc.to_str().unwrap();
+    let o = myofatigue(&[
+        "simulate",
+        "--protocol",
+        "measured",
+        "--bc",
+        bc_arg,
+        "--dt",
+        "0.5",
+        "--out",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let last = std::fs::read_to_string(&csv).unwrap();
+    let t_end: f64 = last
+        .lines()
+        .last()
+        .and_then(|l| l.split(',').next())
+        .and_then(|t| t.parse().ok())
+        .unwrap();
+    assert!((t_end - 120.0).abs() < 1e-9, "ran to {t_end} s");
+    let o = myofatigue(&[
+        "simulate",
+        "--protocol",
+        "measured",
+        "--bc",
+        bc_arg,
+        "--duration",
+        "500",
+    ]);
+    let e = stderr(&o);
+    assert!(!o.status.success(), "{e}");
+    assert!(
+        e.contains("--duration 500 s is longer") && e.contains("bc.csv") && e.contains("120"),
+        "{e}"
+    );
+}

@@ -70,6 +70,25 @@ pub fn parse_criterion(text: &str) -> Result<Criterion> {
 pub const MAX_IMAGE_SIDE: u32 = 16384;
 
 /// Parses `--size WIDTHxHEIGHT`, each side in `min..=MAX_IMAGE_SIDE`.
+/// Frames above this many pixels take the software rasteriser (llvmpipe)
+/// minutes: `warn_if_slow` says so before the work starts.
+pub const SLOW_FRAME_PIXELS_ON_CPU: u64 = 4096 * 4096;
+
+/// Prints a warning when a frame of `size` on the adapter `summary` will
+/// take long (a CPU adapter and more than [`SLOW_FRAME_PIXELS_ON_CPU`]).
+pub fn warn_if_slow(size: [u32; 2], summary: &myofatigue::render::AdapterSummary) {
+    let pixels = u64::from(size[0]) * u64::from(size[1]);
+    if summary.device_type == "Cpu" && pixels > SLOW_FRAME_PIXELS_ON_CPU {
+        eprintln!(
+            "warning: a {}x{} frame on the software rasteriser {} takes minutes (more than {} Mpx); a GPU, or a smaller --size, is faster",
+            size[0],
+            size[1],
+            summary.name,
+            SLOW_FRAME_PIXELS_ON_CPU / 1_000_000
+        );
+    }
+}
+
 pub fn parse_size(text: &str, min: [u32; 2], example: &str) -> Result<[u32; 2]> {
     let (w, h) = text
         .split_once(['x', 'X'])

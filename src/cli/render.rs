@@ -184,6 +184,7 @@ pub fn run(args: Args) -> Result<()> {
         .with_context(|| format!("building the scene of model '{}'", model.name))?;
 
     let mut renderer = OffscreenRenderer::new().context("setting up headless rendering")?;
+    super::args::warn_if_slow([width, height], renderer.adapter());
     eprintln!(
         "adapter: {} ({}x multisampling)",
         renderer.adapter(),

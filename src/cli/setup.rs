@@ -220,7 +220,19 @@ impl SetupArgs {
                     .as_ref()
                     .context("--protocol measured needs --bc FILE")?;
                 let m = MeasuredBoundary::read(path)?;
-                duration = duration.min(m.duration_s());
+                // The file's own length unless --duration asks for less; more
+                // than the file holds is refused (it used to be cut without a
+                // word, and a file longer than 92 s was cut to 92 s).
+                duration = match self.duration {
+                    None => m.duration_s(),
+                    Some(d) if d > m.duration_s() + 1e-9 => bail!(
+                        "--duration {d} s is longer than the boundary conditions in {} ({} s): give at most {} s, or leave --duration out to run the whole file",
+                        path.display(),
+                        m.duration_s(),
+                        m.duration_s()
+                    ),
+                    Some(d) => d,
+                };
                 ProtocolKind::Measured(m)
             }
             other => {

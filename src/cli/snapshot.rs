@@ -170,6 +170,7 @@ pub fn run(args: Args) -> Result<()> {
         }
     }
     let mut ui = HeadlessUi::new(size, args.scale).context("setting up headless rendering")?;
+    super::args::warn_if_slow(size, &ui.gpu.summary);
     ui.attach(&mut wb);
     let t_ui = Instant::now();
     // Three frames: egui sizes some panels and plots from the previous one.
@@ -183,12 +184,6 @@ pub fn run(args: Args) -> Result<()> {
         rendered,
         started.elapsed().as_secs_f64()
     );
-    if let Some(n) = wb
-        .notice()
-        .filter(|n| n.kind == myofatigue::app::NoticeKind::Error)
-    {
-        eprintln!("note: the workbench shows an error: {}", n.text);
-    }
     println!(
         "wrote {} ({}x{}) at t = {:.2} s",
         args.out.display(),
@@ -196,5 +191,17 @@ pub fn run(args: Args) -> Result<()> {
         size[1],
         wb.shown_time_s().unwrap_or(0.0)
     );
+    // The picture shows the error; the exit status says so too (a session
+    // whose re-simulation differs from its saved history used to exit 0).
+    if let Some(n) = wb
+        .notice()
+        .filter(|n| n.kind == myofatigue::app::NoticeKind::Error)
+    {
+        bail!(
+            "the workbench shows an error (drawn into {}): {}",
+            args.out.display(),
+            n.text
+        );
+    }
     Ok(())
 }

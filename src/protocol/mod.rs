@@ -12,5 +12,5 @@ pub use error::ProtocolError;
 pub use measured::{MeasuredBoundary, MeasuredSample};
 pub use spec::{
     DrivenCoordinate, LoadDemand, LoadedPhase, Protocol, ProtocolKind, ProtocolSample,
-    ResistDirection, TrunkPad, MAX_ABS_ANGLE_DEG,
+    ResistDirection, TrunkPad, ELBOW_RIG_SUPPORTS, MAX_ABS_ANGLE_DEG,
 };

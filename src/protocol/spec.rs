@@ -155,6 +155,15 @@ pub struct ProtocolSample {
     pub load: LoadDemand,
 }
 
+/// The coordinates the elbow rig supports (the upper arm rests on it): the
+/// elbow protocols name them, and a model without a shoulder simply has
+/// nothing there to support. Any other supported coordinate must exist.
+pub const ELBOW_RIG_SUPPORTS: [&str; 3] = [
+    "shoulder_flexion",
+    "shoulder_abduction",
+    "shoulder_rotation",
+];
+
 impl Protocol {
     /// Angular velocity of the dynamic trunk protocol (deg/s). The study gives
     /// none; 10 deg/s takes 2 s for each 20 deg phase (a 4 s cycle), the slow,
@@ -183,13 +192,7 @@ impl Protocol {
             node: "hand_load".into(),
             resist: ResistDirection::Flexion,
             fixed_deg: vec![],
-            supported: [
-                "shoulder_flexion",
-                "shoulder_abduction",
-                "shoulder_rotation",
-            ]
-            .map(String::from)
-            .to_vec(),
+            supported: ELBOW_RIG_SUPPORTS.map(String::from).to_vec(),
         }
     }
 

@@ -453,10 +453,9 @@ impl Recruiter {
             if self
                 .refiner
                 .dual_ascent(&reduction.columns, &reduction.load, &mut self.u, bound, p)
+                && self.polish_and_accept(problem, solution, bound, true, Fallback::DualAscent)
             {
-                if self.polish_and_accept(problem, solution, bound, true, Fallback::DualAscent) {
-                    return Ok(true);
-                }
+                return Ok(true);
             }
         }
         // 3. The quadratic programme's active set, refined for p.

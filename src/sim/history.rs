@@ -154,8 +154,9 @@ impl StepRecord {
 }
 
 impl History {
+    /// Steps recorded, kept or not (the kept ones are `records.len()`).
     pub fn len(&self) -> usize {
-        self.records.len()
+        self.steps_recorded() as usize
     }
     pub fn is_empty(&self) -> bool {
         self.records.is_empty()

@@ -129,10 +129,25 @@ impl Simulation {
         }
         let mut supported = Vec::new();
         for name in &p.supported {
-            // A rig support for a coordinate the model lacks supports nothing;
-            // models without a shoulder run the elbow protocols unchanged.
-            if let Some(i) = model.coordinate_index(name) {
-                supported.push(i);
+            // The elbow rig's supports for a model without a shoulder support
+            // nothing (the elbow protocols run unchanged); any other name
+            // the model lacks is a mistake (`--supported NOPE` used to be
+            // ignored, and the shoulder then took the load).
+            match model.coordinate_index(name) {
+                Some(i) => supported.push(i),
+                None if crate::protocol::ELBOW_RIG_SUPPORTS.contains(&name.as_str()) => {}
+                None => {
+                    return Err(SimError::Setup(format!(
+                        "the rig supports coordinate '{name}', which model '{}' does not have (its coordinates: {})",
+                        model.name,
+                        model
+                            .coordinates
+                            .iter()
+                            .map(|c| c.name.as_str())
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    )))
+                }
             }
         }
         if supported.contains(&driven_coordinate) {
