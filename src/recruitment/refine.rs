@@ -166,8 +166,6 @@ impl Refiner {
             u.fill(1.0);
         }
         self.initial_multipliers(matrix, u, m_e, p);
-        self.target.clear();
-        self.target.extend_from_slice(load);
         let (mut value, mut norm) = self.dual_value(matrix, load, u, u_max, p);
         let mut converged = false;
         for _ in 0..DUAL_ASCENT_STEPS {
@@ -226,16 +224,8 @@ impl Refiner {
         if !converged {
             return false;
         }
-        for k in 0..n_u {
-            self.sets[k] = if u[k] <= 0.0 {
-                Set::Slack
-            } else if u[k] >= u_max {
-                Set::Saturated
-            } else {
-                Set::Free
-            };
-        }
-        // The exact solution on the active set found, when it settles.
+        // `ascent_tolerance` left the sets of the final `u` in `self.sets`:
+        // the exact solution on that active set, when it settles.
         let ascended = u.to_vec();
         if !self.iterate(matrix, load, u, u_max, p, false) {
             u.copy_from_slice(&ascended);
