@@ -851,3 +851,65 @@ fn a_boundary_condition_file_sets_the_length_of_the_run() {
         "{e}"
     );
 }
+
+/// Protocol angles beyond a coordinate's range are used as given (as
+/// OpenSim's inverse dynamics uses such a motion) and said: the study's
+/// dynamic elbow protocol (35-145 deg) passes the arm's elbow range
+/// (0-130 deg, MoBL), and an isometric hold at 90 deg is inside it.
+#[test]
+fn angles_beyond_a_coordinate_range_are_noted() {
+    use myofatigue::sim::trials::StudyTrial;
+    let sim = Simulation::new(StudyTrial::ElbowDynamic.config(0.1)).unwrap();
+    let notes = sim.notes();
+    assert_eq!(notes.len(), 1, "{notes:?}");
+    let n = &notes[0];
+    assert!(
+        n.contains("'elbow_flexion'")
+            && n.contains("35.0000 to 145.0000 deg")
+            && n.contains("0.0000 to 130.0000 deg"),
+        "{n}"
+    );
+    let sim = Simulation::new(StudyTrial::ElbowIsometric.config(0.1)).unwrap();
+    assert!(sim.notes().is_empty(), "{:?}", sim.notes());
+
+    let mut config = StudyTrial::ElbowIsometric.config(0.1);
+    config.protocol = Protocol::elbow_isometric(20.0, 1.0);
+    if let ProtocolKind::Isometric { angle_deg, .. } = &mut config.protocol.kind {
+        *angle_deg = 300.0;
+    }
+    let sim = Simulation::new(config).unwrap();
+    assert!(
+        sim.notes().len() == 1 && sim.notes()[0].contains("goes to 300.0000 deg"),
+        "{:?}",
+        sim.notes()
+    );
+}
+
+/// A pose beyond a full turn is refused naming the coordinate (it used to
+/// be drawn as given); one beyond the range but within a turn is drawn and
+/// noted.
+#[test]
+fn a_pose_beyond_a_full_turn_is_refused_and_beyond_the_range_noted() {
+    let model = myofatigue::model::load_builtin("arm").unwrap();
+    let e = model
+        .pose_from_degrees(&[("elbow_flexion".into(), 500.0)])
+        .unwrap_err();
+    assert!(matches!(e, ModelError::PoseValue { .. }), "{e:?}");
+    let text = e.to_string();
+    assert!(
+        text.contains("'elbow_flexion'") && text.contains("500"),
+        "{text}"
+    );
+    let q = model
+        .pose_from_degrees(&[("elbow_flexion".into(), 140.0)])
+        .unwrap();
+    let notes = model.range_notes(&q);
+    assert!(
+        notes.len() == 1 && notes[0].contains("'elbow_flexion' goes to 140.0000 deg"),
+        "{notes:?}"
+    );
+    let q = model
+        .pose_from_degrees(&[("elbow_flexion".into(), 90.0)])
+        .unwrap();
+    assert!(model.range_notes(&q).is_empty());
+}

@@ -48,4 +48,10 @@ pub enum ModelError {
         expected: usize,
         got: usize,
     },
+    #[error("coordinate '{coordinate}' of model '{model}': {message}")]
+    PoseValue {
+        coordinate: String,
+        model: String,
+        message: String,
+    },
 }

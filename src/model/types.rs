@@ -244,6 +244,10 @@ pub enum CoordinateKind {
     Translational,
 }
 
+/// Slack when comparing a value with a coordinate's range (rad or m): a
+/// range written in degrees and read back in radians differs by rounding.
+pub const RANGE_SLACK: f64 = 1e-9;
+
 #[derive(Debug, Clone, PartialEq)]
 pub struct Coordinate {
     pub name: String,
@@ -264,6 +268,48 @@ impl Coordinate {
     /// Whether muscles must balance this coordinate's generalized force.
     pub fn is_balanced(&self) -> bool {
         !self.locked
+    }
+
+    /// Value `v` (radians, or metres when translational) in the unit users
+    /// type: degrees, or metres.
+    pub fn display_value(&self, v: f64) -> f64 {
+        match self.kind {
+            CoordinateKind::Rotational => v.to_degrees(),
+            CoordinateKind::Translational => v,
+        }
+    }
+
+    fn unit(&self) -> &'static str {
+        match self.kind {
+            CoordinateKind::Rotational => "deg",
+            CoordinateKind::Translational => "m",
+        }
+    }
+
+    /// A note when `lo..=hi` (radians, or metres) leaves the coordinate's
+    /// range. Values outside the range are used as given, as OpenSim's
+    /// inverse dynamics and static optimisation use a motion beyond an
+    /// unclamped coordinate's range (no limit force is added); the muscle
+    /// paths and moment arms there are the model's geometry carried past the
+    /// poses it was built for, so the user is told.
+    pub fn range_note(&self, lo: f64, hi: f64) -> Option<String> {
+        let (a, b) = self.range_rad?;
+        if lo >= a - RANGE_SLACK && hi <= b + RANGE_SLACK {
+            return None;
+        }
+        let u = self.unit();
+        let (lo_u, hi_u) = (self.display_value(lo), self.display_value(hi));
+        let reach = if (hi - lo).abs() < f64::EPSILON {
+            format!("{lo_u:.4} {u}")
+        } else {
+            format!("{lo_u:.4} to {hi_u:.4} {u}")
+        };
+        Some(format!(
+            "coordinate '{}' goes to {reach}, outside its range {:.4} to {:.4} {u}: used as given (as OpenSim's inverse dynamics does), with the muscle paths carried past the poses the model describes",
+            self.name,
+            self.display_value(a),
+            self.display_value(b)
+        ))
     }
 }
 
@@ -521,6 +567,35 @@ impl Model {
     /// Turn `(NAME, DEG)` pairs into a full coordinate vector (radians),
     /// starting from the defaults. Translational coordinates take their value
     /// in metres. Naming a coupled coordinate is an error (its driver sets it).
+    /// Notes for the coordinates of pose `q` (radians, or metres) that lie
+    /// outside their ranges ([`Coordinate::range_note`]).
+    pub fn range_notes(&self, q: &[f64]) -> Vec<String> {
+        self.coordinates
+            .iter()
+            .zip(q)
+            .filter_map(|(c, v)| c.range_note(*v, *v))
+            .collect()
+    }
+
+    /// Notes for `extents` (`(coordinate, lowest, highest)` in degrees, or
+    /// metres for translational coordinates, as
+    /// [`crate::protocol::Protocol::coordinate_extents_deg`] gives them) that
+    /// leave a coordinate's range; names the model lacks are left to the
+    /// caller's own check.
+    pub fn extent_notes(&self, extents: &[(String, f64, f64)]) -> Vec<String> {
+        extents
+            .iter()
+            .filter_map(|(name, lo, hi)| {
+                let c = &self.coordinates[self.coordinate_index(name)?];
+                let to_internal = |v: f64| match c.kind {
+                    CoordinateKind::Rotational => v.to_radians(),
+                    CoordinateKind::Translational => v,
+                };
+                c.range_note(to_internal(*lo), to_internal(*hi))
+            })
+            .collect()
+    }
+
     pub fn pose_from_degrees(&self, spec: &[(String, f64)]) -> Result<Vec<f64>, super::ModelError> {
         let mut q: Vec<f64> = self.coordinates.iter().map(|c| c.default_rad).collect();
         for (name, deg) in spec {
@@ -539,6 +614,18 @@ impl Model {
                         .get(k.driver)
                         .map_or_else(String::new, |d| d.name.clone()),
                     model: self.name.clone(),
+                });
+            }
+            let limit = crate::protocol::MAX_ABS_ANGLE_DEG;
+            if !deg.is_finite()
+                || (self.coordinates[i].kind == CoordinateKind::Rotational && deg.abs() > limit)
+            {
+                return Err(super::ModelError::PoseValue {
+                    coordinate: name.clone(),
+                    model: self.name.clone(),
+                    message: format!(
+                        "{deg} deg is more than a full turn (angles must lie within +-{limit} deg)"
+                    ),
                 });
             }
             q[i] = match self.coordinates[i].kind {

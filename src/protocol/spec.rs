@@ -165,6 +165,43 @@ pub const ELBOW_RIG_SUPPORTS: [&str; 3] = [
 ];
 
 impl Protocol {
+    /// The extent of every coordinate this protocol prescribes, as
+    /// `(coordinate, lowest, highest)` in degrees: the driven coordinate
+    /// (its angle, or the dynamic range), the fixed coordinates, and every
+    /// column of a measured boundary. A model compares these with its
+    /// coordinates' ranges ([`crate::model::Model::range_notes`]).
+    pub fn coordinate_extents_deg(&self) -> Vec<(String, f64, f64)> {
+        let mut out = Vec::new();
+        match &self.kind {
+            ProtocolKind::Isometric { angle_deg, .. }
+            | ProtocolKind::Alternating { angle_deg, .. } => {
+                out.push((self.coordinate.clone(), *angle_deg, *angle_deg));
+            }
+            ProtocolKind::Dynamic {
+                from_deg, to_deg, ..
+            } => out.push((
+                self.coordinate.clone(),
+                from_deg.min(*to_deg),
+                from_deg.max(*to_deg),
+            )),
+            ProtocolKind::Measured(m) => {
+                for (name, series) in m.coordinates.iter().zip(&m.angles_rad) {
+                    let lo = series.iter().copied().fold(f64::INFINITY, f64::min);
+                    let hi = series.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                    if lo.is_finite() && hi.is_finite() {
+                        out.push((name.clone(), lo.to_degrees(), hi.to_degrees()));
+                    }
+                }
+            }
+        }
+        out.extend(
+            self.fixed_deg
+                .iter()
+                .map(|(name, deg)| (name.clone(), *deg, *deg)),
+        );
+        out
+    }
+
     /// Angular velocity of the dynamic trunk protocol (deg/s). The study gives
     /// none; 10 deg/s takes 2 s for each 20 deg phase (a 4 s cycle), the slow,
     /// paced rhythm of a trunk endurance exercise, and keeps the inertial part of

@@ -54,6 +54,9 @@ pub struct Simulation {
     /// Model index of the balanced coordinate whose moment contributions
     /// the records keep: `History::moment_coordinate`.
     moment_coordinate: Option<usize>,
+    /// What the user should know about this set-up that is not an error:
+    /// protocol angles beyond a coordinate's range.
+    notes: Vec<String>,
 }
 
 /// Coordinates whose moment contributions by region a simulation records,
@@ -241,6 +244,7 @@ impl Simulation {
             )));
         }
         let n_steps = steps as usize;
+        let notes = model.extent_notes(&p.coordinate_extents_deg());
         let mut sim = Simulation {
             config,
             model,
@@ -257,6 +261,7 @@ impl Simulation {
             last_equilibrium: None,
             muscle_region,
             moment_coordinate,
+            notes,
         };
         sim.max_torque_table = sim.build_max_torque_table()?;
         Ok(sim)
@@ -373,6 +378,13 @@ impl Simulation {
     pub fn model(&self) -> &Model {
         &self.model
     }
+    /// Notes on the set-up that are not errors (angles beyond a
+    /// coordinate's range, used as given): shown by the command line and
+    /// the workbench.
+    pub fn notes(&self) -> &[String] {
+        &self.notes
+    }
+
     pub fn history(&self) -> &History {
         &self.history
     }
