@@ -346,59 +346,101 @@ fn the_pad_on_the_scapulae_loads_the_muscles_that_hold_the_scapulae() {
     );
 }
 
+/// Runs the isometric trunk trial at `load` percent under `criterion` to
+/// twice its mean endurance time (E13 trunk: 22.69 f^-2.27 s) in at most
+/// 1000 steps of at most 1 s, and checks that the run completes, every
+/// strength stays at or above the floor, and the recruitment finds the
+/// criterion's optimum at all but at most 0.5 % of the steps (where only
+/// the least-squares balance, feasible but not optimal, is found; counted
+/// in the run's summary).
+fn runs_past_exhaustion_on_the_trunk(
+    base: &myofatigue::model::Model,
+    load: f64,
+    criterion: myofatigue::recruitment::Criterion,
+) {
+    use myofatigue::fatigue::{max_endurance_time_s, JointClass, MIN_STRENGTH_FRACTION};
+    use myofatigue::recruitment::Fallback;
+    use myofatigue::sim::RunKind;
+    let duration = 2.0 * max_endurance_time_s(JointClass::Trunk, load / 100.0, 1.0);
+    let mut config = trunk_trial_config(false, load, duration, (duration / 1000.0).min(1.0));
+    config.criterion = criterion;
+    let what = format!("{load} % {criterion:?}");
+    let started = std::time::Instant::now();
+    let mut sim = Simulation::with_model(config, base).expect("set-up");
+    sim.run_to_end().unwrap_or_else(|e| panic!("{what}: {e}"));
+    let h = sim.history();
+    let last = h.records.last().expect("records");
+    assert!(last.t_s >= duration * (1.0 - 1e-3), "{what}: {}", last.t_s);
+    for (i, f_max) in h.f_max_n.iter().enumerate() {
+        assert!(
+            last.fatigued.f_cem_n[i] >= MIN_STRENGTH_FRACTION * f_max * (1.0 - 1e-12),
+            "{what}: {}",
+            h.muscle_names[i]
+        );
+    }
+    for kind in [RunKind::Fatigued, RunKind::Control] {
+        let counts = h.fallback_counts(kind);
+        println!(
+            "{what} {kind:?}: {counts:?} in {} steps ({:.1} s)",
+            h.len(),
+            started.elapsed().as_secs_f64()
+        );
+        let balanced_only: usize = counts
+            .iter()
+            .filter(|(p, _)| *p == Fallback::LeastSquares)
+            .map(|(_, n)| n)
+            .sum();
+        assert!(
+            balanced_only * 200 <= h.len(),
+            "{what}: {counts:?} in {} steps",
+            h.len()
+        );
+    }
+}
+
 /// Loads 30-90 % of the maximum extension torque under the polynomial
 /// criteria (p = 2, 3, 5) on the trunk (222 muscles), each held to twice
-/// its mean endurance time (E13 trunk: 22.69 f^-2.27 s; 11.6 min at 30 %,
-/// 57 s at 90 %) in 1000 steps: every run completes, every strength stays
-/// at or above the floor, and the recruitment finds the criterion's optimum
-/// at all but at most 0.5 % of the steps (where only the least-squares
-/// balance, feasible but not optimal, is found; counted in the run's
-/// summary). The 10 % load (2.3 h to twice its endurance time) and the
-/// min/max criterion past exhaustion take minutes each on the trunk and are
-/// left to `myofatigue simulate`.
+/// its mean endurance time (11.6 min at 30 %, 57 s at 90 %) in 1000 steps:
+/// see [`runs_past_exhaustion_on_the_trunk`].
 #[test]
 fn a_sweep_of_loads_and_criteria_runs_past_exhaustion_on_the_trunk() {
-    use myofatigue::fatigue::{max_endurance_time_s, JointClass, MIN_STRENGTH_FRACTION};
-    use myofatigue::recruitment::{Criterion, Fallback};
-    use myofatigue::sim::RunKind;
+    use myofatigue::recruitment::Criterion;
     let base = myofatigue::import::resolve_model("trunk").expect("built-in trunk");
     for load in [30.0, 50.0, 70.0, 90.0] {
-        for criterion in [
-            Criterion::Polynomial { p: 2.0 },
-            Criterion::Polynomial { p: 3.0 },
-            Criterion::Polynomial { p: 5.0 },
-        ] {
-            let duration = 2.0 * max_endurance_time_s(JointClass::Trunk, load / 100.0, 1.0);
-            let mut config =
-                trunk_trial_config(false, load, duration, (duration / 1000.0).min(1.0));
-            config.criterion = criterion;
-            let what = format!("{load} % {criterion:?}");
-            let mut sim = Simulation::with_model(config, &base).expect("set-up");
-            sim.run_to_end().unwrap_or_else(|e| panic!("{what}: {e}"));
-            let h = sim.history();
-            let last = h.records.last().expect("records");
-            assert!(last.t_s >= duration * (1.0 - 1e-3), "{what}: {}", last.t_s);
-            for (i, f_max) in h.f_max_n.iter().enumerate() {
-                assert!(
-                    last.fatigued.f_cem_n[i] >= MIN_STRENGTH_FRACTION * f_max * (1.0 - 1e-12),
-                    "{what}: {}",
-                    h.muscle_names[i]
-                );
-            }
-            for kind in [RunKind::Fatigued, RunKind::Control] {
-                let counts = h.fallback_counts(kind);
-                println!("{what} {kind:?}: {counts:?}");
-                let balanced_only: usize = counts
-                    .iter()
-                    .filter(|(p, _)| *p == Fallback::LeastSquares)
-                    .map(|(_, n)| n)
-                    .sum();
-                assert!(
-                    balanced_only * 200 <= h.records.len(),
-                    "{what}: {counts:?} in {} steps",
-                    h.records.len()
-                );
-            }
+        for p in [2.0, 3.0, 5.0] {
+            runs_past_exhaustion_on_the_trunk(&base, load, Criterion::Polynomial { p });
         }
+    }
+}
+
+/// The min/max criterion at 30-90 %, each to twice its endurance time in
+/// 1000 steps (see [`runs_past_exhaustion_on_the_trunk`]).
+#[test]
+fn min_max_runs_past_exhaustion_on_the_trunk() {
+    use myofatigue::recruitment::Criterion;
+    let base = myofatigue::import::resolve_model("trunk").expect("built-in trunk");
+    for load in [30.0, 50.0, 70.0, 90.0] {
+        runs_past_exhaustion_on_the_trunk(&base, load, Criterion::MinMax);
+    }
+}
+
+/// The lightest load, 10 %: 2.3 h to twice its endurance time, in 8450
+/// steps of 1 s (the largest time step a run takes), under min/max. Its
+/// own test, so that it runs beside the others: it takes minutes.
+#[test]
+fn min_max_at_the_lightest_load_runs_past_exhaustion_on_the_trunk() {
+    use myofatigue::recruitment::Criterion;
+    let base = myofatigue::import::resolve_model("trunk").expect("built-in trunk");
+    runs_past_exhaustion_on_the_trunk(&base, 10.0, Criterion::MinMax);
+}
+
+/// The lightest load, 10 %, under the polynomial criteria (p = 2, 3, 5),
+/// each in 8450 steps of 1 s.
+#[test]
+fn the_lightest_load_runs_past_exhaustion_on_the_trunk() {
+    use myofatigue::recruitment::Criterion;
+    let base = myofatigue::import::resolve_model("trunk").expect("built-in trunk");
+    for p in [2.0, 3.0, 5.0] {
+        runs_past_exhaustion_on_the_trunk(&base, 10.0, Criterion::Polynomial { p });
     }
 }

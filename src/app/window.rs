@@ -438,7 +438,15 @@ pub fn run(config: SimConfig, options: WindowOptions) -> Result<(), WindowError>
     if !display_available() {
         return Err(WindowError::NoDisplay);
     }
-    let wb = Workbench::new(config)?;
+    run_workbench(Workbench::new(config)?, options)
+}
+
+/// Opens the window on a workbench already set up (a restored session:
+/// [`Workbench::from_session`]) and runs until it is closed.
+pub fn run_workbench(wb: Workbench, options: WindowOptions) -> Result<(), WindowError> {
+    if !display_available() {
+        return Err(WindowError::NoDisplay);
+    }
     let event_loop = EventLoop::new().map_err(|e| WindowError::Window(e.to_string()))?;
     let mut app = App {
         wb,

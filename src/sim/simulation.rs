@@ -11,7 +11,7 @@ use crate::fatigue::{FatigueModel, JointClass, MuscleFatigueInput, MuscleFatigue
 use crate::import::resolve_model;
 use crate::model::{kinematics::Pose, scaling::scale_model, Model, NodeLoad};
 use crate::protocol::{LoadDemand, ProtocolKind};
-use crate::recruitment::{Recruiter, RecruitmentProblem};
+use crate::recruitment::{Recruiter, RecruitmentProblem, RecruitmentSolution};
 
 /// Angle step of the maximum-torque table of dynamic protocols (degrees).
 const MAX_TORQUE_TABLE_STEP_DEG: f64 = 5.0;
@@ -25,6 +25,11 @@ struct Run {
     model: Box<dyn FatigueModel>,
     states: Vec<MuscleFatigueState>,
     recruiter: Recruiter,
+    /// The strengths of the last problem this run solved and its solution,
+    /// while the equilibrium (pose, loads) stays the same: a run whose
+    /// strengths do not change either (the control run of a hold) poses
+    /// the same problem again, and gets the same answer without a solve.
+    last_solved: Option<(Vec<f64>, RecruitmentSolution)>,
 }
 
 /// A fatigue simulation with its control run and history.
@@ -205,6 +210,7 @@ impl Simulation {
                 model: fm,
                 states,
                 recruiter,
+                last_solved: None,
             })
         };
         let fatigued = build_run(config.fatigue.build())?;
@@ -460,6 +466,8 @@ impl Simulation {
         if !reuse {
             let eq = equilibrium_over(&self.model, &state, &loads, &self.balanced_rows)?;
             self.last_equilibrium = Some((state.clone(), loads.clone(), eq));
+            self.fatigued.last_solved = None;
+            self.control.last_solved = None;
         }
         let eq = match &self.last_equilibrium {
             Some((_, _, eq)) => eq,
@@ -481,14 +489,26 @@ impl Simulation {
                     required_n_m: &eq.required_n_m,
                     strengths_n: &strengths,
                 };
-                let sol =
-                    run.recruiter
+                let sol = match run.last_solved.take() {
+                    // The same equilibrium and the same strengths: the same
+                    // problem, so the same solution (no solver ran).
+                    Some((last, sol)) if last == strengths => RecruitmentSolution {
+                        iterations: 0,
+                        setup_time_s: 0.0,
+                        solve_time_s: 0.0,
+                        polish_time_s: 0.0,
+                        ..sol
+                    },
+                    _ => run
+                        .recruiter
                         .solve(&problem)
                         .map_err(|source| SimError::Recruitment {
                             t_s,
                             run: name,
                             source,
-                        })?;
+                        })?,
+                };
+                run.last_solved = Some((strengths.clone(), sol.clone()));
                 let mut region_force_n = vec![0.0; n_regions];
                 for (f, &k) in sol.forces_n.iter().zip(muscle_region) {
                     region_force_n[k] += f;
@@ -587,6 +607,7 @@ impl Simulation {
                 .iter()
                 .map(|m| run.model.initial_state(m))
                 .collect();
+            run.last_solved = None;
         }
         self.history.clear_records();
         self.step_index = 0;
