@@ -61,6 +61,31 @@ fn restore_default_sigpipe() {
     }
 }
 
+/// Crates of the graphics stack that log much at info and debug: kept at
+/// warnings and errors unless `RUST_LOG` names them (`RUST_LOG=debug`
+/// shows our own debug lines, `RUST_LOG=debug,wgpu_core=debug` theirs too).
+const NOISY_CRATES: [&str; 4] = ["wgpu", "wgpu_core", "wgpu_hal", "naga"];
+
+/// Installs the logger on stderr: `log::warn!`/`error!` (wgpu's uncaptured
+/// errors among them) are shown by default, `RUST_LOG` sets the levels as
+/// env_logger reads it (e.g. `RUST_LOG=info`, `RUST_LOG=myofatigue=debug`).
+fn install_logger() {
+    let mut builder = env_logger::Builder::new();
+    builder
+        .target(env_logger::Target::Stderr)
+        .filter_level(log::LevelFilter::Warn);
+    for name in NOISY_CRATES {
+        builder.filter_module(name, log::LevelFilter::Warn);
+    }
+    if let Ok(spec) = std::env::var("RUST_LOG") {
+        // Later directives replace earlier ones of the same name, so
+        // `RUST_LOG=wgpu_core=info` still reaches the graphics crates.
+        builder.parse_filters(&spec);
+    }
+    // Fails only if a logger is already installed, which nothing here does.
+    let _ = builder.try_init();
+}
+
 /// Parses the command line; every command takes negative numbers as flag
 /// values (`--angle -10`, `--rate -1` reaches the range check instead of
 /// being taken for an unknown flag).
@@ -76,8 +101,14 @@ fn parse_cli() -> Cli {
 
 fn main() -> std::process::ExitCode {
     restore_default_sigpipe();
+    install_logger();
     myofatigue::atomic::install_signal_cleanup();
     let cli = parse_cli();
+    log::debug!(
+        "myofatigue {}: {:?}",
+        env!("CARGO_PKG_VERSION"),
+        std::env::args().collect::<Vec<_>>()
+    );
     if let Some(mb) = cli.max_input_mb {
         myofatigue::input::set_max_input_bytes(mb.saturating_mul(1 << 20));
     }
@@ -106,5 +137,16 @@ fn main() -> std::process::ExitCode {
             eprintln!("error: {}", cli::error_message(&err));
             std::process::ExitCode::FAILURE
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    /// clap's own checks of the definition: ids named in conflicts and
+    /// requirements exist, no flag is defined twice, defaults parse.
+    #[test]
+    fn command_line_definition_is_consistent() {
+        use clap::CommandFactory;
+        super::Cli::command().debug_assert();
     }
 }

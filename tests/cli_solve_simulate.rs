@@ -35,7 +35,7 @@ fn solve_prints_a_table_of_forces() {
 }
 
 /// `solve --json` gives status, residual and a muscles list of name,
-/// force_n and activity; `--load` overrides the default loads.
+/// force_n and activity; `--force` overrides the default loads.
 #[test]
 fn solve_json_has_status_residual_and_muscles() {
     let (ok, out, err) = run(&[
@@ -44,7 +44,7 @@ fn solve_json_has_status_residual_and_muscles() {
         "tests/fixtures/arm2dof.toml",
         "--pose",
         "shoulder_flex=0,elbow_flex=90",
-        "--load",
+        "--force",
         "hand=0,-20,0",
         "--criterion",
         "poly:2",
@@ -62,22 +62,19 @@ fn solve_json_has_status_residual_and_muscles() {
 }
 
 /// Bad flags, bad values and bad files fail with one clear line and a
-/// non-zero exit.
+/// non-zero exit; values the parser checks (criterion, named values) fail
+/// in the parser, whose message names the flag and the value on its first
+/// line (and lists the possible values of a named one).
 #[test]
 fn bad_input_fails_with_one_clear_line() {
-    let cases: [(&[&str], &str); 6] = [
-        (
-            &["solve", "--criterion", "poly:0.5"],
-            "exponent must be > 1",
-        ),
-        (&["solve", "--criterion", "l2"], "unknown criterion"),
+    let cases: [(&[&str], &str); 4] = [
         (&["solve", "--pose", "knee=10"], "knee"),
+        (&["solve", "--force", "foot=0,0,1"], "no node 'foot'"),
         (&["solve", "--load", "foot=0,0,1"], "no node 'foot'"),
         (
             &["solve", "--model", "no/such/file.toml"],
             "no/such/file.toml",
         ),
-        (&["simulate", "--protocol", "swim"], "unknown --protocol"),
     ];
     for (args, needle) in cases {
         let (ok, _, err) = run(args);
@@ -89,6 +86,35 @@ fn bad_input_fails_with_one_clear_line() {
             "{args:?}: more than one line: {err}"
         );
     }
+    let parser_cases: [(&[&str], &str); 3] = [
+        (
+            &["solve", "--criterion", "poly:0.5"],
+            "invalid value 'poly:0.5' for '--criterion",
+        ),
+        (
+            &["solve", "--criterion", "l2"],
+            "invalid value 'l2' for '--criterion",
+        ),
+        (
+            &["simulate", "--protocol", "swim"],
+            "invalid value 'swim' for '--protocol",
+        ),
+    ];
+    for (args, needle) in parser_cases {
+        let (ok, _, err) = run(args);
+        assert!(!ok, "{args:?} succeeded");
+        let first = err.lines().next().unwrap_or_default();
+        assert!(first.contains(needle), "{args:?}: {err}");
+    }
+    let (_, _, err) = run(&["solve", "--criterion", "poly:0.5"]);
+    assert!(err.contains("exponent must be > 1"), "{err}");
+    let (_, _, err) = run(&["solve", "--criterion", "l2"]);
+    assert!(err.contains("unknown criterion"), "{err}");
+    let (_, _, err) = run(&["simulate", "--protocol", "swim"]);
+    assert!(
+        err.contains("possible values") && err.contains("isometric"),
+        "{err}"
+    );
     let (ok, _, err) = run(&["solve", "--frobnicate"]);
     assert!(!ok && err.contains("--frobnicate"));
 }
@@ -101,7 +127,7 @@ fn solve_help_documents_every_flag() {
     for flag in [
         "--model",
         "--pose",
-        "--load",
+        "--force",
         "--criterion",
         "--upper-bound",
         "--json",

@@ -39,7 +39,7 @@ fn fatigue_command_prints_endurance_time_for_each_model() {
     ];
     for (model, expected, tolerance) in cases {
         let output = fatigue(&[
-            "--model",
+            "--fatigue",
             model,
             "--joint",
             "elbow",
@@ -87,7 +87,7 @@ fn fatigue_command_prints_endurance_time_for_each_model() {
 #[test]
 fn fatigue_command_applies_params() {
     let output = fatigue(&[
-        "--model",
+        "--fatigue",
         "ma2009",
         "--params",
         "k=2",
@@ -111,7 +111,7 @@ fn fatigue_command_applies_params() {
 #[test]
 fn fatigue_command_rejects_unknown_param_key_in_one_line() {
     for model in ["study", "ma2009", "3cc-r", "none"] {
-        let output = fatigue(&["--model", model, "--params", "bogus=1"]);
+        let output = fatigue(&["--fatigue", model, "--params", "bogus=1"]);
         assert!(!output.status.success(), "{model}: must fail");
         let stderr = String::from_utf8_lossy(&output.stderr);
         assert_eq!(
@@ -129,7 +129,7 @@ fn fatigue_command_rejects_unknown_param_key_in_one_line() {
 #[test]
 fn fatigue_command_csv_prints_every_nth_step() {
     let output = fatigue(&[
-        "--model",
+        "--fatigue",
         "3cc-r",
         "--target",
         "0.5",
@@ -167,7 +167,7 @@ fn fatigue_command_rejects_bad_options() {
     for args in [
         vec!["--joint", "wrist"],
         vec!["--dt", "0"],
-        vec!["--model", "xia"],
+        vec!["--fatigue", "xia"],
         vec!["--every", "0"],
     ] {
         let output = fatigue(&args);

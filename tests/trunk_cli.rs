@@ -167,7 +167,7 @@ fn trial_flag_sets_up_the_study_trial() {
     let (ok, _, err) = run(&["simulate", "--trial", "trunk"]);
     assert!(!ok);
     assert!(
-        err.contains("unknown --trial 'trunk'") && err.contains("trunk-isometric"),
+        err.contains("invalid value 'trunk' for '--trial") && err.contains("trunk-isometric"),
         "{err}"
     );
 }
@@ -203,7 +203,10 @@ fn pad_flag_switches_the_trunk_rig_between_thorax_and_scapulae() {
     assert!(!scapulae.is_empty() && scapulae != default, "{scapulae}");
 
     let (ok, _, err) = run(&["simulate", "--trial", "trunk-isometric", "--pad", "neck"]);
-    assert!(!ok && err.contains("unknown pad 'neck'"), "{err}");
+    assert!(
+        !ok && err.contains("invalid value 'neck' for '--pad") && err.contains("scapulae"),
+        "{err}"
+    );
     let (ok, _, err) = run(&[
         "simulate",
         "--trial",

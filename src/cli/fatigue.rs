@@ -3,10 +3,11 @@
 
 use std::io::{BufWriter, Write};
 
+use super::args::{heading, FatigueArg, JointArg};
 use anyhow::{bail, Context, Result};
 use myofatigue::fatigue::{
-    drive_constant_target, ConstantTargetRun, ConstantTargetSample, FatigueModel, FatigueModelKind,
-    JointClass, MuscleFatigueInput,
+    drive_constant_target, ConstantTargetRun, ConstantTargetSample, FatigueModel, JointClass,
+    MuscleFatigueInput,
 };
 
 /// Rows the table shows when neither `--csv` nor `--every` is given.
@@ -15,45 +16,55 @@ const TABLE_ROWS: usize = 20;
 /// Options of `myofatigue fatigue`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Fatigue model: study, ma2009, 3cc-r or none.
-    #[arg(long, default_value = "study")]
-    pub model: FatigueModelKind,
-    /// Model parameters as KEY=VALUE,... e.g. `a=0.003182,R=0.04` (study),
-    /// `k=1` (ma2009), `F=0.00912,R=0.00094,r=15` (3cc-r).
-    #[arg(long)]
+    /// Fatigue model.
+    #[arg(
+        long,
+        alias = "model",
+        value_enum,
+        ignore_case = true,
+        default_value = "study",
+        help_heading = heading::FATIGUE
+    )]
+    pub fatigue: FatigueArg,
+    /// Model parameters as KEY=VALUE,...
+    ///
+    /// E.g. `a=0.003182,R=0.04` (study), `k=1` (ma2009),
+    /// `F=0.00912,R=0.00094,r=15` (3cc-r).
+    #[arg(long, help_heading = heading::FATIGUE)]
     pub params: Option<String>,
-    /// Joint class of the muscle (endurance-time model, 3CC-r rates): elbow,
-    /// shoulder, trunk, knee, ankle, grip or general.
-    #[arg(long, default_value = "elbow")]
-    pub joint: JointClass,
-    /// Region tag of the muscle (picks the study's rate a); default
-    /// `lower_back` for the trunk, `arm_flexor` otherwise.
-    #[arg(long)]
+    /// Joint class of the muscle (endurance-time model, 3CC-r rates).
+    #[arg(long, value_enum, ignore_case = true, default_value = "elbow", help_heading = heading::MUSCLE)]
+    pub joint: JointArg,
+    /// Region tag of the muscle (picks the study's rate a).
+    ///
+    /// Default: `lower_back` for the trunk, `arm_flexor` otherwise.
+    #[arg(long, help_heading = heading::MUSCLE)]
     pub region: Option<String>,
-    /// Unfatigued strength F_max of the muscle, N.
-    #[arg(long = "f-max", default_value_t = 1000.0)]
+    /// Unfatigued strength F_max of the muscle (N).
+    #[arg(long = "f-max", default_value_t = 1000.0, help_heading = heading::MUSCLE)]
     pub f_max_n: f64,
     /// Target force as a fraction of F_max.
-    #[arg(long, default_value_t = 0.5)]
+    #[arg(long, default_value_t = 0.5, help_heading = heading::PROTOCOL)]
     pub target: f64,
-    /// Length of the hold, s.
-    #[arg(long = "duration", default_value_t = 120.0)]
+    /// Length of the hold (s).
+    #[arg(long = "duration", default_value_t = 120.0, help_heading = heading::PROTOCOL)]
     pub duration_s: f64,
-    /// Time step, s.
-    #[arg(long = "dt", default_value_t = 0.01)]
+    /// Time step (s).
+    #[arg(long = "dt", default_value_t = 0.01, help_heading = heading::PROTOCOL)]
     pub dt_s: f64,
-    /// Print CSV (every step, or every N with --every) instead of a table;
-    /// the endurance time then goes to stderr.
-    #[arg(long)]
+    /// Print CSV instead of a table (the endurance time goes to stderr).
+    ///
+    /// Every step, or every N-th with --every.
+    #[arg(long, help_heading = heading::OUTPUT)]
     pub csv: bool,
-    /// Print every N-th step (default: all steps for CSV, about 20 rows for the table).
-    #[arg(long)]
+    /// Print every N-th step [default: all for CSV, about 20 rows for the table].
+    #[arg(long, help_heading = heading::OUTPUT)]
     pub every: Option<usize>,
 }
 
 /// Runs the subcommand.
 pub fn run(args: Args) -> Result<()> {
-    let mut kind = args.model.clone();
+    let mut kind = args.fatigue.kind();
     if let Some(text) = &args.params {
         kind.apply_params(text)
             .with_context(|| format!("--params {text}"))?;
@@ -61,11 +72,12 @@ pub fn run(args: Args) -> Result<()> {
     if args.every == Some(0) {
         bail!("--every must be at least 1");
     }
-    let region = args.region.clone().unwrap_or_else(|| match args.joint {
+    let JointArg(joint) = args.joint;
+    let region = args.region.clone().unwrap_or_else(|| match joint {
         JointClass::Trunk => "lower_back".to_string(),
         _ => "arm_flexor".to_string(),
     });
-    let muscle = MuscleFatigueInput::new("muscle", args.f_max_n, args.joint, region);
+    let muscle = MuscleFatigueInput::new("muscle", args.f_max_n, joint, region);
     let model = kind.build();
     let run = drive_constant_target(
         model.as_ref(),

@@ -5,6 +5,7 @@ pub mod emg;
 pub mod fatigue;
 pub mod gui;
 pub mod model;
+pub mod progress;
 pub mod render;
 pub mod setup;
 pub mod simulate;

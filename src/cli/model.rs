@@ -1,7 +1,7 @@
 //! `myofatigue model`: inspect any supported model (`info`) and convert one
 //! into our TOML format (`convert`).
 
-use super::args::parse_pose;
+use super::args::{heading, parse_pose};
 use anyhow::{Context, Result};
 use clap::{Args as ClapArgs, Subcommand};
 use myofatigue::import::{resolve_with, ImportOptions, Imported, RegionMap};
@@ -28,29 +28,37 @@ pub enum ModelCommand {
 
 #[derive(ClapArgs, Debug)]
 pub struct InfoArgs {
-    /// Built-in name, .toml, MJCF .xml, MJCF fragment folder, .mjcf.toml manifest or .osim.
+    /// Body model: built-in name or file.
+    ///
+    /// Files: our .toml, MJCF .xml or folder of fragments, .mjcf.toml
+    /// manifest, OpenSim .osim.
+    #[arg(value_name = "MODEL")]
     pub model: String,
     /// Coordinate values NAME=DEG[,NAME=DEG...] (metres for translational coordinates).
-    #[arg(long, default_value = "")]
+    #[arg(long, default_value = "", help_heading = heading::PROTOCOL)]
     pub pose: String,
-    /// Print JSON instead of text.
-    #[arg(long)]
-    pub json: bool,
     /// Region rules (TOML: [[rules]] pattern, region) tried before the defaults.
-    #[arg(long)]
+    #[arg(long, help_heading = heading::MODEL)]
     pub regions: Option<PathBuf>,
+    /// Print JSON instead of text.
+    #[arg(long, help_heading = heading::OUTPUT)]
+    pub json: bool,
 }
 
 #[derive(ClapArgs, Debug)]
 pub struct ConvertArgs {
-    /// Built-in name, .toml, MJCF .xml, MJCF fragment folder, .mjcf.toml manifest or .osim.
+    /// Body model: built-in name or file.
+    ///
+    /// Files: our .toml, MJCF .xml or folder of fragments, .mjcf.toml
+    /// manifest, OpenSim .osim.
+    #[arg(value_name = "MODEL")]
     pub model: String,
-    /// Output file (.toml), written atomically.
-    #[arg(long)]
-    pub out: PathBuf,
     /// Region rules (TOML: [[rules]] pattern, region) tried before the defaults.
-    #[arg(long)]
+    #[arg(long, help_heading = heading::MODEL)]
     pub regions: Option<PathBuf>,
+    /// Output file (.toml), written atomically.
+    #[arg(long, help_heading = heading::OUTPUT)]
+    pub out: PathBuf,
 }
 
 pub fn run(args: Args) -> Result<()> {
@@ -67,7 +75,8 @@ fn load(spec: &str, regions: &Option<PathBuf>) -> Result<Imported> {
             .with_context(|| format!("reading region rules {}", path.display()))?;
         options.regions = RegionMap::from_toml(&text, &path.display().to_string())?;
     }
-    resolve_with(spec, &options).with_context(|| format!("loading model '{spec}'"))
+    // The library's error names the file (or the unknown built-in name).
+    resolve_with(spec, &options).context("loading the model")
 }
 
 fn describe_function(f: &ScalarFunction, x: &str) -> String {

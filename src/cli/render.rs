@@ -3,6 +3,7 @@
 
 use std::path::PathBuf;
 
+use super::args::{check_image_extension, heading, CameraArg, ColorArg};
 use super::setup::SetupArgs;
 use anyhow::{bail, Context, Result};
 use myofatigue::dynamics::{equilibrium, MotionState};
@@ -10,18 +11,18 @@ use myofatigue::import::resolve_model;
 use myofatigue::model::scaling::scale_model;
 use myofatigue::model::Model;
 use myofatigue::recruitment::{solve, RecruitmentProblem};
-use myofatigue::render::{CameraPreset, OffscreenRenderer, OrbitCamera, RenderStyle};
+use myofatigue::render::{OffscreenRenderer, OrbitCamera, RenderStyle};
 use myofatigue::scene::{build, BuildOptions, ColorMode};
 use myofatigue::scene::{record_values, recorded_loads};
 use myofatigue::sim::{RunKind, SimConfig, Simulation};
 
-/// Colour mode on the command line.
+/// `--run` of `render`: which run's instant is drawn.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum ColorArg {
-    /// Activity f/N: 0..1 on viridis, above 1 (overload) in magenta.
-    Activity,
-    /// Remaining strength F_cem/F_max: 0.7..1 on plasma.
-    Strength,
+pub enum RunArg {
+    /// The fatigued run.
+    Fatigued,
+    /// The control run (no fatigue).
+    Control,
 }
 
 /// Options of `myofatigue render`.
@@ -30,36 +31,41 @@ pub struct Args {
     /// Model, subject, protocol, fatigue and recruitment (as for `simulate`).
     #[command(flatten)]
     pub setup: SetupArgs,
-    /// Run the simulation to this time (s) and draw that instant: its pose,
-    /// load and muscle values. Without it the model stands at its default
-    /// pose (or --pose), coloured by the recruitment of its default loads.
-    #[arg(long)]
+    /// Simulate to this time (s) and draw that instant.
+    ///
+    /// The instant's pose, load and muscle values are drawn. Without it the
+    /// model stands at its default pose (or --pose), coloured by the
+    /// recruitment of its default loads.
+    #[arg(long, help_heading = heading::VIEW)]
     pub time: Option<f64>,
-    /// Draw the control run (no fatigue) instead of the fatigued run.
-    #[arg(long)]
+    /// Run drawn with --time.
+    #[arg(long, value_enum, ignore_case = true, default_value = "fatigued", help_heading = heading::VIEW)]
+    pub run: RunArg,
+    /// Old spelling of `--run control`.
+    #[arg(long, hide = true, conflicts_with = "run")]
     pub control: bool,
-    /// Coordinate values in degrees, NAME=DEG,...; others keep their defaults
-    /// (without --time only).
-    #[arg(long, value_delimiter = ',')]
+    /// Coordinate values NAME=DEG,... (without --time); others keep their defaults.
+    #[arg(long, value_delimiter = ',', help_heading = heading::PROTOCOL)]
     pub pose: Vec<String>,
     /// What the muscle colours show.
-    #[arg(long, value_enum, default_value = "activity")]
+    #[arg(long, value_enum, ignore_case = true, default_value = "activity", help_heading = heading::VIEW)]
     pub color: ColorArg,
-    /// Muscle values NAME=VALUE,... (activity, or F_cem/F_max in strength
-    /// mode) overriding the computed ones.
-    #[arg(long = "value", value_delimiter = ',')]
+    /// Muscle values NAME=VALUE,... overriding the computed ones.
+    ///
+    /// Activities, or F_cem/F_max with --color strength.
+    #[arg(long = "value", value_delimiter = ',', help_heading = heading::VIEW)]
     pub values: Vec<String>,
-    /// Viewpoint: front, side, back or top.
-    #[arg(long, default_value = "side")]
-    pub camera: CameraPreset,
+    /// Viewpoint.
+    #[arg(long, value_enum, ignore_case = true, default_value = "side", help_heading = heading::VIEW)]
+    pub camera: CameraArg,
     /// Frame size WIDTHxHEIGHT in pixels.
-    #[arg(long, default_value = "1280x720")]
+    #[arg(long, default_value = "1280x720", help_heading = heading::VIEW)]
     pub size: String,
     /// Muscle to highlight.
-    #[arg(long)]
+    #[arg(long, help_heading = heading::VIEW)]
     pub highlight: Option<String>,
-    /// Output PNG file.
-    #[arg(long)]
+    /// Output image (.png).
+    #[arg(long, help_heading = heading::OUTPUT)]
     pub out: PathBuf,
 }
 
@@ -101,6 +107,7 @@ fn default_load_activities(model: &Model, q: &[f64], config: &SimConfig) -> Resu
 /// Runs the subcommand.
 pub fn run(args: Args) -> Result<()> {
     let [width, height] = super::args::parse_size(&args.size, [1, 1], "1280x720")?;
+    check_image_extension(&args.out)?;
     if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
         if !dir.is_dir() {
             bail!(
@@ -126,23 +133,22 @@ pub fn run(args: Args) -> Result<()> {
             config.protocol.duration_s = config.protocol.duration_s.max(t);
             let mut sim = Simulation::new(config).context("setting up the simulation")?;
             let steps = (t / sim.dt_s()).round() as usize + 1;
-            sim.step_n(steps)?;
+            super::progress::run_steps(steps, |n| sim.step_n(n))?;
             let history = sim.history();
             let record = history
                 .at_time(t)
                 .context("the simulation recorded no step")?;
-            let run = if args.control {
-                RunKind::Control
-            } else {
-                RunKind::Fatigued
+            let run = match (args.control, args.run) {
+                (true, _) | (_, RunArg::Control) => RunKind::Control,
+                (false, RunArg::Fatigued) => RunKind::Fatigued,
             };
             let values = record_values(history, record, run, mode);
             let loads = recorded_loads(record, sim.load_nodes());
             (sim.model().clone(), record.q_rad.clone(), values, loads)
         }
         None => {
-            let model = resolve_model(&config.model)
-                .with_context(|| format!("--model {}", config.model))?;
+            // The library's error names the file (or the unknown built-in name).
+            let model = resolve_model(&config.model).context("loading the model")?;
             let model =
                 scale_model(&model, &config.subject).context("scaling the model to the subject")?;
             let pose: Vec<(String, f64)> = args
@@ -194,7 +200,7 @@ pub fn run(args: Args) -> Result<()> {
     let aspect = renderer
         .renderer
         .scene_aspect(&scene, &style, width, height);
-    let camera = OrbitCamera::from_preset(args.camera, &scene.bounds, aspect);
+    let camera = OrbitCamera::from_preset(args.camera.0, &scene.bounds, aspect);
     renderer
         .render_png(&scene, &camera, width, height, &style, &args.out)
         .with_context(|| format!("rendering {}", args.out.display()))?;

@@ -2,26 +2,64 @@
 //! recruitment, time step), shared by `simulate` and the other commands that
 //! run one.
 
-use super::args::parse_criterion;
+use super::args::{
+    heading, parse_criterion, FatigueArg, LoadedPhaseArg, PadArg, ProtocolArg, ResistArg, SexArg,
+    TrialArg,
+};
 use anyhow::{bail, Context, Result};
 use clap::Args as ClapArgs;
 use myofatigue::fatigue::FatigueModelKind;
-use myofatigue::model::{Sex, Subject, SubjectLengths};
-use myofatigue::protocol::{
-    LoadedPhase, MeasuredBoundary, Protocol, ProtocolKind, ResistDirection, TrunkPad,
-};
-use myofatigue::sim::trials::StudyTrial;
+use myofatigue::model::{Subject, SubjectLengths};
+use myofatigue::protocol::{MeasuredBoundary, Protocol, ProtocolKind};
+use myofatigue::recruitment::Criterion;
 use myofatigue::sim::{calibrate_strength_factor, MaxTorque, SimConfig};
 use std::path::PathBuf;
 
 #[derive(ClapArgs, Debug, Clone)]
 pub struct SetupArgs {
-    /// One of the study's trials, set up as `myofatigue validate` runs it
-    /// (model, subject, protocol): elbow-isometric, elbow-dynamic,
-    /// trunk-isometric or trunk-dynamic. --duration, --dt, --fatigue,
-    /// --params, --criterion and --upper-bound still apply.
+    /// Body model: built-in name (arm, trunk) or file.
+    ///
+    /// Files: our .toml, MJCF .xml or folder of fragments, .mjcf.toml
+    /// manifest, OpenSim .osim.
+    #[arg(long, default_value = "arm", help_heading = heading::MODEL)]
+    pub model: String,
+    /// Subject sex.
+    #[arg(long, value_enum, ignore_case = true, default_value = "male", help_heading = heading::SUBJECT)]
+    pub sex: SexArg,
+    /// Subject height (m).
+    #[arg(long, default_value_t = 1.77, help_heading = heading::SUBJECT)]
+    pub height: f64,
+    /// Subject mass (kg).
+    #[arg(long, default_value_t = 75.0, help_heading = heading::SUBJECT)]
+    pub mass: f64,
+    /// Kinetic strength factor multiplying every muscle strength.
+    #[arg(long, default_value_t = 1.0, help_heading = heading::SUBJECT)]
+    pub strength_factor: f64,
+    /// Measured maximum force at the load node (N); sets the strength factor.
+    ///
+    /// The strength factor is chosen so that the model's maximum force at the
+    /// load node equals it (at the protocol's angle). Replaces
+    /// --strength-factor; works with --trial.
+    #[arg(long, conflicts_with = "strength_factor", help_heading = heading::SUBJECT)]
+    pub mvc_force: Option<f64>,
+    /// Measured upper-arm length (m).
+    #[arg(long, help_heading = heading::SUBJECT)]
+    pub upper_arm: Option<f64>,
+    /// Measured forearm length (m).
+    #[arg(long, help_heading = heading::SUBJECT)]
+    pub forearm: Option<f64>,
+    /// Measured thorax length (m).
+    #[arg(long, help_heading = heading::SUBJECT)]
+    pub thorax: Option<f64>,
+    /// One of the study's trials (model, subject and protocol as `validate` runs it).
+    ///
+    /// --duration, --dt, --fatigue, --params, --criterion, --upper-bound and
+    /// --mvc-force still apply; the other model, subject and protocol flags
+    /// are refused beside it.
     #[arg(
         long,
+        value_enum,
+        help_heading = heading::PROTOCOL,
         conflicts_with_all = [
             "model", "protocol", "load", "loads", "phase", "angle", "range", "velocity",
             "loaded_phase", "unloaded_torque", "bc", "resist", "coordinate", "node",
@@ -29,108 +67,85 @@ pub struct SetupArgs {
             "upper_arm", "forearm", "thorax",
         ]
     )]
-    pub trial: Option<String>,
-    /// Where the trunk rig's pad presses, with a trunk --trial: thorax (the
-    /// study's, over T4) or scapulae (shared by both scapulae).
-    #[arg(long, requires = "trial")]
-    pub pad: Option<String>,
-    /// Built-in model name (arm, trunk) or model file (.toml, MJCF .xml or folder, .mjcf.toml, .osim).
-    #[arg(long, default_value = "arm")]
-    pub model: String,
-    /// Protocol: isometric, alternating, dynamic or measured (with --bc FILE).
-    #[arg(long, default_value = "isometric")]
-    pub protocol: String,
+    pub trial: Option<TrialArg>,
+    /// Where the trunk rig's pad presses, with a trunk --trial.
+    ///
+    /// thorax: the study's, over T4; scapulae: shared by both scapulae.
+    #[arg(long, value_enum, ignore_case = true, requires = "trial", help_heading = heading::PROTOCOL)]
+    pub pad: Option<PadArg>,
+    /// Protocol.
+    #[arg(long, value_enum, ignore_case = true, default_value = "isometric", help_heading = heading::PROTOCOL)]
+    pub protocol: ProtocolArg,
     /// Load in percent of the maximum torque at the pose (isometric, dynamic).
-    #[arg(long, default_value_t = 50.0)]
+    #[arg(long, default_value_t = 50.0, help_heading = heading::PROTOCOL)]
     pub load: f64,
-    /// Loads of the alternating protocol, percent, each held for --phase seconds.
-    #[arg(long, default_value = "60,30,50,40", value_delimiter = ',')]
+    /// Loads of the alternating protocol (percent), each held for --phase seconds.
+    #[arg(long, default_value = "60,30,50,40", value_delimiter = ',', help_heading = heading::PROTOCOL)]
     pub loads: Vec<f64>,
     /// Phase length of the alternating protocol (s).
-    #[arg(long, default_value_t = 20.0)]
+    #[arg(long, default_value_t = 20.0, help_heading = heading::PROTOCOL)]
     pub phase: f64,
     /// Joint angle of static protocols (degrees).
-    #[arg(long, default_value_t = 90.0)]
+    #[arg(long, default_value_t = 90.0, help_heading = heading::PROTOCOL)]
     pub angle: f64,
-    /// Range of the dynamic protocol, FROM,TO in degrees.
-    #[arg(long, default_value = "35,145", value_delimiter = ',')]
+    /// Range of the dynamic protocol, FROM,TO (degrees).
+    #[arg(long, default_value = "35,145", value_delimiter = ',', help_heading = heading::PROTOCOL)]
     pub range: Vec<f64>,
     /// Angular velocity of the dynamic protocol (deg/s).
-    #[arg(long, default_value_t = 60.0)]
+    #[arg(long, default_value_t = 60.0, help_heading = heading::PROTOCOL)]
     pub velocity: f64,
-    /// When the dynamic protocol is loaded: both, flexion or extension.
-    #[arg(long, default_value = "flexion")]
-    pub loaded_phase: String,
-    /// Resistance (N m) in the unloaded phase of a dynamic protocol.
-    #[arg(long, default_value_t = 0.0)]
+    /// When the dynamic protocol carries its load.
+    #[arg(long, value_enum, ignore_case = true, default_value = "flexion", help_heading = heading::PROTOCOL)]
+    pub loaded_phase: LoadedPhaseArg,
+    /// Resistance in the unloaded phase of a dynamic protocol (N m).
+    #[arg(long, default_value_t = 0.0, help_heading = heading::PROTOCOL)]
     pub unloaded_torque: f64,
-    /// Measured boundary conditions: CSV of time_s, <coordinate>_deg..., force_n.
-    #[arg(long)]
+    /// Measured boundary conditions for --protocol measured.
+    ///
+    /// CSV with the columns time_s, <coordinate>_deg..., force_n.
+    #[arg(long, help_heading = heading::PROTOCOL)]
     pub bc: Option<PathBuf>,
-    /// Which muscles hold the load: flexion (a weight in the hand) or extension.
-    #[arg(long, default_value = "flexion")]
-    pub resist: String,
-    /// Driven coordinate (default: elbow_flexion).
-    #[arg(long, default_value = "elbow_flexion")]
+    /// Which muscles hold the load.
+    #[arg(long, value_enum, ignore_case = true, default_value = "flexion", help_heading = heading::PROTOCOL)]
+    pub resist: ResistArg,
+    /// Driven coordinate.
+    #[arg(long, default_value = "elbow_flexion", help_heading = heading::PROTOCOL)]
     pub coordinate: String,
-    /// Node where the load acts (default: hand_load); several joined by `+`
-    /// share it equally (e.g. scapula_pad_r+scapula_pad_l on the trunk).
-    #[arg(long, default_value = "hand_load")]
+    /// Node where the load acts; several joined by `+` share it.
+    ///
+    /// E.g. scapula_pad_r+scapula_pad_l on the trunk: each carries an equal
+    /// share of the load.
+    #[arg(long, default_value = "hand_load", help_heading = heading::PROTOCOL)]
     pub node: String,
     /// Coordinates the rig supports (their moments are not balanced by muscles).
     #[arg(
         long,
         value_delimiter = ',',
-        default_value = "shoulder_flexion,shoulder_abduction,shoulder_rotation"
+        default_value = "shoulder_flexion,shoulder_abduction,shoulder_rotation",
+        help_heading = heading::PROTOCOL
     )]
     pub supported: Vec<String>,
-    /// Measured maximum torque (N m); default: computed from the model.
-    #[arg(long)]
+    /// Measured maximum torque (N m) [default: computed from the model].
+    #[arg(long, help_heading = heading::PROTOCOL)]
     pub mvc_torque: Option<f64>,
-    /// Duration (s) [default: 92, a --trial's own; measured protocols: the file's length].
-    #[arg(long)]
+    /// Duration (s) [default: 92, a --trial's own; measured: the file's length].
+    #[arg(long, help_heading = heading::PROTOCOL)]
     pub duration: Option<f64>,
-    /// Fatigue model: study, ma2009, 3cc-r or none.
-    #[arg(long, default_value = "study")]
-    pub fatigue: String,
-    /// Fatigue parameters KEY=VALUE,... (see `myofatigue fatigue --help`).
-    #[arg(long)]
-    pub params: Option<String>,
-    /// Recruitment criterion: poly:P or minmax.
-    #[arg(long, default_value = "poly:3")]
-    pub criterion: String,
-    /// Enforce f <= N (activity at most 1).
-    #[arg(long)]
-    pub upper_bound: bool,
     /// Time step (s).
-    #[arg(long, default_value_t = 0.01)]
+    #[arg(long, default_value_t = 0.01, help_heading = heading::PROTOCOL)]
     pub dt: f64,
-    /// Subject sex (male or female).
-    #[arg(long, default_value = "male")]
-    pub sex: String,
-    /// Subject height (m).
-    #[arg(long, default_value_t = 1.77)]
-    pub height: f64,
-    /// Subject mass (kg).
-    #[arg(long, default_value_t = 75.0)]
-    pub mass: f64,
-    /// Kinetic strength factor multiplying every muscle strength.
-    #[arg(long, default_value_t = 1.0)]
-    pub strength_factor: f64,
-    /// The subject's measured maximum force at the load node (N): sets the
-    /// strength factor so that the model's maximum force there equals it
-    /// (at the protocol's angle). Replaces --strength-factor; works with --trial.
-    #[arg(long, conflicts_with = "strength_factor")]
-    pub mvc_force: Option<f64>,
-    /// Measured upper-arm length (m).
-    #[arg(long)]
-    pub upper_arm: Option<f64>,
-    /// Measured forearm length (m).
-    #[arg(long)]
-    pub forearm: Option<f64>,
-    /// Measured thorax length (m).
-    #[arg(long)]
-    pub thorax: Option<f64>,
+    /// Fatigue model.
+    #[arg(long, value_enum, ignore_case = true, default_value = "study", help_heading = heading::FATIGUE)]
+    pub fatigue: FatigueArg,
+    /// Fatigue parameters KEY=VALUE,... (see `myofatigue fatigue --help`).
+    #[arg(long, help_heading = heading::FATIGUE)]
+    pub params: Option<String>,
+    /// Recruitment criterion: poly:P (P > 1) or minmax.
+    #[arg(long, default_value = "poly:3", value_parser = parse_criterion, help_heading = heading::RECRUITMENT)]
+    pub criterion: Criterion,
+    /// Enforce f <= N (activity at most 1).
+    #[arg(long, help_heading = heading::RECRUITMENT)]
+    pub upper_bound: bool,
 }
 
 /// Duration without --duration or --trial (s).
@@ -139,9 +154,11 @@ const DEFAULT_DURATION_S: f64 = 92.0;
 impl SetupArgs {
     /// --fatigue with its --params.
     fn fatigue_model(&self) -> Result<FatigueModelKind> {
-        let mut fatigue: FatigueModelKind = self.fatigue.parse()?;
+        let mut fatigue = self.fatigue.kind();
         if let Some(p) = &self.params {
-            fatigue.apply_params(p)?;
+            fatigue
+                .apply_params(p)
+                .with_context(|| format!("--params {p}"))?;
         }
         Ok(fatigue)
     }
@@ -160,51 +177,43 @@ impl SetupArgs {
     }
 
     fn config_before_calibration(&self) -> Result<SimConfig> {
-        if let Some(name) = &self.trial {
-            let trial = StudyTrial::from_name(name)
-                .with_context(|| format!("unknown --trial '{name}' ({})", StudyTrial::names()))?;
+        if let Some(TrialArg(trial)) = self.trial {
+            let name = trial.name();
             let mut config = trial.config(self.dt);
             if let Some(d) = self.duration {
                 config.protocol.duration_s = d;
             }
             config.fatigue = self.fatigue_model()?;
-            config.criterion = parse_criterion(&self.criterion)?;
+            config.criterion = self.criterion;
             config.upper_bound = self.upper_bound;
-            if let Some(pad) = &self.pad {
+            if let Some(PadArg(pad)) = self.pad {
                 if config.model != "trunk" {
-                    bail!("--pad {pad}: the pad is the trunk rig's; --trial {name} has none");
+                    bail!(
+                        "--pad {}: the pad is the trunk rig's; --trial {name} has none",
+                        pad.name()
+                    );
                 }
-                let pad: TrunkPad = pad.parse().map_err(anyhow::Error::msg)?;
                 config.protocol.node = pad.node().to_string();
             }
             return Ok(config);
         }
-        let resist = match self.resist.as_str() {
-            "flexion" => ResistDirection::Flexion,
-            "extension" => ResistDirection::Extension,
-            other => bail!("unknown --resist '{other}' (flexion or extension)"),
-        };
+        let resist = self.resist.into();
         let mut duration = self.duration.unwrap_or(DEFAULT_DURATION_S);
-        let kind = match self.protocol.as_str() {
-            "isometric" => ProtocolKind::Isometric {
+        let kind = match self.protocol {
+            ProtocolArg::Isometric => ProtocolKind::Isometric {
                 angle_deg: self.angle,
                 load_percent: self.load,
             },
-            "alternating" => ProtocolKind::Alternating {
+            ProtocolArg::Alternating => ProtocolKind::Alternating {
                 angle_deg: self.angle,
                 loads_percent: self.loads.clone(),
                 phase_s: self.phase,
             },
-            "dynamic" => {
+            ProtocolArg::Dynamic => {
                 let [from, to] = self.range[..] else {
                     bail!("--range needs FROM,TO in degrees")
                 };
-                let loaded_phase = match self.loaded_phase.as_str() {
-                    "both" => LoadedPhase::Both,
-                    "flexion" => LoadedPhase::Flexion,
-                    "extension" => LoadedPhase::Extension,
-                    other => bail!("unknown --loaded-phase '{other}' (both, flexion or extension)"),
-                };
+                let loaded_phase = self.loaded_phase.into();
                 ProtocolKind::Dynamic {
                     from_deg: from,
                     to_deg: to,
@@ -214,7 +223,7 @@ impl SetupArgs {
                     unloaded_torque_n_m: self.unloaded_torque,
                 }
             }
-            "measured" => {
+            ProtocolArg::Measured => {
                 let path = self
                     .bc
                     .as_ref()
@@ -235,9 +244,6 @@ impl SetupArgs {
                 };
                 ProtocolKind::Measured(m)
             }
-            other => {
-                bail!("unknown --protocol '{other}' (isometric, alternating, dynamic or measured)")
-            }
         };
         let protocol = Protocol {
             kind,
@@ -256,7 +262,7 @@ impl SetupArgs {
                 .collect(),
         };
         let fatigue = self.fatigue_model()?;
-        let sex: Sex = self.sex.parse().map_err(anyhow::Error::msg)?;
+        let sex = self.sex.into();
         let subject = Subject {
             sex,
             height_m: self.height,
@@ -275,7 +281,7 @@ impl SetupArgs {
             subject,
             protocol,
             fatigue,
-            criterion: parse_criterion(&self.criterion)?,
+            criterion: self.criterion,
             upper_bound: self.upper_bound,
             dt_s: self.dt,
             max_torque: match self.mvc_torque {

@@ -3,11 +3,9 @@
 use super::setup::SetupArgs;
 use anyhow::{Context, Result};
 use clap::Args as ClapArgs;
-use indicatif::{ProgressBar, ProgressStyle};
 use myofatigue::sim::{
     write_csv, write_json, RegionAnalysis, RunKind, RunSummary, SimError, Simulation,
 };
-use std::io::IsTerminal;
 use std::path::PathBuf;
 
 /// Run a fatigue simulation with its control run and report the change per muscle.
@@ -39,14 +37,9 @@ pub fn run(args: Args) -> Result<()> {
     let mut sim = Simulation::new(config).context("setting up the simulation")?;
     sim.set_history_budget_bytes(args.history_mb.saturating_mul(1 << 20));
     let total = sim.total_steps();
-    let bar = (total > 2000 && std::io::stderr().is_terminal()).then(|| {
-        let bar = ProgressBar::new(total as u64);
-        bar.set_style(
-            ProgressStyle::with_template("{bar:40} {pos}/{len} steps {elapsed_precise} eta {eta}")
-                .unwrap_or_else(|_| ProgressStyle::default_bar()),
-        );
-        bar
-    });
+    let bar = (total > super::progress::MIN_STEPS)
+        .then(|| super::progress::bar(total as u64, "steps"))
+        .flatten();
     // A step that cannot be solved cuts the run short: the steps before it
     // are kept, written and summarised, and the error says where and why.
     let mut cut_short: Option<SimError> = None;

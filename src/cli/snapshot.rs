@@ -4,10 +4,11 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
+use super::args::{check_image_extension, heading, CameraArg, ColorArg};
 use super::setup::SetupArgs;
 use anyhow::{bail, Context, Result};
 use myofatigue::app::{HeadlessUi, RunsShown, Session, Tab, Workbench};
-use myofatigue::render::{write_png_atomic, CameraPreset};
+use myofatigue::render::write_png_atomic;
 
 /// Tabs of the lower panel on the command line.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -20,9 +21,9 @@ pub enum TabArg {
     Emg,
 }
 
-/// Runs shown in the viewport.
+/// `--run` of `snapshot`: the runs shown in the viewport.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum RunsArg {
+pub enum RunArg {
     /// The fatigued run.
     Fatigued,
     /// The control run.
@@ -35,46 +36,49 @@ pub enum RunsArg {
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Restore this session file (the set-up flags are then ignored).
-    #[arg(long)]
+    #[arg(long, help_heading = heading::MODEL)]
     pub session: Option<PathBuf>,
     /// Model, subject, protocol, fatigue and recruitment (as for `simulate`).
     #[command(flatten)]
     pub setup: SetupArgs,
     /// Simulated time to show (s); the simulation is stepped up to it.
-    #[arg(long, default_value_t = 30.0)]
+    #[arg(long, default_value_t = 30.0, help_heading = heading::VIEW)]
     pub time: f64,
-    /// Frame size WIDTHxHEIGHT in pixels.
-    #[arg(long, default_value = "1600x1000")]
-    pub size: String,
-    /// Pixels per point (UI scale, as a high-DPI screen would set it).
-    #[arg(long, default_value_t = 1.0)]
-    pub scale: f32,
-    /// Muscle to select (highlighted in the viewport and plots).
-    #[arg(long)]
-    pub select: Option<String>,
-    /// Muscles to plot, NAME,NAME,... (default: the most active).
-    #[arg(long, value_delimiter = ',')]
+    /// Runs in the viewport.
+    #[arg(long, alias = "runs", value_enum, ignore_case = true, default_value = "fatigued", help_heading = heading::VIEW)]
+    pub run: RunArg,
+    /// What the muscle colours show.
+    #[arg(long, value_enum, ignore_case = true, default_value = "activity", help_heading = heading::VIEW)]
+    pub color: ColorArg,
+    /// Old spelling of `--color strength`.
+    #[arg(long, hide = true, conflicts_with = "color")]
+    pub strength: bool,
+    /// Muscle to highlight in the viewport and plots.
+    #[arg(long, alias = "select", help_heading = heading::VIEW)]
+    pub highlight: Option<String>,
+    /// Muscles to plot, NAME,NAME,... [default: the most active].
+    #[arg(long, value_delimiter = ',', help_heading = heading::VIEW)]
     pub plot: Vec<String>,
     /// Lower panel tab.
-    #[arg(long, value_enum, default_value = "plots")]
+    #[arg(long, value_enum, ignore_case = true, default_value = "plots", help_heading = heading::VIEW)]
     pub tab: TabArg,
-    /// Runs in the viewport.
-    #[arg(long, value_enum, default_value = "fatigued")]
-    pub runs: RunsArg,
-    /// Colour muscles by strength F_cem/F_max instead of activity.
-    #[arg(long)]
-    pub strength: bool,
-    /// Camera preset: front, side, back or top.
-    #[arg(long, default_value = "side")]
-    pub camera: CameraPreset,
+    /// Viewpoint.
+    #[arg(long, value_enum, ignore_case = true, default_value = "side", help_heading = heading::VIEW)]
+    pub camera: CameraArg,
+    /// Frame size WIDTHxHEIGHT in pixels.
+    #[arg(long, default_value = "1600x1000", help_heading = heading::VIEW)]
+    pub size: String,
+    /// Pixels per point (UI scale, as a high-DPI screen would set it).
+    #[arg(long, default_value_t = 1.0, help_heading = heading::VIEW)]
+    pub scale: f32,
     /// EMG recording to open in the EMG tab.
-    #[arg(long)]
+    #[arg(long, help_heading = heading::EMG)]
     pub emg: Option<PathBuf>,
     /// Sampling rate of a text EMG recording without a time column (Hz).
-    #[arg(long, default_value_t = 1000.0)]
+    #[arg(long, default_value_t = 1000.0, help_heading = heading::EMG)]
     pub emg_rate: f64,
-    /// Output PNG file.
-    #[arg(long)]
+    /// Output image (.png).
+    #[arg(long, help_heading = heading::OUTPUT)]
     pub out: PathBuf,
 }
 
@@ -83,6 +87,7 @@ pub fn run(args: Args) -> Result<()> {
     let started = Instant::now();
     // The workbench needs at least 200x150 pixels to lay out its panels.
     let size = super::args::parse_size(&args.size, [200, 150], "1600x1000")?;
+    check_image_extension(&args.out)?;
     if !(args.time.is_finite() && args.time >= 0.0) {
         bail!(
             "--time {}: must be a non-negative number of seconds",
@@ -105,7 +110,12 @@ pub fn run(args: Args) -> Result<()> {
         Some(path) => {
             let (session, sim) = Session::load(path)?;
             let mut wb = Workbench::from_session(session, sim);
-            wb.catch_up_now().context("re-simulating the session")?;
+            let spinner = super::progress::spinner("re-simulating the session");
+            let caught_up = wb.catch_up_now();
+            if let Some(s) = spinner {
+                s.finish_and_clear();
+            }
+            caught_up.context("re-simulating the session")?;
             wb
         }
         None => {
@@ -120,15 +130,15 @@ pub fn run(args: Args) -> Result<()> {
     let wanted = (args.time / dt).round().min(last_record as f64) as usize + 1;
     let have = wb.history().len();
     if wanted > have {
-        wb.step_now(wanted - have)
+        super::progress::run_steps(wanted - have, |n| wb.step_now(n))
             .context("stepping the simulation")?;
     } else {
         wb.view_mut().scrub_time_s = Some(args.time);
     }
     let stepped = started.elapsed().as_secs_f64();
-    if let Some(name) = &args.select {
+    if let Some(name) = &args.highlight {
         if !wb.select_muscle_by_name(name) {
-            bail!("--select: the model has no muscle '{name}'");
+            bail!("--highlight: the model has no muscle '{name}'");
         }
     }
     if let Some(name) = args
@@ -148,16 +158,16 @@ pub fn run(args: Args) -> Result<()> {
             TabArg::Compare => Tab::Compare,
             TabArg::Emg => Tab::Emg,
         };
-        view.runs = match args.runs {
-            RunsArg::Fatigued => RunsShown::Fatigued,
-            RunsArg::Control => RunsShown::Control,
-            RunsArg::SideBySide => RunsShown::SideBySide,
+        view.runs = match args.run {
+            RunArg::Fatigued => RunsShown::Fatigued,
+            RunArg::Control => RunsShown::Control,
+            RunArg::SideBySide => RunsShown::SideBySide,
         };
-        if args.strength {
+        if args.strength || args.color == ColorArg::Strength {
             view.color = myofatigue::app::ColorChoice::Strength;
         }
     }
-    wb.set_camera_preset(args.camera);
+    wb.set_camera_preset(args.camera.0);
     if args.tab == TabArg::Compare {
         let steps = wb.history().len();
         wb.compare_now(steps)

@@ -1,35 +1,39 @@
 //! `myofatigue solve`: one recruitment at one pose and load.
 
-use super::args::{parse_criterion, parse_load, parse_pose};
+use super::args::{criterion_text, heading, parse_criterion, parse_force, parse_pose};
 use anyhow::{Context, Result};
 use clap::Args as ClapArgs;
 use glam::DVec3;
 use myofatigue::dynamics::{equilibrium, MotionState};
 use myofatigue::import::resolve_model;
 use myofatigue::model::{LoadFrame, NodeLoad};
-use myofatigue::recruitment::{solve, RecruitmentOptions, RecruitmentProblem};
+use myofatigue::recruitment::{solve, Criterion, RecruitmentOptions, RecruitmentProblem};
 
 /// Solve the muscle recruitment at one static pose under node loads.
 #[derive(ClapArgs, Debug, Clone)]
 pub struct Args {
-    /// Built-in model name (arm, trunk) or model file (.toml, MJCF .xml or folder, .mjcf.toml, .osim).
-    #[arg(long, default_value = "arm")]
+    /// Body model: built-in name (arm, trunk) or file.
+    ///
+    /// Files: our .toml, MJCF .xml or folder of fragments, .mjcf.toml
+    /// manifest, OpenSim .osim.
+    #[arg(long, default_value = "arm", help_heading = heading::MODEL)]
     pub model: String,
     /// Coordinate values in degrees, NAME=DEG[,NAME=DEG...]; others keep their defaults.
-    #[arg(long, default_value = "")]
+    #[arg(long, default_value = "", help_heading = heading::PROTOCOL)]
     pub pose: String,
-    /// External force NODE=FX,FY,FZ in newtons, world axes (repeatable). Without
-    /// any, the model's default loads apply.
-    #[arg(long = "load")]
-    pub loads: Vec<String>,
+    /// External force NODE=FX,FY,FZ (N, world axes; repeatable).
+    ///
+    /// Without any, the model's default loads apply.
+    #[arg(long = "force", alias = "load", help_heading = heading::PROTOCOL)]
+    pub forces: Vec<String>,
     /// Recruitment criterion: poly:P (P > 1) or minmax.
-    #[arg(long, default_value = "poly:3")]
-    pub criterion: String,
+    #[arg(long, default_value = "poly:3", value_parser = parse_criterion, help_heading = heading::RECRUITMENT)]
+    pub criterion: Criterion,
     /// Enforce f <= N (activity at most 1); off reports overload instead.
-    #[arg(long)]
+    #[arg(long, help_heading = heading::RECRUITMENT)]
     pub upper_bound: bool,
     /// Print JSON instead of a table.
-    #[arg(long)]
+    #[arg(long, help_heading = heading::OUTPUT)]
     pub json: bool,
 }
 
@@ -38,8 +42,8 @@ impl Default for Args {
         Args {
             model: "arm".into(),
             pose: String::new(),
-            loads: vec![],
-            criterion: "poly:3".into(),
+            forces: vec![],
+            criterion: Criterion::default(),
             upper_bound: false,
             json: false,
         }
@@ -47,17 +51,19 @@ impl Default for Args {
 }
 
 pub fn run(args: Args) -> Result<()> {
-    let model =
-        resolve_model(&args.model).with_context(|| format!("loading model '{}'", args.model))?;
+    let model = resolve_model(&args.model).context("loading the model")?;
     let q = model.pose_from_degrees(&parse_pose(&args.pose)?)?;
-    let loads: Vec<NodeLoad> = if args.loads.is_empty() {
+    let loads: Vec<NodeLoad> = if args.forces.is_empty() {
         model.default_loads.clone()
     } else {
         let mut v = Vec::new();
-        for text in &args.loads {
-            let (node, f) = parse_load(text)?;
+        for text in &args.forces {
+            let (node, f) = parse_force(text)?;
             let i = model.node_index(&node).with_context(|| {
-                format!("load '{text}': model '{}' has no node '{node}'", model.name)
+                format!(
+                    "--force {text}: model '{}' has no node '{node}'",
+                    model.name
+                )
             })?;
             v.push(NodeLoad {
                 node: i,
@@ -71,7 +77,7 @@ pub fn run(args: Args) -> Result<()> {
     let eq = equilibrium(&model, &MotionState::at_rest(q.clone()), &loads)?;
     let strengths: Vec<f64> = model.muscles.iter().map(|m| m.strength_n).collect();
     let options = RecruitmentOptions {
-        criterion: parse_criterion(&args.criterion)?,
+        criterion: args.criterion,
         upper_bound: args.upper_bound,
         ..Default::default()
     };
@@ -112,7 +118,7 @@ pub fn run(args: Args) -> Result<()> {
         "model {} ({} muscles), criterion {}, upper bound {}",
         model.name,
         model.muscles.len(),
-        args.criterion,
+        criterion_text(&args.criterion),
         if args.upper_bound { "on" } else { "off" }
     );
     println!(

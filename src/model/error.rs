@@ -4,7 +4,9 @@ use std::path::PathBuf;
 /// the line (where the item came from a file) and the offending item.
 #[derive(Debug, thiserror::Error)]
 pub enum ModelError {
-    #[error("{}: cannot read model file: {source}", path.display())]
+    // The io::Error is the source, not part of the message: a chain printed
+    // cause by cause (anyhow's `{:#}`) then says it once.
+    #[error("{}: cannot read model file", path.display())]
     Io {
         path: PathBuf,
         #[source]

@@ -3,7 +3,8 @@ use std::path::PathBuf;
 /// Errors from building a protocol or reading measured boundary conditions.
 #[derive(Debug, thiserror::Error)]
 pub enum ProtocolError {
-    #[error("{}: cannot read boundary-condition file: {source}", path.display())]
+    // The io::Error is the source, not part of the message (said once in a chain).
+    #[error("{}: cannot read boundary-condition file", path.display())]
     Io {
         path: PathBuf,
         #[source]

@@ -28,7 +28,8 @@ pub enum SimError {
     },
     #[error("{0}")]
     Setup(String),
-    #[error("{}: cannot write: {source}", path.display())]
+    // The io::Error is the source, not part of the message (said once in a chain).
+    #[error("{}: cannot write", path.display())]
     Write {
         path: PathBuf,
         #[source]
