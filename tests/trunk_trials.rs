@@ -426,8 +426,12 @@ fn min_max_runs_past_exhaustion_on_the_trunk() {
 
 /// The lightest load, 10 %: 2.3 h to twice its endurance time, in 8450
 /// steps of 1 s (the largest time step a run takes), under min/max. Its
-/// own test, so that it runs beside the others: it takes minutes.
+/// own test, left out of the default suite: on the trunk min/max takes
+/// 50-300 ms a step at this load (an interior-point solve of both stages at
+/// every step), 10-20 minutes in all. Run it with
+/// `cargo test --release --test trunk_trials -- --ignored`.
 #[test]
+#[ignore = "takes 10-20 minutes; run with --ignored"]
 fn min_max_at_the_lightest_load_runs_past_exhaustion_on_the_trunk() {
     use myofatigue::recruitment::Criterion;
     let base = myofatigue::import::resolve_model("trunk").expect("built-in trunk");
