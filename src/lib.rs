@@ -18,6 +18,26 @@ pub mod render;
 pub mod scene;
 pub mod sim;
 
+/// An error and its causes in one line, each cause said once: a cause whose
+/// text the line already holds (an error that repeats its source) is left
+/// out. What the workbench shows; the command line does the same with
+/// anyhow's chain.
+pub fn error_chain(err: &dyn std::error::Error) -> String {
+    let mut line = String::new();
+    let mut cause: Option<&dyn std::error::Error> = Some(err);
+    while let Some(e) = cause {
+        let text = e.to_string();
+        if !line.contains(&text) {
+            if !line.is_empty() {
+                line.push_str(": ");
+            }
+            line.push_str(&text);
+        }
+        cause = e.source();
+    }
+    line
+}
+
 /// The layers of `docs/ARCHITECTURE.md`, lowest first: a module may name
 /// (`crate::...`) only modules of a lower layer, or of its own layer where
 /// the table groups several.

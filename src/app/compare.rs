@@ -176,7 +176,7 @@ pub fn compare_ui(
             .clicked()
         {
             if let Err(e) = state.start(base) {
-                state.error = Some(format!("{e}"));
+                state.error = Some(crate::error_chain(&e));
             }
         }
         if state.is_working() {

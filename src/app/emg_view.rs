@@ -119,7 +119,7 @@ impl EmgState {
                 self.analysis = None;
                 self.error = None;
             }
-            Err(e) => self.error = Some(format!("{e}")),
+            Err(e) => self.error = Some(crate::error_chain(&e)),
         }
     }
 
@@ -139,9 +139,12 @@ impl EmgState {
         let result = (|| {
             let emg = rec
                 .channel_by_index(c.channel)
-                .map_err(|e| format!("{e}"))?;
+                .map_err(|e| crate::error_chain(&e))?;
             let torque = match c.torque {
-                Some(i) => Some(rec.channel_by_index(i).map_err(|e| format!("{e}"))?),
+                Some(i) => Some(
+                    rec.channel_by_index(i)
+                        .map_err(|e| crate::error_chain(&e))?,
+                ),
                 None => None,
             };
             let mut params = AnalysisParams {
@@ -164,7 +167,7 @@ impl EmgState {
                 torque,
                 ..AnalysisInput::emg(emg)
             };
-            analyze(&input, &params).map_err(|e| format!("{e}"))
+            analyze(&input, &params).map_err(|e| crate::error_chain(&e))
         })();
         self.analysis = Some((c, result));
     }
@@ -205,7 +208,7 @@ impl EmgState {
                 slope_pct_per_s: t.slope_pct_per_s,
             })
             .collect();
-        self.fit = Some(fit_rate(&points).map_err(|e| format!("{e}")));
+        self.fit = Some(fit_rate(&points).map_err(|e| crate::error_chain(&e)));
     }
 }
 

@@ -256,7 +256,7 @@ impl HeadlessUi {
             .and_then(|img| crate::render::write_png_atomic(&img, &req.path));
             match result {
                 Ok(()) => wb.info(format!("wrote {}", req.path.display())),
-                Err(e) => wb.error(format!("screenshot: {e}")),
+                Err(e) => wb.error(format!("screenshot: {}", crate::error_chain(&e))),
             }
         }
         Ok(())

@@ -487,7 +487,7 @@ fn protocol_ui(ui: &mut Ui, config: &mut SimConfig, fields: &mut SetupFields) ->
                     config.protocol.duration_s = m.duration_s();
                     config.protocol.kind = ProtocolKind::Measured(m);
                 }
-                Err(e) => error = Some(format!("{e}")),
+                Err(e) => error = Some(crate::error_chain(&e)),
             }
         }
     });

@@ -193,7 +193,7 @@ fn update_scenes(wb: &mut Workbench) {
             &options,
         ) {
             Ok(scene) => scenes.push((run, scene)),
-            Err(e) => errors.push(format!("cannot draw the model: {e}")),
+            Err(e) => errors.push(format!("cannot draw the model: {}", crate::error_chain(&e))),
         }
     }
     for e in errors {

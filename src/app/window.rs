@@ -142,9 +142,9 @@ impl App {
         ))
         .with_env();
         let instance = wgpu::Instance::new(desc);
-        let surface = instance
-            .create_surface(Arc::clone(&window))
-            .map_err(|e| WindowError::Window(format!("no drawing surface: {e}")))?;
+        let surface = instance.create_surface(Arc::clone(&window)).map_err(|e| {
+            WindowError::Window(format!("no drawing surface: {}", crate::error_chain(&e)))
+        })?;
         let adapter =
             pollster::block_on(
                 instance.request_adapter(&wgpu::RequestAdapterOptions {
@@ -220,7 +220,8 @@ impl App {
             .painter
             .render_panes(&r.gpu.device, &r.gpu.queue, &requests)
         {
-            self.wb.error(format!("3D view: {e}"));
+            self.wb
+                .error(format!("3D view: {}", crate::error_chain(&e)));
         }
         self.frames += 1;
         // The smoke test's screenshot: once the steps are done and the
@@ -331,7 +332,9 @@ impl App {
                     )));
                 }
                 (Ok(()), false) => self.wb.info(format!("wrote {}", req.path.display())),
-                (Err(e), false) => self.wb.error(format!("screenshot: {e}")),
+                (Err(e), false) => self
+                    .wb
+                    .error(format!("screenshot: {}", crate::error_chain(&e))),
             }
         }
         let delay = output

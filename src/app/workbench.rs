@@ -188,7 +188,7 @@ impl Workbench {
         if history.is_empty() {
             self.replay = None;
             if let Err(e) = self.sim.step() {
-                self.error(format!("step failed: {e}"));
+                self.error(format!("step failed: {}", crate::error_chain(&e)));
             }
         } else {
             self.playback.pending_steps = history.len();
@@ -334,7 +334,7 @@ impl Workbench {
     pub fn reset(&mut self) {
         self.sim.reset();
         if let Err(e) = self.sim.step() {
-            self.error(format!("step failed: {e}"));
+            self.error(format!("step failed: {}", crate::error_chain(&e)));
         }
         self.replay = None;
         self.playback.running = false;
@@ -407,7 +407,7 @@ impl Workbench {
         }
         let draft = self.draft.clone();
         if let Err(e) = self.apply_config(draft.clone()) {
-            self.setup_error = Some(format!("{e}"));
+            self.setup_error = Some(crate::error_chain(&e));
             self.failed_draft = Some(draft);
         }
     }
@@ -459,7 +459,7 @@ impl Workbench {
                 self.saved_at = Some((self.generation, self.history().len()));
                 self.info(format!("saved session to {}", path.display()));
             }
-            Err(e) => self.error(format!("{e}")),
+            Err(e) => self.error(crate::error_chain(&e)),
         }
         result
     }
@@ -486,7 +486,7 @@ impl Workbench {
                 Ok(())
             }
             Err(e) => {
-                self.error(format!("{e}"));
+                self.error(crate::error_chain(&e));
                 Err(e)
             }
         }
@@ -508,7 +508,7 @@ impl Workbench {
                 self.history().len(),
                 path.display()
             )),
-            Err(e) => self.error(format!("{e}")),
+            Err(e) => self.error(crate::error_chain(&e)),
         }
         result
     }
@@ -591,7 +591,7 @@ impl Workbench {
                 Err(e) => {
                     self.playback.running = false;
                     self.playback.pending_steps = 0;
-                    self.error(format!("step failed: {e}"));
+                    self.error(format!("step failed: {}", crate::error_chain(&e)));
                 }
             }
             self.finish_catch_up();
