@@ -182,6 +182,80 @@ pub fn write_atomically(
     result
 }
 
+/// One file of [`write_group_atomically`]: its path and what writes it.
+pub type GroupFile<'a> = (
+    PathBuf,
+    Box<dyn FnOnce(&mut (dyn Write + Send)) -> std::io::Result<()> + 'a>,
+);
+
+/// Writes several files so that none is replaced unless all were written
+/// (an export and its side tables): each goes to its own temporary file
+/// beside its target, under the checks of [`check_output`]; only when every
+/// one is whole and on disk are they renamed over their targets, in order.
+/// On any error before that every temporary is removed and no target is
+/// touched. Two paths that are the same file are refused.
+pub fn write_group_atomically(files: Vec<GroupFile<'_>>) -> std::io::Result<()> {
+    let named = |target: &Path, e: std::io::Error| {
+        std::io::Error::new(e.kind(), format!("{}: {e}", target.display()))
+    };
+    let mut targets: Vec<(PathBuf, Option<std::fs::Permissions>)> = Vec::new();
+    for (path, _) in &files {
+        let (target, permissions) = check_output(path).map_err(|e| named(path, e))?;
+        if targets.iter().any(|(t, _)| *t == target) {
+            return Err(refused(format!(
+                "{} is named twice in one export",
+                target.display()
+            )));
+        }
+        targets.push((target, permissions));
+    }
+    let mut written: Vec<tempfile::NamedTempFile> = Vec::new();
+    let result = (|| {
+        for ((target, permissions), (_, write)) in targets.iter().zip(files) {
+            let fail = |e: std::io::Error| named(target, e);
+            let name = target
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "output".into());
+            let tmp = tempfile::Builder::new()
+                .prefix(&format!(".{name}."))
+                .suffix(".tmp")
+                .tempfile_in(folder_of(target))
+                .map_err(fail)?;
+            register(tmp.path());
+            written.push(tmp);
+            let tmp = written.last().map(|t| t.as_file());
+            let Some(file) = tmp else { continue };
+            let mut buf = std::io::BufWriter::new(file);
+            write(&mut buf).map_err(fail)?;
+            buf.flush().map_err(fail)?;
+            drop(buf);
+            match permissions {
+                Some(p) => file.set_permissions(p.clone()).map_err(fail)?,
+                None => set_new_file_permissions(file).map_err(fail)?,
+            }
+            file.sync_all().map_err(fail)?;
+        }
+        Ok(())
+    })();
+    let temporaries: Vec<PathBuf> = written.iter().map(|t| t.path().to_path_buf()).collect();
+    let result = result.and_then(|()| {
+        for (tmp, (target, _)) in written.drain(..).zip(&targets) {
+            tmp.persist(target).map_err(|e| named(target, e.error))?;
+        }
+        Ok(())
+    });
+    // Whatever was not renamed is removed (dropping a NamedTempFile does).
+    drop(written);
+    for t in &temporaries {
+        unregister(t);
+        if result.is_err() {
+            let _ = std::fs::remove_file(t);
+        }
+    }
+    result
+}
+
 /// A new output gets the permissions a plainly created file would
 /// (read-write for the owner, readable by others as the umask allows),
 /// not the temporary file's owner-only 0600.

@@ -111,8 +111,8 @@ fn solve_help_documents_every_flag() {
 }
 
 /// `simulate --json` summarises duration, steps and per muscle the start
-/// and end activity and F_cem/F_max of both runs; `--out` writes a CSV with
-/// one row per step.
+/// and end activity and F_cem/F_max of both runs; `--out` with `--layout
+/// wide` writes a CSV with one row per step.
 #[test]
 fn simulate_json_summary_and_csv_output() {
     let dir = std::env::temp_dir().join(format!("myofatigue-cli-{}", std::process::id()));
@@ -135,6 +135,8 @@ fn simulate_json_summary_and_csv_output() {
         "--dt",
         "0.05",
         "--json",
+        "--layout",
+        "wide",
         "--out",
         csv.to_str().unwrap(),
     ]);
@@ -197,6 +199,8 @@ fn simulate_runs_measured_boundary_conditions() {
         bc.to_str().unwrap(),
         "--dt",
         "0.1",
+        "--layout",
+        "wide",
         "--out",
         csv.to_str().unwrap(),
     ]);

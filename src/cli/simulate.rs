@@ -4,8 +4,9 @@ use super::setup::SetupArgs;
 use anyhow::{Context, Result};
 use clap::Args as ClapArgs;
 use indicatif::{ProgressBar, ProgressStyle};
+use myofatigue::protocol::ProtocolKind;
 use myofatigue::sim::{
-    write_csv, write_json, RegionAnalysis, RunKind, RunSummary, SimError, Simulation,
+    ExportPlan, Layout, RegionAnalysis, RunKind, RunSummary, SimError, Simulation,
 };
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -15,9 +16,21 @@ use std::path::PathBuf;
 pub struct Args {
     #[command(flatten)]
     pub setup: SetupArgs,
-    /// Write the history, one row per step: CSV, or JSON when the name ends in .json.
+    /// Write the history; the extension picks the format: .csv, .parquet,
+    /// .json or .sto (OpenSim Storage). The long layout writes FILE (one
+    /// row per step x run x muscle) with FILE.regions.EXT and FILE.steps.EXT
+    /// beside it for .csv and .parquet (JSON: one object with the three
+    /// tables), each with the run's metadata; .sto writes
+    /// FILE_StaticOptimization_force.sto, FILE_StaticOptimization_activation.sto
+    /// and FILE_F_cem.sto, and the same with FILE_control_ for the control
+    /// run.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Layout of --out: long (tidy tables with metadata) or wide (one row
+    /// per step, a column per muscle and quantity, as CSV; or the whole
+    /// history as JSON).
+    #[arg(long, default_value = "long", value_parser = parse_layout)]
+    pub layout: Layout,
     /// Print a JSON summary instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -30,11 +43,24 @@ pub struct Args {
     pub history_mb: usize,
 }
 
+fn parse_layout(s: &str) -> Result<Layout, String> {
+    s.parse()
+}
+
 pub fn run(args: Args) -> Result<()> {
-    if let Some(out) = &args.out {
-        myofatigue::atomic::check_writable(out)
-            .with_context(|| format!("--out {}", out.display()))?;
-    }
+    // Format, layout and every file of the export are checked before the run.
+    let plan = match &args.out {
+        Some(out) => {
+            let plan = ExportPlan::new(out, args.layout)
+                .with_context(|| format!("--out {}", out.display()))?;
+            for file in &plan.files {
+                myofatigue::atomic::check_writable(file)
+                    .with_context(|| format!("--out {}", file.display()))?;
+            }
+            Some(plan)
+        }
+        None => None,
+    };
     let config = args.setup.to_config()?;
     let mut sim = Simulation::new(config).context("setting up the simulation")?;
     sim.set_history_budget_bytes(args.history_mb.saturating_mul(1 << 20));
@@ -66,7 +92,7 @@ pub fn run(args: Args) -> Result<()> {
     if let Some(b) = bar {
         b.finish_and_clear();
     }
-    let result = report(&args, &sim, cut_short.as_ref());
+    let result = report(&args, plan.as_ref(), &sim, cut_short.as_ref());
     match cut_short {
         None => result,
         Some(e) => {
@@ -87,16 +113,30 @@ pub fn run(args: Args) -> Result<()> {
     }
 }
 
-/// Writes `--out` and prints the summary of what `sim` recorded.
-fn report(args: &Args, sim: &Simulation, cut_short: Option<&SimError>) -> Result<()> {
+/// Writes `--out` (as `plan` says) and prints the summary of what `sim`
+/// recorded.
+fn report(
+    args: &Args,
+    plan: Option<&ExportPlan>,
+    sim: &Simulation,
+    cut_short: Option<&SimError>,
+) -> Result<()> {
     if sim.history().is_empty() {
         return Ok(());
     }
-    if let Some(out) = &args.out {
-        if out.extension().is_some_and(|e| e == "json") {
-            write_json(sim.history(), out)?;
-        } else {
-            write_csv(sim.history(), out)?;
+    if let Some(plan) = plan {
+        let files = plan.write(sim)?;
+        if files.len() > 1 {
+            let names: Vec<String> = files.iter().map(|f| f.display().to_string()).collect();
+            eprintln!("history written to {}", names.join(", "));
+        }
+    }
+    if let ProtocolKind::Measured(m) = &sim.config().protocol.kind {
+        if m.is_unloaded() {
+            eprintln!(
+                "note: {} gives no external force (no force_n column, or zero throughout): the run is an unloaded movement",
+                m.source.display()
+            );
         }
     }
     let fallbacks = |run: RunKind| {

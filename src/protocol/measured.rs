@@ -1,14 +1,44 @@
-//! Measured boundary conditions: a CSV file of time, joint angles and the
-//! external force, low-pass filtered at 10 Hz (zero phase) and interpolated
-//! piecewise linearly.
+//! Measured boundary conditions: time, joint angles and the external force,
+//! low-pass filtered at 10 Hz (zero phase) and interpolated piecewise
+//! linearly. Two file formats, told apart by the extension:
 //!
-//! Format: a header row `time_s,<coordinate>_deg[,<coordinate>_deg...],force_n`
-//! (comma, semicolon or tab separated), then one row per sample with
-//! strictly increasing times. Angle columns name model coordinates.
+//! - **CSV** (any extension but `.sto`/`.mot`): a header row
+//!   `time_s,<coordinate>_deg[,<coordinate>_deg...],force_n` (comma,
+//!   semicolon or tab separated), then one row per sample with strictly
+//!   increasing times. Angle columns name model coordinates.
+//! - **OpenSim Storage** (`.sto`, `.mot`; [`super::storage`]), e.g. the
+//!   coordinates an OpenSim inverse-kinematics run writes: `time`, then one
+//!   column per coordinate, in degrees or radians as the header's
+//!   `inDegrees=` says (a file without it is refused: the unit cannot be
+//!   guessed). OpenSim 4 state labels `/jointset/<joint>/<coordinate>/value`
+//!   name `<coordinate>`; their `/speed` columns and any other label with a
+//!   `/` (activations, fibre lengths) are skipped, since velocities come
+//!   from the angles. A column `force_n` is the external force (N); OpenSim
+//!   keeps external loads in separate files, so a file without one is an
+//!   unloaded movement: force 0 N at every sample (`simulate` says so).
+//!
+//! Every other column names a coordinate. Whether the model has it is
+//! checked when the simulation is set up ([`MeasuredBoundary::map_to_model`]):
+//! a name the model lacks is mapped through [`COORDINATE_ALIASES`] (OpenSim's
+//! arm26 names to the built-in arm's) when the model has the alias, and
+//! refused otherwise, naming the file, the column and the model's
+//! coordinates.
 
 use super::error::ProtocolError;
+use super::storage::{is_storage_path, StorageTable};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
+
+/// Coordinate names of other models and the built-in models' names for the
+/// same joint motion, used when a boundary file names a coordinate the
+/// model lacks: OpenSim's arm26 (`r_shoulder_elev`: rotation of the humerus
+/// about the thorax's lateral axis, positive raising the arm forward, i.e.
+/// flexion; `r_elbow_flex`: elbow flexion, positive flexing) to the built-in
+/// arm's `shoulder_flexion` and `elbow_flexion`, same sign and zero.
+pub const COORDINATE_ALIASES: &[(&str, &str)] = &[
+    ("r_shoulder_elev", "shoulder_flexion"),
+    ("r_elbow_flex", "elbow_flexion"),
+];
 
 /// Cut-off of the low-pass filter applied to measured signals (SCIENCE.md 5).
 pub const MEASURED_LOW_PASS_HZ: f64 = 10.0;
@@ -41,8 +71,105 @@ impl MeasuredBoundary {
         Self::parse(&text, path)
     }
 
-    /// Parse boundary-condition text; `path` names it in messages.
+    /// Parse boundary-condition text; `path` names it in messages and its
+    /// extension picks the format (`.sto`/`.mot`: OpenSim Storage, else CSV).
     pub fn parse(text: &str, path: &Path) -> Result<MeasuredBoundary, ProtocolError> {
+        if is_storage_path(path) {
+            Self::from_storage(&StorageTable::parse(text, path)?, path)
+        } else {
+            Self::parse_csv(text, path)
+        }
+    }
+
+    /// Boundary conditions from an OpenSim Storage table (see the module
+    /// notes for which columns count); `path` names it in messages.
+    pub fn from_storage(
+        table: &StorageTable,
+        path: &Path,
+    ) -> Result<MeasuredBoundary, ProtocolError> {
+        let err = |line: usize, message: String| ProtocolError::Parse {
+            path: path.to_path_buf(),
+            line,
+            message,
+        };
+        let mut coordinates = Vec::new();
+        let mut angles = Vec::new();
+        let mut force: Option<&[f64]> = None;
+        for (label, values) in table.columns.iter().zip(&table.values) {
+            let name = if label == "force_n" {
+                force = Some(values.as_slice());
+                continue;
+            } else if let Some(path_label) = label.strip_prefix('/') {
+                // OpenSim 4 state labels: only coordinate values drive.
+                let parts: Vec<&str> = path_label.split('/').collect();
+                match parts.as_slice() {
+                    ["jointset", _, coordinate, "value"] => coordinate.to_string(),
+                    _ => continue,
+                }
+            } else if label.contains('/') {
+                continue;
+            } else {
+                label.clone()
+            };
+            if coordinates.contains(&name) {
+                return Err(err(
+                    table.label_line,
+                    format!("coordinate '{name}' has two columns"),
+                ));
+            }
+            coordinates.push(name);
+            angles.push(values.as_slice());
+        }
+        if coordinates.is_empty() {
+            return Err(err(
+                table.label_line,
+                format!(
+                    "no coordinate column: the columns are {}",
+                    if table.columns.is_empty() {
+                        "time only".to_string()
+                    } else {
+                        table.columns.join(", ")
+                    }
+                ),
+            ));
+        }
+        let in_degrees = table.in_degrees.ok_or_else(|| {
+            err(
+                table.label_line,
+                "the header has no inDegrees= line: cannot tell degrees from radians (add inDegrees=yes or inDegrees=no before endheader)".into(),
+            )
+        })?;
+        let angles_rad = angles
+            .iter()
+            .map(|a| {
+                if in_degrees {
+                    a.iter().map(|d| d.to_radians()).collect()
+                } else {
+                    a.to_vec()
+                }
+            })
+            .collect();
+        let force_n = match force {
+            Some(f) => f.to_vec(),
+            None => vec![0.0; table.times_s.len()],
+        };
+        Self::from_samples(
+            path,
+            coordinates,
+            table.times_s.clone(),
+            angles_rad,
+            force_n,
+        )
+    }
+
+    /// Whether the force series is zero throughout (a coordinates file
+    /// without a `force_n` column, or a measured zero force).
+    pub fn is_unloaded(&self) -> bool {
+        self.force_n.iter().all(|f| *f == 0.0)
+    }
+
+    /// Parse the CSV format (see the module notes).
+    pub fn parse_csv(text: &str, path: &Path) -> Result<MeasuredBoundary, ProtocolError> {
         let err = |line: usize, message: String| ProtocolError::Parse {
             path: path.to_path_buf(),
             line,
@@ -136,6 +263,27 @@ impl MeasuredBoundary {
             }
             force_n.push(values[cols.len() - 1]);
         }
+        let angles_rad = angles_deg
+            .iter()
+            .map(|a| a.iter().map(|d| d.to_radians()).collect())
+            .collect();
+        Self::from_samples(path, coordinates, times_s, angles_rad, force_n)
+    }
+
+    /// Filters the samples read from `path` (angles in radians) at
+    /// [`MEASURED_LOW_PASS_HZ`]: at least two samples, a finite rate.
+    fn from_samples(
+        path: &Path,
+        coordinates: Vec<String>,
+        times_s: Vec<f64>,
+        angles_rad: Vec<Vec<f64>>,
+        force_n: Vec<f64>,
+    ) -> Result<MeasuredBoundary, ProtocolError> {
+        let err = |line: usize, message: String| ProtocolError::Parse {
+            path: path.to_path_buf(),
+            line,
+            message,
+        };
         if times_s.len() < 2 {
             return Err(err(1, "need at least two samples".into()));
         }
@@ -152,19 +300,79 @@ impl MeasuredBoundary {
         let filter = |x: &[f64], what: &str| -> Result<Vec<f64>, ProtocolError> {
             low_pass(x, rate_hz).map_err(|m| err(1, format!("{what}: {m}")))
         };
-        let mut angles_rad = Vec::with_capacity(n_angles);
-        for (k, a) in angles_deg.iter().enumerate() {
-            let f = filter(a, &coordinates[k])?;
-            angles_rad.push(f.iter().map(|d| d.to_radians()).collect());
+        let mut filtered = Vec::with_capacity(angles_rad.len());
+        for (k, a) in angles_rad.iter().enumerate() {
+            filtered.push(filter(a, &coordinates[k])?);
         }
         let force_n = filter(&force_n, "force_n")?;
         Ok(MeasuredBoundary {
             source: path.to_path_buf(),
             coordinates,
             times_s,
-            angles_rad,
+            angles_rad: filtered,
             force_n,
         })
+    }
+
+    /// Maps the coordinate names to `model`'s: a name the model has is
+    /// kept; one it lacks becomes its [`COORDINATE_ALIASES`] entry when the
+    /// model has that; any other is refused, naming the file, the column
+    /// and the model's coordinates. Returns the (file name, model name)
+    /// pairs that were mapped.
+    pub fn map_to_model(
+        &mut self,
+        model_name: &str,
+        model_coordinates: &[&str],
+    ) -> Result<Vec<(String, String)>, ProtocolError> {
+        let csv = !is_storage_path(&self.source);
+        let mut mapped = Vec::new();
+        let mut names = Vec::with_capacity(self.coordinates.len());
+        for name in &self.coordinates {
+            if model_coordinates.contains(&name.as_str()) {
+                names.push(name.clone());
+                continue;
+            }
+            let alias = COORDINATE_ALIASES
+                .iter()
+                .find(|(from, to)| *from == name.as_str() && model_coordinates.contains(to));
+            match alias {
+                Some((_, to)) => {
+                    mapped.push((name.clone(), to.to_string()));
+                    names.push(to.to_string());
+                }
+                None => {
+                    let column = if csv {
+                        format!("{name}_deg")
+                    } else {
+                        name.clone()
+                    };
+                    let aliases: Vec<String> = COORDINATE_ALIASES
+                        .iter()
+                        .map(|(a, b)| format!("{a} -> {b}"))
+                        .collect();
+                    return Err(ProtocolError::Parse {
+                        path: self.source.clone(),
+                        line: 1,
+                        message: format!(
+                            "column '{column}' names no coordinate of model '{model_name}' (its coordinates: {}; names mapped when the model has them: {})",
+                            model_coordinates.join(", "),
+                            aliases.join(", ")
+                        ),
+                    });
+                }
+            }
+        }
+        for (k, n) in names.iter().enumerate() {
+            if names[..k].contains(n) {
+                return Err(ProtocolError::Parse {
+                    path: self.source.clone(),
+                    line: 1,
+                    message: format!("two columns drive coordinate '{n}' of model '{model_name}'"),
+                });
+            }
+        }
+        self.coordinates = names;
+        Ok(mapped)
     }
 
     /// Checks the shape a file read by [`parse`](Self::parse) always has,

@@ -7,10 +7,12 @@
 mod error;
 mod measured;
 mod spec;
+mod storage;
 
 pub use error::ProtocolError;
-pub use measured::{MeasuredBoundary, MeasuredSample};
+pub use measured::{MeasuredBoundary, MeasuredSample, COORDINATE_ALIASES};
 pub use spec::{
     DrivenCoordinate, LoadDemand, LoadedPhase, Protocol, ProtocolKind, ProtocolSample,
     ResistDirection, TrunkPad, ELBOW_RIG_SUPPORTS, MAX_ABS_ANGLE_DEG,
 };
+pub use storage::{is_storage_path, write_header as write_storage_header, StorageTable};

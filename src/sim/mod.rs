@@ -6,7 +6,7 @@
 mod calibration;
 mod config;
 mod error;
-mod export;
+pub mod export;
 mod history;
 mod loads;
 mod max_torque;
@@ -17,7 +17,9 @@ mod summary;
 pub use calibration::{calibrate_strength_factor, mvc_force_n};
 pub use config::{MaxTorque, SimConfig};
 pub use error::SimError;
-pub use export::{write_atomically, write_csv, write_json};
+pub use export::{
+    write_atomically, write_csv, write_json, ExportError, ExportFormat, ExportPlan, Layout,
+};
 pub use history::{
     History, Quantity, RecordBudget, RunKind, RunRecord, StepRecord, DEFAULT_HISTORY_BUDGET_BYTES,
 };

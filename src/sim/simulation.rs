@@ -91,7 +91,7 @@ impl Simulation {
     }
 
     /// As [`Simulation::new`] with an already loaded (unscaled) model.
-    pub fn with_model(config: SimConfig, base: &Model) -> Result<Simulation, SimError> {
+    pub fn with_model(mut config: SimConfig, base: &Model) -> Result<Simulation, SimError> {
         config.protocol.validate()?;
         config.fatigue.validate()?;
         if !(config.dt_s.is_finite() && config.dt_s > 0.0 && config.dt_s <= 1.0) {
@@ -101,6 +101,12 @@ impl Simulation {
             )));
         }
         let model = scale_model(base, &config.subject)?;
+        if let ProtocolKind::Measured(m) = &mut config.protocol.kind {
+            // Names the model lacks are mapped through the aliases (OpenSim's
+            // arm26 to the built-in arm) or refused, naming file and column.
+            let names: Vec<&str> = model.coordinates.iter().map(|c| c.name.as_str()).collect();
+            m.map_to_model(&model.name, &names)?;
+        }
         let p = &config.protocol;
         let driven_coordinate = model.coordinate_index(&p.coordinate).ok_or_else(|| {
             SimError::Setup(format!(
@@ -161,17 +167,6 @@ impl Simulation {
             .into_iter()
             .filter(|i| !supported.contains(i))
             .collect();
-        if let ProtocolKind::Measured(m) = &p.kind {
-            for name in &m.coordinates {
-                if model.coordinate_index(name).is_none() {
-                    return Err(SimError::Setup(format!(
-                        "{}: column '{name}_deg' names no coordinate of model '{}'",
-                        m.source.display(),
-                        model.name
-                    )));
-                }
-            }
-        }
         let mut inputs = Vec::with_capacity(model.muscles.len());
         for (i, m) in model.muscles.iter().enumerate() {
             inputs.push(MuscleFatigueInput {
