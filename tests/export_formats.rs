@@ -234,8 +234,8 @@ fn parquet_tables_read_back_with_the_parquet_reader() {
     let n = h.muscle_names.len();
     assert_eq!(meta.num_rows() as usize, 21 * 2 * n);
     let fields = meta.schema_descr();
-    let names: Vec<&str> = (0..fields.num_columns())
-        .map(|i| fields.column(i).name())
+    let names: Vec<String> = (0..fields.num_columns())
+        .map(|i| fields.column(i).name().to_string())
         .collect();
     assert_eq!(names, MUSCLE_COLUMNS);
     assert_eq!(fields.column(0).physical_type(), PhysicalType::DOUBLE);
