@@ -182,11 +182,11 @@ pub fn write_atomically(
     result
 }
 
+/// What writes one file of [`write_group_atomically`].
+pub type GroupWrite<'a> = Box<dyn FnOnce(&mut (dyn Write + Send)) -> std::io::Result<()> + 'a>;
+
 /// One file of [`write_group_atomically`]: its path and what writes it.
-pub type GroupFile<'a> = (
-    PathBuf,
-    Box<dyn FnOnce(&mut (dyn Write + Send)) -> std::io::Result<()> + 'a>,
-);
+pub type GroupFile<'a> = (PathBuf, GroupWrite<'a>);
 
 /// Writes several files so that none is replaced unless all were written
 /// (an export and its side tables): each goes to its own temporary file

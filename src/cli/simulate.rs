@@ -97,11 +97,17 @@ pub fn run(args: Args) -> Result<()> {
         None => result,
         Some(e) => {
             let kept = sim.history().last().map_or(0.0, |r| r.t_s);
-            let written = args
-                .out
+            let written = plan
                 .as_ref()
                 .filter(|_| !sim.history().is_empty() && result.is_ok())
-                .map(|p| format!("; the history to t = {kept:.3} s is in {}", p.display()))
+                .map(|p| {
+                    let files: Vec<String> =
+                        p.files.iter().map(|f| f.display().to_string()).collect();
+                    format!(
+                        "; the history to t = {kept:.3} s is in {}",
+                        files.join(", ")
+                    )
+                })
                 .unwrap_or_default();
             result?;
             Err(anyhow::Error::new(e).context(format!(

@@ -199,9 +199,7 @@ impl ExportPlan {
                     .zip(&tables)
                     .map(|(path, table)| {
                         let (flat, json) = (&flat, &json);
-                        let write: Box<
-                            dyn FnOnce(&mut (dyn Write + Send)) -> std::io::Result<()> + '_,
-                        > = if parquet {
+                        let write: crate::atomic::GroupWrite<'_> = if parquet {
                             Box::new(move |w: &mut (dyn Write + Send)| {
                                 parquet_file::write_parquet(w, table, flat, json)
                             })
@@ -222,11 +220,10 @@ impl ExportPlan {
                     .zip(&self.files)
                     .map(|(file, path)| {
                         let flat = &flat;
-                        let write: Box<
-                            dyn FnOnce(&mut (dyn Write + Send)) -> std::io::Result<()> + '_,
-                        > = Box::new(move |w: &mut (dyn Write + Send)| {
-                            file.write(w, history, flat)
-                        });
+                        let write: crate::atomic::GroupWrite<'_> =
+                            Box::new(move |w: &mut (dyn Write + Send)| {
+                                file.write(w, history, flat)
+                            });
                         (path.clone(), write)
                     })
                     .collect();

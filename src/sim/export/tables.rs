@@ -37,13 +37,16 @@ pub enum Cell<'a> {
     S(&'a str),
 }
 
+/// Fills a row's cells.
+type RowFn<'h> = Box<dyn Fn(usize, &mut Vec<Cell<'h>>) + 'h>;
+
 /// A table whose rows are computed on demand from the history.
 pub struct Table<'h> {
     /// `muscles`, `regions` or `steps`.
     pub name: &'static str,
     pub columns: Vec<(String, Kind)>,
     pub rows: usize,
-    row: Box<dyn Fn(usize, &mut Vec<Cell<'h>>) + 'h>,
+    row: RowFn<'h>,
 }
 
 impl<'h> Table<'h> {
