@@ -51,6 +51,10 @@ pub fn run(args: Args) -> Result<()> {
     // Format, layout and every file of the export are checked before the run.
     let plan = match &args.out {
         Some(out) => {
+            // The path itself first: a folder or device is refused as such,
+            // whatever its name.
+            myofatigue::atomic::check_writable(out)
+                .with_context(|| format!("--out {}", out.display()))?;
             let plan = ExportPlan::new(out, args.layout)
                 .with_context(|| format!("--out {}", out.display()))?;
             for file in &plan.files {
