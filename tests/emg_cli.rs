@@ -240,3 +240,102 @@ fn fit_rate_analyses_trial_files() {
     assert_eq!(v["points"][1]["load_pct"], 40.0);
     assert!(v["fit"]["a"].as_f64().unwrap().is_finite());
 }
+
+/// `emg analyze` on Carl_2 without a range: the hold rule picks the steady
+/// part (within 2 s of 17-65 s), the text names the hold rule, the median
+/// definition and the significance test; `--part threshold` keeps the old
+/// rule, `--median first-bin` and `--sign-only` switch their choices, and
+/// the JSON carries the same names.
+#[test]
+fn analyze_default_names_its_rules() {
+    if !have_data() {
+        return;
+    }
+    let base = [
+        "emg",
+        "analyze",
+        "../shared/data/emg/Carl_2.txt",
+        "--rate",
+        "1000",
+        "--channel",
+        "1",
+    ];
+    let o = run(&base);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    println!("{out}");
+    assert!(out.contains("(Hold rule)"), "{out}");
+    assert!(out.contains("median frequency rule: interpolated"), "{out}");
+    assert!(out.contains("p < alpha = 0.05"), "{out}");
+
+    let mut args = base.to_vec();
+    args.extend(["--json", "--median", "first-bin", "--sign-only"]);
+    let o = run(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(v["part_rule"], "Hold");
+    let (start, end) = (
+        v["span"]["start_s"].as_f64().unwrap(),
+        v["span"]["end_s"].as_f64().unwrap(),
+    );
+    assert!(
+        (start - 17.0).abs() <= 2.0 && (end - 65.0).abs() <= 2.0,
+        "{start}-{end}"
+    );
+    assert_eq!(v["series"]["median_rule"], "FirstBin");
+    assert_eq!(v["classification"]["slope_test"], "SignOnly");
+
+    let mut args = base.to_vec();
+    args.extend(["--json", "--part", "threshold"]);
+    let o = run(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(v["part_rule"], "Envelope");
+    assert_eq!(v["series"]["median_rule"], "Interpolated");
+    assert_eq!(v["classification"]["slope_test"]["TTest"]["alpha"], 0.05);
+
+    let mut args = base.to_vec();
+    args.extend(["--median", "middle"]);
+    let o = run(&args);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("first-bin"), "{}", stderr(&o));
+}
+
+/// `emg info` on a text file without a header whose first column is time
+/// says where the rate came from, and reads the file once (the C3D table
+/// shows each channel's scale and offset).
+#[test]
+fn info_reports_the_rate_source_and_c3d_scaling() {
+    let dir = std::env::temp_dir().join(format!("myofatigue-emg-info-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("timed.csv");
+    let body: String = (0..20)
+        .map(|i| format!("{:.3},{}\n", i as f64 / 1000.0, i % 5))
+        .collect();
+    std::fs::write(&path, body).unwrap();
+    let o = run(&["emg", "info", path.to_str().unwrap()]);
+    std::fs::remove_dir_all(&dir).unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert!(out.contains("recognised as time"), "{out}");
+    assert!(out.contains("1000"), "{out}");
+    if !have_data() {
+        return;
+    }
+    let o = run(&["emg", "info", "../shared/data/c3d/gait_emg_2000hz.c3d"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert!(
+        out.contains("offset") && out.contains("ANALOG:GEN_SCALE"),
+        "{out}"
+    );
+    let o = run(&[
+        "emg",
+        "info",
+        "../shared/data/c3d/gait_emg_2000hz.c3d",
+        "--json",
+    ]);
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(v["rate_source"], "C3d");
+    assert!(v["channels"][0]["scaling"]["scale"].is_number());
+}

@@ -308,8 +308,8 @@ fn fit_rate_through_the_origin_recovers_a_known_a() {
 
 /// Luttmann quadrants: RMS up & MPF down = fatigue, both up = force
 /// increase, RMS down & MPF up = recovery, both down = force decrease; a
-/// flat trend leaves the class indeterminate, and under a t-test an
-/// insignificant slope is flat.
+/// flat trend leaves no significant trend, and under the default t-test
+/// (alpha 0.05) an insignificant slope is flat while sign-only still counts it.
 #[test]
 fn luttmann_classes_follow_the_slope_signs() {
     use LuttmannClass::*;
@@ -322,13 +322,15 @@ fn luttmann_classes_follow_the_slope_signs() {
     );
     assert_eq!(
         classify_trends(Trend::Flat, Trend::Down).class,
-        Indeterminate
+        NoSignificantTrend
     );
     let x = [0.0, 1.0, 2.0, 3.0, 4.0];
     let rms = linear_regression(&x, &[1.0, 1.1, 1.2, 1.3, 1.4], "rms").unwrap();
     let noisy_down = linear_regression(&x, &[50.0, 52.0, 47.0, 51.0, 49.0], "mpf").unwrap();
-    let sign = classify(&rms, &noisy_down, &ClassifyParams::default());
+    assert!(noisy_down.slope < 0.0 && noisy_down.slope_p_value > 0.05);
+    let sign = classify(&rms, &noisy_down, &ClassifyParams::sign_only());
     assert_eq!(sign.class, Fatigue);
+    assert_eq!(sign.slope_test, Some(SlopeTest::SignOnly));
     let tested = classify(
         &rms,
         &noisy_down,
@@ -337,7 +339,9 @@ fn luttmann_classes_follow_the_slope_signs() {
         },
     );
     assert_eq!(tested.mpf_trend, Trend::Flat);
-    assert_eq!(tested.class, Indeterminate);
+    assert_eq!(tested.class, NoSignificantTrend);
+    let default = classify(&rms, &noisy_down, &ClassifyParams::default());
+    assert_eq!(default, tested);
 }
 
 /// Overlap sets the step: 0.1 s windows with overlap 0.5 on 1 s at 1000 Hz
@@ -349,6 +353,7 @@ fn window_overlap_sets_the_step_and_absurd_windows_are_errors() {
     let half = WindowParams {
         length_s: 0.1,
         overlap: 0.5,
+        ..WindowParams::default()
     };
     let s = window_series(&x, 1000.0, 0.0, &half).unwrap();
     assert_eq!((s.len(), s.step), (19, 50));
@@ -357,16 +362,19 @@ fn window_overlap_sets_the_step_and_absurd_windows_are_errors() {
     let long = WindowParams {
         length_s: 1e9,
         overlap: 0.0,
+        ..WindowParams::default()
     };
     assert!(window_series(&x, 1000.0, 0.0, &long).is_err());
     let tiny = WindowParams {
         length_s: 0.001,
         overlap: 0.0,
+        ..WindowParams::default()
     };
     assert!(window_series(&x, 1000.0, 0.0, &tiny).is_err());
     let overlap = WindowParams {
         length_s: 0.1,
         overlap: 1.0,
+        ..WindowParams::default()
     };
     assert!(window_series(&x, 1000.0, 0.0, &overlap).is_err());
     let ch = Channel::new("torque", 100.0, vec![1.0; 1000]);

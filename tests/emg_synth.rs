@@ -122,6 +122,7 @@ fn median_frequency_lies_in_the_surface_emg_range() {
         &WindowParams {
             length_s: 0.5,
             overlap: 0.0,
+            ..WindowParams::default()
         },
     )
     .unwrap();
@@ -150,6 +151,7 @@ fn fatigue_run_has_falling_mpf_and_rising_rms_and_is_classified_as_fatigue() {
         &WindowParams {
             length_s: 1.0,
             overlap: 0.0,
+            ..WindowParams::default()
         },
     )
     .unwrap();
@@ -195,6 +197,7 @@ fn unfatigued_run_keeps_its_median_frequency() {
         &WindowParams {
             length_s: 1.0,
             overlap: 0.0,
+            ..WindowParams::default()
         },
     )
     .unwrap();

@@ -43,13 +43,15 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 /// Options shared by the subcommands that read text recordings.
 #[derive(clap::Args, Debug, Clone)]
 pub struct ReadArgs {
-    /// Sampling rate in Hz of a text file without a time column.
-    #[arg(long)]
+    /// Sampling rate in Hz of a text file without a time column (a time
+    /// column, labelled or, in a file without a header, a first column of
+    /// evenly increasing seconds, gives it; a different --rate is an error).
+    #[arg(long, help_heading = "Input")]
     pub rate: Option<f64>,
     /// Read a column whose values stop early (the rest of its cells empty) as
     /// a slower channel spanning the whole recording, instead of keeping the
     /// empty cells as missing values.
-    #[arg(long)]
+    #[arg(long, help_heading = "Input")]
     pub stretch_short_columns: bool,
 }
 

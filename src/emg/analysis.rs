@@ -19,7 +19,7 @@ use crate::emg::filter::{self, FilterParams};
 use crate::emg::fit_rate::relative_slope_pct_per_s;
 use crate::emg::io::{resample_to_rate, Channel};
 use crate::emg::loaded::{
-    by_envelope, by_steady_angle, by_torque, EnvelopeRule, LoadedPart, Span, TorqueRule,
+    by_envelope, by_hold, by_steady_angle, by_torque, HoldRule, LoadedPart, Span, TorqueRule,
 };
 use crate::emg::mvc::{self, MvcParams, MvcTorque};
 use crate::emg::regression::{linear_regression, LinearFit};
@@ -31,7 +31,7 @@ use crate::emg::EmgError;
 pub struct AnalysisParams {
     /// Step 2: band-pass 20-450 Hz, order 4, no notch.
     pub filter: FilterParams,
-    /// Step 3: torque rule with torque, else envelope rule.
+    /// Step 3: torque rule with torque, else the hold rule.
     pub loaded_part: LoadedPart,
     /// Step 4: 0.1 s windows, no overlap.
     pub windows: WindowParams,
@@ -42,7 +42,7 @@ pub struct AnalysisParams {
     /// Split cycles when an angle channel is given (off when the angle only
     /// serves the steady-angle rule of an isometric hold).
     pub split_cycles: bool,
-    /// Step 9: sign of the slopes.
+    /// Step 9: both slopes significant at alpha = 0.05 (sign only on request).
     pub classify: ClassifyParams,
     /// Fill missing EMG samples by linear interpolation instead of refusing them.
     pub fill_missing: bool,
@@ -100,8 +100,10 @@ pub enum PartRule {
     Range,
     /// The torque rule.
     Torque,
-    /// The envelope rule.
+    /// The envelope threshold rule.
     Envelope,
+    /// The hold rule (the steady part of a hold, from the EMG envelope).
+    Hold,
     /// The steady-angle rule.
     SteadyAngle,
 }
@@ -211,9 +213,13 @@ pub fn choose_part(
                 message: "the steady-angle rule needs an angle channel".into(),
             }),
         },
+        (LoadedPart::Hold(rule), _) => Ok((
+            by_hold(filtered, emg.rate_hz, rule, &emg.label)?,
+            PartRule::Hold,
+        )),
         (LoadedPart::Auto, None) => Ok((
-            by_envelope(filtered, emg.rate_hz, &EnvelopeRule::default(), &emg.label)?,
-            PartRule::Envelope,
+            by_hold(filtered, emg.rate_hz, &HoldRule::default(), &emg.label)?,
+            PartRule::Hold,
         )),
     }
 }

@@ -8,11 +8,19 @@
 //! | down | up   | recovery         |
 //! | down | down | force decrease   |
 //!
-//! Insignificant slopes: with [`SlopeTest::SignOnly`] (the study's rule) a
-//! slope counts by its sign alone and only an exactly zero slope is flat;
-//! with [`SlopeTest::TTest`] a slope whose two-sided p-value is at or above
-//! `alpha` counts as flat. A flat trend in either measure leaves the class
-//! [`LuttmannClass::Indeterminate`]: no quadrant is claimed without evidence.
+//! This is the joint analysis of EMG spectrum and amplitude (JASA).
+//!
+//! Significance: by default ([`ClassifyParams::default`]) a slope counts
+//! only when its two-sided p-value (Student's t of the regression,
+//! [`crate::emg::regression`]) is below alpha = 0.05 ([`SlopeTest::TTest`]);
+//! a quadrant is claimed only when BOTH slopes are significant, otherwise
+//! the class is [`LuttmannClass::NoSignificantTrend`]. With
+//! [`SlopeTest::SignOnly`] (the study's rule, [`ClassifyParams::sign_only`])
+//! a slope counts by its sign alone and only an exactly zero slope is flat.
+//!
+//! The p-values treat the windows as independent; successive windows of
+//! EMG are correlated, so the nominal level is optimistic rather than
+//! conservative: a slope near alpha deserves caution either way.
 
 use serde::Serialize;
 
@@ -40,8 +48,8 @@ pub enum LuttmannClass {
     Recovery,
     /// RMS down, MPF down.
     ForceDecrease,
-    /// At least one trend is flat.
-    Indeterminate,
+    /// At least one trend is flat or not significant under the slope test.
+    NoSignificantTrend,
 }
 
 impl LuttmannClass {
@@ -52,7 +60,7 @@ impl LuttmannClass {
             Self::ForceIncrease => "force increase (RMS up, MPF up)",
             Self::Recovery => "recovery (RMS down, MPF up)",
             Self::ForceDecrease => "force decrease (RMS down, MPF down)",
-            Self::Indeterminate => "indeterminate (a trend is flat or not significant)",
+            Self::NoSignificantTrend => "no significant trend (a slope is flat or not significant)",
         }
     }
 }
@@ -76,9 +84,23 @@ pub struct ClassifyParams {
     pub slope_test: SlopeTest,
 }
 
+/// The default significance level of [`ClassifyParams::default`].
+pub const DEFAULT_ALPHA: f64 = 0.05;
+
 impl Default for ClassifyParams {
-    /// The study's rule: signs of the slopes.
+    /// Both slopes significant at alpha = 0.05 ([`DEFAULT_ALPHA`]).
     fn default() -> Self {
+        Self {
+            slope_test: SlopeTest::TTest {
+                alpha: DEFAULT_ALPHA,
+            },
+        }
+    }
+}
+
+impl ClassifyParams {
+    /// The study's rule: the signs of the slopes, whatever their p-values.
+    pub fn sign_only() -> Self {
         Self {
             slope_test: SlopeTest::SignOnly,
         }
@@ -86,7 +108,7 @@ impl Default for ClassifyParams {
 }
 
 /// Result of the classification.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Classification {
     /// The quadrant.
     pub class: LuttmannClass,
@@ -94,6 +116,8 @@ pub struct Classification {
     pub rms_trend: Trend,
     /// Trend of the median power frequency.
     pub mpf_trend: Trend,
+    /// The test that decided the trends (`None` when they were given).
+    pub slope_test: Option<SlopeTest>,
 }
 
 /// Direction of one fitted slope under `test`.
@@ -113,7 +137,10 @@ pub fn trend(fit: &LinearFit, test: SlopeTest) -> Trend {
 
 /// Classifies from the RMS and MPF regressions against time.
 pub fn classify(rms: &LinearFit, mpf: &LinearFit, params: &ClassifyParams) -> Classification {
-    classify_trends(trend(rms, params.slope_test), trend(mpf, params.slope_test))
+    Classification {
+        slope_test: Some(params.slope_test),
+        ..classify_trends(trend(rms, params.slope_test), trend(mpf, params.slope_test))
+    }
 }
 
 /// Classifies from two trends.
@@ -123,11 +150,12 @@ pub fn classify_trends(rms_trend: Trend, mpf_trend: Trend) -> Classification {
         (Trend::Up, Trend::Up) => LuttmannClass::ForceIncrease,
         (Trend::Down, Trend::Up) => LuttmannClass::Recovery,
         (Trend::Down, Trend::Down) => LuttmannClass::ForceDecrease,
-        _ => LuttmannClass::Indeterminate,
+        _ => LuttmannClass::NoSignificantTrend,
     };
     Classification {
         class,
         rms_trend,
         mpf_trend,
+        slope_test: None,
     }
 }

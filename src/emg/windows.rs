@@ -9,11 +9,17 @@
 //! window, one-sided power with the bins strictly between DC and Nyquist
 //! doubled. The scale of the spectrum cancels in both frequencies.
 //!
-//! Median interpolation: bin k (at k * df, df = rate / n) is taken to hold
-//! its power spread evenly over `[(k - 1/2) df, (k + 1/2) df]` (clipped to
-//! 0 and Nyquist), and the median is where the cumulative power crosses half
-//! the total inside that interval. A sine on a bin centre therefore yields
-//! its frequency exactly; between bins the error stays within df / 2.
+//! Median definition ([`MedianRule`]), with bin k at k * df (df = rate / n):
+//! - [`MedianRule::Interpolated`] (the default): bin k is taken to hold its
+//!   power spread evenly over `[(k - 1/2) df, (k + 1/2) df]` (clipped to 0
+//!   and Nyquist), and the median is where the cumulative power crosses half
+//!   the total inside that interval. A sine on a bin centre yields its
+//!   frequency exactly; between bins the error stays within df / 2.
+//! - [`MedianRule::FirstBin`] (the textbook rule): the frequency k * df of
+//!   the first bin at which the cumulative power reaches half the total. It
+//!   moves in steps of df; on a spectrum whose half-power point falls inside
+//!   a bin it lies up to df / 2 above or below the interpolated value.
+//!
 //! A window without power (all samples equal) has NaN frequencies.
 
 use std::sync::Arc;
@@ -24,7 +30,27 @@ use serde::Serialize;
 
 use crate::emg::EmgError;
 
-/// Window length and overlap.
+/// How the median power frequency is read off the periodogram (module notes).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+pub enum MedianRule {
+    /// Power spread evenly over each bin, the crossing interpolated inside it.
+    #[default]
+    Interpolated,
+    /// The first bin whose cumulative power reaches half the total (textbook).
+    FirstBin,
+}
+
+impl MedianRule {
+    /// Words for reports.
+    pub fn describe(&self) -> &'static str {
+        match self {
+            Self::Interpolated => "interpolated (power spread over each bin)",
+            Self::FirstBin => "first bin reaching half the power",
+        }
+    }
+}
+
+/// Window length, overlap and median definition.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct WindowParams {
     /// Window length in seconds; the sample count is `round(length_s * rate)`.
@@ -32,14 +58,17 @@ pub struct WindowParams {
     /// Overlap as a fraction of the window length, in `[0, 1)`; the step is
     /// `round(length * (1 - overlap))` samples, at least 1.
     pub overlap: f64,
+    /// Median power frequency definition.
+    pub median: MedianRule,
 }
 
 impl Default for WindowParams {
-    /// The study's windows: 0.1 s, non-overlapping.
+    /// The study's windows: 0.1 s, non-overlapping; interpolated median.
     fn default() -> Self {
         Self {
             length_s: 0.1,
             overlap: 0.0,
+            median: MedianRule::Interpolated,
         }
     }
 }
@@ -93,10 +122,12 @@ pub struct SpectralAnalyzer {
     spectrum: Vec<Complex<f64>>,
     scratch: Vec<Complex<f64>>,
     power: Vec<f64>,
+    median: MedianRule,
 }
 
 impl SpectralAnalyzer {
-    /// Plans the FFT for windows of `len` samples at `rate_hz`.
+    /// Plans the FFT for windows of `len` samples at `rate_hz`, with the
+    /// interpolated median ([`SpectralAnalyzer::with_median`] changes it).
     pub fn new(len: usize, rate_hz: f64) -> Result<Self, EmgError> {
         if len < 4 {
             return Err(EmgError::InvalidParameter {
@@ -123,7 +154,19 @@ impl SpectralAnalyzer {
             spectrum,
             scratch,
             power,
+            median: MedianRule::Interpolated,
         })
+    }
+
+    /// The same analyzer with median definition `rule`.
+    pub fn with_median(mut self, rule: MedianRule) -> Self {
+        self.median = rule;
+        self
+    }
+
+    /// The median definition in use.
+    pub fn median_rule(&self) -> MedianRule {
+        self.median
     }
 
     /// Window length in samples.
@@ -187,9 +230,14 @@ impl SpectralAnalyzer {
         let mut median_frequency_hz = f64::NAN;
         for (k, &p) in self.power.iter().enumerate() {
             if below + p >= half && p > 0.0 {
-                let lo = ((k as f64 - 0.5) * df).max(0.0);
-                let hi = ((k as f64 + 0.5) * df).min(nyquist_hz);
-                median_frequency_hz = lo + (half - below) / p * (hi - lo);
+                median_frequency_hz = match self.median {
+                    MedianRule::Interpolated => {
+                        let lo = ((k as f64 - 0.5) * df).max(0.0);
+                        let hi = ((k as f64 + 0.5) * df).min(nyquist_hz);
+                        lo + (half - below) / p * (hi - lo)
+                    }
+                    MedianRule::FirstBin => k as f64 * df,
+                };
                 break;
             }
             below += p;
@@ -217,6 +265,8 @@ pub struct WindowSeries {
     pub window_len: usize,
     /// Step between windows in samples.
     pub step: usize,
+    /// How `median_frequency_hz` was read off each periodogram.
+    pub median_rule: MedianRule,
 }
 
 impl WindowSeries {
@@ -250,7 +300,7 @@ pub fn window_series(
             ),
         });
     }
-    let mut analyzer = SpectralAnalyzer::new(len, rate_hz)?;
+    let mut analyzer = SpectralAnalyzer::new(len, rate_hz)?.with_median(params.median);
     series_with(&mut analyzer, samples, rate_hz, t0_s, step)
 }
 
@@ -275,6 +325,7 @@ pub fn series_with(
         mean_frequency_hz: Vec::with_capacity(count),
         window_len: len,
         step: step.max(1),
+        median_rule: analyzer.median_rule(),
     };
     let centre = (len as f64 - 1.0) / 2.0;
     for w in 0..count {

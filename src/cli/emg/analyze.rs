@@ -5,82 +5,143 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Context};
 use myofatigue::emg::analysis::{analyze, Analysis, AnalysisInput, AnalysisParams};
-use myofatigue::emg::classify::SlopeTest;
+use myofatigue::emg::classify::{SlopeTest, DEFAULT_ALPHA};
 use myofatigue::emg::cycles::{CycleAnalysis, FlexionDirection};
 use myofatigue::emg::filter::{BandPass, Notch};
 use myofatigue::emg::io::{Channel, Recording};
-use myofatigue::emg::loaded::{LoadedPart, Span, SteadyAngleRule};
+use myofatigue::emg::loaded::{
+    EnvelopeRule, HoldRule, LoadedPart, Span, SteadyAngleRule, TorqueRule,
+};
 use myofatigue::emg::regression::LinearFit;
+use myofatigue::emg::windows::MedianRule;
 
 use super::ReadArgs;
+
+/// How the analysed part is chosen (`--part`).
+#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PartArg {
+    /// Torque rule with --torque-channel, else the hold rule.
+    Auto,
+    /// The steady part of a hold, from the EMG envelope: the longest active
+    /// stretch whose 2 s running-median RMS envelope stays within a factor
+    /// 1.3 of its own median.
+    Hold,
+    /// The envelope threshold rule (the default before the hold rule): from
+    /// the first to the last 0.5 s RMS window above half the envelope's
+    /// 95th percentile, less 0.5 s at both ends.
+    #[value(alias = "envelope")]
+    Threshold,
+    /// The torque rule (needs --torque-channel).
+    Torque,
+    /// The longest stretch of steady joint angle (needs --angle-channel; no cycles are split).
+    SteadyAngle,
+    /// The whole recording.
+    Whole,
+}
+
+/// Median power frequency definition (`--median`).
+#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MedianArg {
+    /// Power spread evenly over each periodogram bin, the half-power crossing interpolated.
+    #[value(alias = "half-bin")]
+    Interpolated,
+    /// The first bin whose cumulative power reaches half the total (textbook).
+    #[value(alias = "textbook")]
+    FirstBin,
+}
+
+impl From<MedianArg> for MedianRule {
+    fn from(m: MedianArg) -> Self {
+        match m {
+            MedianArg::Interpolated => MedianRule::Interpolated,
+            MedianArg::FirstBin => MedianRule::FirstBin,
+        }
+    }
+}
 
 /// Arguments of `myofatigue emg analyze`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
     /// Recording (delimited text or C3D).
+    #[arg(help_heading = "Input")]
     pub file: PathBuf,
     /// EMG channel: 1-based number or label.
-    #[arg(long)]
+    #[arg(long, help_heading = "Input")]
     pub channel: String,
     #[command(flatten)]
     pub read: ReadArgs,
-    /// Start of the analysed part in seconds (with --to; overrides the torque and envelope rules).
-    #[arg(long, requires = "to")]
-    pub from: Option<f64>,
-    /// End of the analysed part in seconds.
-    #[arg(long, requires = "from")]
-    pub to: Option<f64>,
-    /// Analyse the whole recording (no loaded-part rule).
-    #[arg(long, conflicts_with = "from")]
-    pub whole: bool,
-    /// Window length in seconds.
-    #[arg(long, default_value_t = 0.1)]
-    pub window: f64,
-    /// Window overlap as a fraction of the window length, in [0, 1).
-    #[arg(long, default_value_t = 0.0)]
-    pub overlap: f64,
-    /// Band-pass edges in Hz, LOW,HIGH.
-    #[arg(long, default_value = "20,450", value_parser = parse_band)]
-    pub band: (f64, f64),
-    /// No band-pass at all.
-    #[arg(long, conflicts_with = "band")]
-    pub no_band: bool,
-    /// Butterworth prototype order (the band-pass has twice as many poles; forward-backward doubles it again).
-    #[arg(long, default_value_t = 4)]
-    pub order: usize,
-    /// Notch the power-line frequency (50 or 60 Hz) and its harmonics up to the band's upper edge.
-    #[arg(long)]
-    pub notch: Option<f64>,
-    /// Quality factor of the notches.
-    #[arg(long, default_value_t = 30.0)]
-    pub notch_q: f64,
-    /// MVC recording(s) of the same muscle (same channel); RMS is then in percent MVC.
-    #[arg(long)]
-    pub mvc: Vec<PathBuf>,
     /// Torque or force channel (1-based number or label) of the trial (and of the MVC files).
-    #[arg(long)]
+    #[arg(long, help_heading = "Input")]
     pub torque_channel: Option<String>,
     /// Joint-angle channel for dynamic trials: cycles by flexion and extension.
-    #[arg(long)]
+    #[arg(long, help_heading = "Input")]
     pub angle_channel: Option<String>,
-    /// Isometric hold: analyse the longest stretch of steady joint angle
-    /// (needs --angle-channel; no cycles are split).
-    #[arg(long, requires = "angle_channel", conflicts_with_all = ["from", "whole"])]
-    pub steady_angle: bool,
-    /// The angle falls with flexion (default: it rises).
-    #[arg(long)]
-    pub flexion_decreasing: bool,
-    /// Treat a slope as flat unless its p-value is below ALPHA (default: signs only, as in the study).
-    #[arg(long, value_parser = parse_alpha)]
-    pub alpha: Option<f64>,
+    /// MVC recording(s) of the same muscle (same channel); RMS is then in percent MVC.
+    #[arg(long, help_heading = "Input")]
+    pub mvc: Vec<PathBuf>,
     /// Fill missing EMG samples by linear interpolation instead of refusing the channel.
-    #[arg(long)]
+    #[arg(long, help_heading = "Input")]
     pub fill_missing: bool,
+    /// Rule for the analysed part (overridden by --from/--to).
+    #[arg(long, value_enum, default_value_t = PartArg::Auto, help_heading = "Analysed part")]
+    pub part: PartArg,
+    /// Start of the analysed part in seconds (with --to; overrides --part).
+    #[arg(long, requires = "to", help_heading = "Analysed part")]
+    pub from: Option<f64>,
+    /// End of the analysed part in seconds.
+    #[arg(long, requires = "from", help_heading = "Analysed part")]
+    pub to: Option<f64>,
+    /// Same as --part whole.
+    #[arg(long, hide = true, conflicts_with_all = ["from", "part"])]
+    pub whole: bool,
+    /// Same as --part steady-angle.
+    #[arg(long, hide = true, requires = "angle_channel", conflicts_with_all = ["from", "whole", "part"])]
+    pub steady_angle: bool,
+    /// Hold rule: tolerance of the level, a factor above 1 around the stretch's median envelope.
+    #[arg(long, default_value_t = HoldRule::default().band, help_heading = "Analysed part")]
+    pub hold_band: f64,
+    /// Hold rule: length of the running median over the envelope, seconds.
+    #[arg(long, default_value_t = HoldRule::default().smooth_s, help_heading = "Analysed part")]
+    pub hold_smooth: f64,
+    /// The angle falls with flexion (default: it rises).
+    #[arg(long, help_heading = "Analysed part")]
+    pub flexion_decreasing: bool,
+    /// Band-pass edges in Hz, LOW,HIGH.
+    #[arg(long, default_value = "20,450", value_parser = parse_band, help_heading = "Filter")]
+    pub band: (f64, f64),
+    /// No band-pass at all.
+    #[arg(long, conflicts_with = "band", help_heading = "Filter")]
+    pub no_band: bool,
+    /// Butterworth prototype order (the band-pass has twice as many poles; forward-backward doubles it again).
+    #[arg(long, default_value_t = 4, help_heading = "Filter")]
+    pub order: usize,
+    /// Notch the power-line frequency (50 or 60 Hz) and its harmonics up to the band's upper edge.
+    #[arg(long, help_heading = "Filter")]
+    pub notch: Option<f64>,
+    /// Quality factor of the notches.
+    #[arg(long, default_value_t = 30.0, help_heading = "Filter")]
+    pub notch_q: f64,
+    /// Window length in seconds.
+    #[arg(long, default_value_t = 0.1, help_heading = "Window")]
+    pub window: f64,
+    /// Window overlap as a fraction of the window length, in [0, 1).
+    #[arg(long, default_value_t = 0.0, help_heading = "Window")]
+    pub overlap: f64,
+    /// Median power frequency definition.
+    #[arg(long, value_enum, default_value_t = MedianArg::Interpolated, help_heading = "Spectrum")]
+    pub median: MedianArg,
+    /// Significance level: a Luttmann class needs BOTH slopes (RMS and MPF)
+    /// with p below ALPHA, else "no significant trend"; 1 = signs only.
+    #[arg(long, value_parser = parse_alpha, default_value_t = DEFAULT_ALPHA, help_heading = "Classification")]
+    pub alpha: f64,
+    /// Class by the signs of the slopes alone (the study's rule; same as --alpha 1).
+    #[arg(long, conflicts_with = "alpha", help_heading = "Classification")]
+    pub sign_only: bool,
     /// Print JSON instead of text.
-    #[arg(long)]
+    #[arg(long, help_heading = "Output")]
     pub json: bool,
     /// Write the window series to this CSV file.
-    #[arg(long)]
+    #[arg(long, help_heading = "Output")]
     pub csv: Option<PathBuf>,
 }
 
@@ -108,38 +169,61 @@ pub fn params(args: &Args) -> AnalysisParams {
     });
     p.windows.length_s = args.window;
     p.windows.overlap = args.overlap;
-    if let (Some(from), Some(to)) = (args.from, args.to) {
-        p.loaded_part = LoadedPart::Range(Span {
+    p.windows.median = args.median.into();
+    let hold = HoldRule {
+        band: args.hold_band,
+        smooth_s: args.hold_smooth,
+        ..HoldRule::default()
+    };
+    let part = if args.whole {
+        PartArg::Whole
+    } else if args.steady_angle {
+        PartArg::SteadyAngle
+    } else {
+        args.part
+    };
+    p.loaded_part = match (args.from, args.to, part) {
+        (Some(from), Some(to), _) => LoadedPart::Range(Span {
             start_s: from,
             end_s: to,
-        });
-    } else if args.whole {
-        p.loaded_part = LoadedPart::Whole;
-    } else if args.steady_angle {
-        p.loaded_part = LoadedPart::SteadyAngle(SteadyAngleRule::default());
+        }),
+        (_, _, PartArg::Auto) if hold == HoldRule::default() => LoadedPart::Auto,
+        (_, _, PartArg::Auto | PartArg::Hold) if args.torque_channel.is_none() => {
+            LoadedPart::Hold(hold)
+        }
+        (_, _, PartArg::Auto) => LoadedPart::Auto,
+        (_, _, PartArg::Hold) => LoadedPart::Hold(hold),
+        (_, _, PartArg::Threshold) => LoadedPart::Envelope(EnvelopeRule::default()),
+        (_, _, PartArg::Torque) => LoadedPart::Torque(TorqueRule::default()),
+        (_, _, PartArg::Whole) => LoadedPart::Whole,
+        (_, _, PartArg::SteadyAngle) => LoadedPart::SteadyAngle(SteadyAngleRule::default()),
+    };
+    if matches!(p.loaded_part, LoadedPart::SteadyAngle(_)) {
         p.split_cycles = false;
     }
     if args.flexion_decreasing {
         p.cycles.flexion = FlexionDirection::AngleDecreases;
     }
-    if let Some(alpha) = args.alpha {
-        p.classify.slope_test = SlopeTest::TTest { alpha };
-    }
+    p.classify.slope_test = if args.sign_only || args.alpha >= 1.0 {
+        SlopeTest::SignOnly
+    } else {
+        SlopeTest::TTest { alpha: args.alpha }
+    };
     p.fill_missing = args.fill_missing;
     p
 }
 
-/// A significance level: a number strictly between 0 and 1.
+/// A significance level: a number in (0, 1]; 1 means signs only.
 fn parse_alpha(text: &str) -> Result<f64, String> {
     let alpha: f64 = text
         .trim()
         .parse()
         .map_err(|_| format!("'{text}' is not a number"))?;
-    if alpha > 0.0 && alpha < 1.0 {
+    if alpha > 0.0 && alpha <= 1.0 {
         Ok(alpha)
     } else {
         Err(format!(
-            "{alpha} is not a significance level strictly between 0 and 1"
+            "{alpha} is not a significance level in (0, 1] (1: signs only)"
         ))
     }
 }
@@ -243,6 +327,15 @@ pub fn summary(a: &Analysis) -> String {
         a.series.len(),
         a.series.window_len
     );
+    let _ = writeln!(
+        s,
+        "median frequency rule: {} (--median {})",
+        a.series.median_rule.describe(),
+        match a.series.median_rule {
+            MedianRule::Interpolated => "interpolated",
+            MedianRule::FirstBin => "first-bin",
+        }
+    );
     if let Some(r) = a.mvc_reference {
         let _ = writeln!(s, "MVC RMS reference {r:.4}");
     }
@@ -277,7 +370,20 @@ pub fn summary(a: &Analysis) -> String {
         "Hz/s",
         &a.mean_frequency_fit,
     ));
-    let _ = writeln!(s, "Luttmann class: {}", a.classification.class.describe());
+    let test = match a.classification.slope_test {
+        Some(SlopeTest::TTest { alpha }) => {
+            format!("a quadrant needs both slopes with p < alpha = {alpha}")
+        }
+        Some(SlopeTest::SignOnly) => "signs of the slopes only".to_string(),
+        None => "trends given".to_string(),
+    };
+    let _ = writeln!(
+        s,
+        "Luttmann class: {} [{test}; RMS p {:.2e}, MPF p {:.2e}]",
+        a.classification.class.describe(),
+        a.rms_fit.slope_p_value,
+        a.mpf_fit.slope_p_value
+    );
     if let Some(c) = &a.cycles {
         s.push_str(&cycles_summary(c));
     }

@@ -7,8 +7,20 @@
 //! file), and this library must answer bad files with an error. The parts
 //! EMG needs are small: the header, the parameter records, and the analog
 //! block of each frame, in integer or float format, for Intel, DEC and MIPS
-//! processors. Analog values are `(raw - ANALOG:OFFSET) * ANALOG:SCALE *
-//! ANALOG:GEN_SCALE`, as the C3D format defines them.
+//! processors. Analog values are `(raw - ANALOG:OFFSET[i]) * ANALOG:SCALE[i]
+//! * ANALOG:GEN_SCALE`, as the C3D format defines them, in the units of
+//! `ANALOG:UNITS[i]` (the file's: force plates are often stored in volts,
+//! their calibration to newtons lies in FORCE_PLATFORM parameters this
+//! reader does not apply). `*2` parameters (`SCALE2`, `OFFSET2`, ...)
+//! continue the arrays past 255 channels. With `ANALOG:FORMAT` =
+//! `UNSIGNED` both samples and offsets are unsigned 16-bit integers.
+//!
+//! Missing scaling parameters: the format requires `ANALOG:SCALE` and
+//! `ANALOG:OFFSET` for every channel up to `ANALOG:USED`, and one
+//! `ANALOG:GEN_SCALE`; a file with analog channels that lacks any of them,
+//! or holds fewer values than channels, is refused with an error naming the
+//! parameter (no default is assumed: a guessed scale would give plausible
+//! but wrong numbers).
 //!
 //! The parameter records form a chain, each pointing to the next: a
 //! pointer back to an earlier record (a loop), before its own record, past
@@ -59,6 +71,20 @@ pub struct C3dData {
     pub analog_rate_hz: f64,
     /// Analog channels, scaled.
     pub analog: Vec<Channel>,
+    /// The scaling of each analog channel, in channel order.
+    pub analog_scaling: Vec<AnalogScaling>,
+}
+
+/// How one analog channel's stored values became its samples:
+/// `value = (raw - offset) * scale * gen_scale`.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct AnalogScaling {
+    /// `ANALOG:OFFSET` of the channel (unsigned when `ANALOG:FORMAT` is `UNSIGNED`).
+    pub offset: f64,
+    /// `ANALOG:SCALE` of the channel.
+    pub scale: f64,
+    /// `ANALOG:GEN_SCALE` (common to all channels).
+    pub gen_scale: f64,
 }
 
 impl C3dData {
@@ -67,6 +93,7 @@ impl C3dData {
         Recording {
             source: self.source,
             channels: self.analog,
+            rate_source: crate::emg::io::RateSource::C3d,
         }
     }
 }
@@ -234,35 +261,64 @@ pub fn parse_c3d(path: &Path, bytes: &[u8]) -> Result<C3dData, EmgError> {
 
     let labels = concat_strings(&r, &[find("ANALOG", "LABELS"), find("ANALOG", "LABELS2")])?;
     let units = concat_strings(&r, &[find("ANALOG", "UNITS"), find("ANALOG", "UNITS2")])?;
-    let mut scales = Vec::new();
-    for p in [find("ANALOG", "SCALE"), find("ANALOG", "SCALE2")]
-        .into_iter()
-        .flatten()
-    {
-        scales.extend(float_values(&r, p)?);
-    }
-    let mut offsets = Vec::new();
-    for p in [find("ANALOG", "OFFSET"), find("ANALOG", "OFFSET2")]
-        .into_iter()
-        .flatten()
-    {
-        offsets.extend(int_values(&r, p)?);
-    }
-    let gen_scale = match find("ANALOG", "GEN_SCALE") {
-        Some(p) => float_values(&r, p)?.first().copied().unwrap_or(1.0) as f64,
-        None => 1.0,
-    };
     let unsigned = match find("ANALOG", "FORMAT") {
         Some(p) => string_values(p)
             .first()
             .is_some_and(|s| s.eq_ignore_ascii_case("UNSIGNED")),
         None => false,
     };
-    if analog_used > 0 && scales.len() < analog_used {
-        return Err(r.err(
-            "ANALOG:SCALE",
-            format!("{} scales for {analog_used} channels", scales.len()),
-        ));
+    let required = |name: &str| {
+        r.err(
+            &format!("ANALOG:{name}"),
+            format!(
+                "missing, but the file has {analog_used} analog channels (ANALOG:USED) and the \
+                 C3D format requires it to scale them"
+            ),
+        )
+    };
+    let mut scales: Vec<f64> = Vec::new();
+    let mut offsets: Vec<f64> = Vec::new();
+    let mut gen_scale = 1.0;
+    if analog_used > 0 {
+        let scale_params = [find("ANALOG", "SCALE"), find("ANALOG", "SCALE2")];
+        if scale_params[0].is_none() {
+            return Err(required("SCALE"));
+        }
+        for p in scale_params.into_iter().flatten() {
+            scales.extend(float_values(&r, p)?.into_iter().map(f64::from));
+        }
+        let offset_params = [find("ANALOG", "OFFSET"), find("ANALOG", "OFFSET2")];
+        if offset_params[0].is_none() {
+            return Err(required("OFFSET"));
+        }
+        for p in offset_params.into_iter().flatten() {
+            offsets.extend(int_values(&r, p)?.into_iter().map(|v| {
+                if unsigned {
+                    f64::from(v as u16)
+                } else {
+                    f64::from(v)
+                }
+            }));
+        }
+        gen_scale = match find("ANALOG", "GEN_SCALE") {
+            Some(p) => float_values(&r, p)?
+                .first()
+                .copied()
+                .map(f64::from)
+                .ok_or_else(|| param_err(&r, p, "has no value"))?,
+            None => return Err(required("GEN_SCALE")),
+        };
+        for (name, got) in [("SCALE", scales.len()), ("OFFSET", offsets.len())] {
+            if got < analog_used {
+                return Err(r.err(
+                    &format!("ANALOG:{name}"),
+                    format!(
+                        "{got} values for {analog_used} analog channels (ANALOG:USED); the C3D \
+                         format requires one per channel"
+                    ),
+                ));
+            }
+        }
     }
 
     // The data section: check its size before allocating anything from counts.
@@ -296,12 +352,19 @@ pub fn parse_c3d(path: &Path, bytes: &[u8]) -> Result<C3dData, EmgError> {
     let mut columns: Vec<Vec<f64>> = (0..analog_used)
         .map(|_| Vec::with_capacity(samples_per_channel))
         .collect();
-    let factors: Vec<(f64, f64)> = (0..analog_used)
-        .map(|c| {
-            let scale = scales.get(c).copied().unwrap_or(1.0) as f64;
-            let offset = offsets.get(c).copied().unwrap_or(0) as f64;
-            (offset, scale * gen_scale)
+    let analog_scaling: Vec<AnalogScaling> = scales
+        .iter()
+        .zip(&offsets)
+        .take(analog_used)
+        .map(|(&scale, &offset)| AnalogScaling {
+            offset,
+            scale,
+            gen_scale,
         })
+        .collect();
+    let factors: Vec<(f64, f64)> = analog_scaling
+        .iter()
+        .map(|a| (a.offset, a.scale * a.gen_scale))
         .collect();
     for frame in 0..frames {
         let analog_at = data_offset + frame * frame_bytes + point_count * 4 * word;
@@ -356,6 +419,7 @@ pub fn parse_c3d(path: &Path, bytes: &[u8]) -> Result<C3dData, EmgError> {
         analog_per_frame,
         analog_rate_hz,
         analog,
+        analog_scaling,
     })
 }
 

@@ -161,6 +161,44 @@ impl Channel {
     }
 }
 
+/// Where a recording's sampling rate came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum RateSource {
+    /// The caller gave it ([`ReadOptions::rate_hz`]); the file has no time column.
+    Given,
+    /// A time column of a text file (1-based `column`): named by its header
+    /// label or by [`ReadOptions::time_column`] (`detected` false), or
+    /// recognised in a file without a header by its values (`detected` true).
+    TimeColumn {
+        /// 1-based column number in the file.
+        column: usize,
+        /// Recognised by its values (no header label).
+        detected: bool,
+    },
+    /// The rates stored in a C3D file.
+    C3d,
+}
+
+impl RateSource {
+    /// Words for reports.
+    pub fn describe(&self) -> String {
+        match self {
+            Self::Given => "given (--rate)".into(),
+            Self::TimeColumn {
+                column,
+                detected: false,
+            } => format!("from the time column (column {column})"),
+            Self::TimeColumn {
+                column,
+                detected: true,
+            } => format!(
+                "from column {column}, recognised as time in seconds (no header; evenly increasing values)"
+            ),
+            Self::C3d => "from the C3D parameters".into(),
+        }
+    }
+}
+
 /// A recording: the channels read from one file.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Recording {
@@ -168,6 +206,8 @@ pub struct Recording {
     pub source: PathBuf,
     /// Channels in file order.
     pub channels: Vec<Channel>,
+    /// Where the sampling rate came from.
+    pub rate_source: RateSource,
 }
 
 impl Recording {
@@ -229,7 +269,9 @@ pub struct ReadOptions {
     /// line with a non-numeric, non-empty cell is a header).
     pub header: Option<bool>,
     /// 0-based text column holding time in seconds; `None` = the column whose
-    /// header label is `time`, `t`, `time_s`, `time [s]`, `time (s)` or `seconds`, if any.
+    /// header label is `time`, `t`, `time_s`, `time [s]`, `time (s)` or
+    /// `seconds`, if any; in a file without a header, the first column when
+    /// it reads as time (see [`text`]'s notes).
     pub time_column: Option<usize>,
     /// How to read a column whose values stop early (see [`ShortColumns`]).
     pub short_columns: ShortColumns,

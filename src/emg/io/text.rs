@@ -16,11 +16,18 @@
 //! - Rows at the end of the file whose cells are all empty are dropped (a
 //!   trailing blank line or a row of bare delimiters is not a sample).
 //! - The rate comes from the caller or from a time column (uniform steps
-//!   within 1 %); a time column is not returned as a channel.
+//!   within 1 %); a time column is not returned as a channel. A time column
+//!   is the one the caller names, the one whose header label says time, or,
+//!   in a file without a header, the first column when it reads as time in
+//!   seconds: at least two columns and three rows, every value present,
+//!   steps uniform within 1 % and shorter than 1 s (a sample counter 0, 1,
+//!   2, ... is not time). The
+//!   recording says where its rate came from ([`RateSource`]); a given rate
+//!   that differs from the column's by more than 1 % is an error.
 
 use std::path::Path;
 
-use crate::emg::io::{escape_str, Channel, ReadOptions, Recording};
+use crate::emg::io::{escape_str, Channel, RateSource, ReadOptions, Recording};
 use crate::emg::EmgError;
 
 /// Column delimiter of a text recording.
@@ -265,11 +272,15 @@ pub fn parse_text(path: &Path, bytes: &[u8], options: &ReadOptions) -> Result<Re
         ));
     }
 
-    let time_column = options.time_column.or_else(|| {
+    let labelled_time = options.time_column.or_else(|| {
         labels
             .as_ref()
             .and_then(|ls| ls.iter().position(|l| is_time_label(l)))
     });
+    let detected_time = (labelled_time.is_none() && labels.is_none() && columns >= 2)
+        .then(|| data.first().filter(|t| reads_as_time(t)).map(|_| 0))
+        .flatten();
+    let time_column = labelled_time.or(detected_time);
     if let Some(tc) = time_column {
         if tc >= columns {
             return Err(EmgError::InvalidParameter {
@@ -291,13 +302,21 @@ pub fn parse_text(path: &Path, bytes: &[u8], options: &ReadOptions) -> Result<Re
     };
     let rate_hz = match (options.rate_hz, rate_from_time) {
         (Some(given), Some(found)) if ((given - found) / found).abs() > 0.01 => {
+            let which = match (time_column, detected_time.is_some()) {
+                (Some(c), true) => format!(
+                    "column {} (no header; its values increase evenly, so it is read as time in seconds)",
+                    c + 1
+                ),
+                (Some(c), false) => format!("column {}", c + 1),
+                (None, _) => "column ?".into(),
+            };
             return Err(EmgError::InvalidParameter {
                 name: "rate_hz".into(),
                 message: format!(
-                    "{given} Hz was given but the time column of {} gives {found:.3} Hz",
+                    "{given} Hz was given but the time column of {}, {which}, gives {found:.3} Hz",
                     path.display()
                 ),
-            })
+            });
         }
         (Some(given), _) => given,
         (None, Some(found)) => found,
@@ -330,9 +349,17 @@ pub fn parse_text(path: &Path, bytes: &[u8], options: &ReadOptions) -> Result<Re
         channel.unit = unit;
         channels.push(channel);
     }
+    let rate_source = match time_column {
+        Some(c) => RateSource::TimeColumn {
+            column: c + 1,
+            detected: detected_time.is_some(),
+        },
+        None => RateSource::Given,
+    };
     Ok(Recording {
         source: path.to_path_buf(),
         channels,
+        rate_source,
     })
 }
 
@@ -528,6 +555,16 @@ fn split_unit(label: &str) -> (String, Option<String>) {
         }
     }
     (label.to_string(), None)
+}
+
+/// Whether a column without a label reads as time in seconds (module notes):
+/// three rows or more, all present, uniform steps within 1 % shorter than
+/// 1 s.
+fn reads_as_time(values: &[f64]) -> bool {
+    if values.len() < 3 || values.iter().any(|v| !v.is_finite()) {
+        return false;
+    }
+    rate_from_times(values).is_ok_and(|rate| 1.0 / rate < 1.0)
 }
 
 /// Rate from a time column: 1 / median step, requiring every step within 1 %
