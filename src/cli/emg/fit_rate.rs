@@ -13,19 +13,19 @@ use super::ReadArgs;
 #[derive(clap::Args, Debug)]
 pub struct Args {
     /// A pair LOAD,SLOPE: load in percent, relative RMS slope in percent per second.
-    #[arg(long = "pair", value_parser = parse_pair)]
+    #[arg(long = "pair", value_parser = parse_pair, help_heading = "Input")]
     pub pairs: Vec<(f64, f64)>,
     /// A trial FILE,LOAD: the file is analysed (default parameters) and its
     /// relative RMS slope paired with the load in percent.
-    #[arg(long = "trials", value_parser = parse_trial)]
+    #[arg(long = "trials", value_parser = parse_trial, help_heading = "Input")]
     pub trials: Vec<(PathBuf, f64)>,
     /// EMG channel of the trial files (1-based number or label).
-    #[arg(long, default_value = "1")]
+    #[arg(long, default_value = "1", help_heading = "Input")]
     pub channel: String,
     #[command(flatten)]
     pub read: ReadArgs,
     /// Print JSON.
-    #[arg(long)]
+    #[arg(long, help_heading = "Output")]
     pub json: bool,
 }
 

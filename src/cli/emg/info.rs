@@ -18,7 +18,7 @@ pub struct Args {
     #[command(flatten)]
     pub read: ReadArgs,
     /// Print JSON instead of a table.
-    #[arg(long)]
+    #[arg(long, help_heading = "Output")]
     pub json: bool,
 }
 

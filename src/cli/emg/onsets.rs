@@ -26,44 +26,44 @@ pub struct Args {
     /// Recording (delimited text or C3D).
     pub file: PathBuf,
     /// EMG channel: 1-based number or label.
-    #[arg(long)]
+    #[arg(long, help_heading = "Input")]
     pub channel: String,
     #[command(flatten)]
     pub read: ReadArgs,
     /// Rest segment for the threshold: FROM,TO in seconds, or quietest:LEN for
     /// the quietest LEN seconds of the channel (recordings without a known rest).
-    #[arg(long, value_parser = parse_baseline)]
+    #[arg(long, value_parser = parse_baseline, help_heading = "Threshold")]
     pub baseline: BaselineArg,
     /// Threshold multiplier j (Th = mu0 + j sigma0 of the baseline energy).
-    #[arg(long)]
+    #[arg(long, help_heading = "Threshold")]
     pub j: Option<f64>,
     /// Calibrate j on this MVC recording (same channel), known to hold
     /// exactly two contractions: the smallest j giving two onsets.
-    #[arg(long)]
+    #[arg(long, help_heading = "Threshold")]
     pub calibrate: Option<PathBuf>,
     /// Baseline of the MVC recording (default: the same as --baseline).
-    #[arg(long, value_parser = parse_baseline, requires = "calibrate")]
+    #[arg(long, value_parser = parse_baseline, requires = "calibrate", help_heading = "Threshold")]
     pub mvc_baseline: Option<BaselineArg>,
     /// Dynamic trial: use twice the given or calibrated j.
-    #[arg(long)]
+    #[arg(long, help_heading = "Threshold")]
     pub dynamic: bool,
     /// Closing element in ms: gaps shorter than this inside a burst are filled.
-    #[arg(long, default_value_t = 50.0)]
+    #[arg(long, default_value_t = 50.0, help_heading = "Detection")]
     pub closing_ms: f64,
     /// Opening element in ms: bursts shorter than this are dropped (0: off).
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = 0.0, help_heading = "Detection")]
     pub min_burst_ms: f64,
     /// Band-pass edges in Hz, LOW,HIGH, applied before the operator.
-    #[arg(long, default_value = "20,450", value_parser = parse_pair)]
+    #[arg(long, default_value = "20,450", value_parser = parse_pair, help_heading = "Filter")]
     pub band: (f64, f64),
     /// No band-pass (the offset is still removed).
-    #[arg(long)]
+    #[arg(long, help_heading = "Filter")]
     pub no_band: bool,
     /// Fill missing EMG samples by linear interpolation instead of refusing the channel.
-    #[arg(long)]
+    #[arg(long, help_heading = "Input")]
     pub fill_missing: bool,
     /// Print JSON instead of text.
-    #[arg(long)]
+    #[arg(long, help_heading = "Output")]
     pub json: bool,
 }
 
