@@ -116,6 +116,7 @@ fn main() -> std::process::ExitCode {
         None => cli::gui::run(
             cli::gui::Args {
                 setup: cli::gui::default_setup(),
+                session: None,
             },
             cli.smoke_test.map(|out| (cli.smoke_steps, out)),
         ),

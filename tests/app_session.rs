@@ -236,3 +236,91 @@ fn a_snapshot_of_a_session_that_re_simulates_differently_fails() {
     assert!(e.contains("differs from the saved one"), "{e}");
     assert!(png.is_file(), "the picture is written");
 }
+
+fn myofatigue(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_myofatigue"))
+        .args(args)
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .expect("runs")
+}
+
+/// Sessions from the command line: `simulate --save-session` writes one
+/// that loads (set-up and every step), `simulate --session` runs that
+/// set-up again to the same summary, `snapshot --session` renders it, and
+/// `gui --session` reads it before it looks for a display. Set-up flags
+/// beside `--session` are refused, not ignored; a missing file is named.
+#[test]
+fn sessions_are_saved_rerun_and_opened_from_the_command_line() {
+    let dir = temp_dir("cli-sessions");
+    let path = dir.join("run.session.json");
+    let p = path.to_str().unwrap();
+    let first = myofatigue(&[
+        "simulate",
+        "--load",
+        "40",
+        "--duration",
+        "2",
+        "--dt",
+        "0.05",
+        "--json",
+        "--save-session",
+        p,
+    ]);
+    assert!(
+        first.status.success(),
+        "{}",
+        String::from_utf8_lossy(&first.stderr)
+    );
+    let (session, _) = Session::load(&path).expect("the saved session loads");
+    assert_eq!(session.history.len(), 41, "every step of the 2 s run");
+    assert!(session.config.protocol.duration_s == 2.0 && session.config.dt_s == 0.05);
+
+    let again = myofatigue(&["simulate", "--session", p, "--json"]);
+    assert!(
+        again.status.success(),
+        "{}",
+        String::from_utf8_lossy(&again.stderr)
+    );
+    let summary = |o: &std::process::Output| -> serde_json::Value {
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON summary");
+        v["muscles"].clone()
+    };
+    assert_eq!(summary(&first), summary(&again), "the re-run's summary");
+
+    let png = dir.join("frame.png");
+    let o = myofatigue(&[
+        "snapshot",
+        "--size",
+        "320x240",
+        "--session",
+        p,
+        "--out",
+        png.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(png.is_file());
+
+    let o = myofatigue(&["gui", "--session", p]);
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{e}");
+    assert!(e.contains("no display"), "the session was read first: {e}");
+
+    let other = dir.join("other.png");
+    for cmd in ["simulate", "gui", "snapshot"] {
+        let mut args = vec![cmd, "--session", p, "--model", "trunk"];
+        if cmd == "snapshot" {
+            args.extend(["--out", other.to_str().unwrap()]);
+        }
+        let o = myofatigue(&args);
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{cmd}: {e}");
+        assert!(e.contains("leave out the set-up flags"), "{cmd}: {e}");
+    }
+    let missing = dir.join("missing.json");
+    let o = myofatigue(&["gui", "--session", missing.to_str().unwrap()]);
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{e}");
+    assert!(e.contains("missing.json"), "{e}");
+}

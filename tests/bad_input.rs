@@ -883,6 +883,22 @@ fn angles_beyond_a_coordinate_range_are_noted() {
         "{:?}",
         sim.notes()
     );
+    // The command line says it on stderr and runs.
+    let o = myofatigue(&[
+        "simulate",
+        "--angle",
+        "300",
+        "--duration",
+        "0.2",
+        "--dt",
+        "0.1",
+    ]);
+    let e = stderr(&o);
+    assert!(o.status.success(), "{e}");
+    assert!(
+        e.contains("note: coordinate 'elbow_flexion' goes to 300.0000 deg"),
+        "{e}"
+    );
 }
 
 /// A pose beyond a full turn is refused naming the coordinate (it used to

@@ -468,8 +468,8 @@ fn a_failed_export_replaces_none_of_its_files() {
     let e = ExportPlan::new(&out, Layout::Long)
         .unwrap()
         .write(&sim)
-        .unwrap_err()
-        .to_string();
+        .unwrap_err();
+    let e = myofatigue::error_chain(&e);
     assert!(e.contains("run.steps.csv") && e.contains("folder"), "{e}");
     assert_eq!(std::fs::read_to_string(&out).unwrap(), "old");
     assert!(!dir.join("run.regions.csv").exists());

@@ -149,6 +149,12 @@ impl Workbench {
         let mut playback = Playback::default();
         playback.speed = view.speed;
         let viewport = ViewportState::new(view.camera.map(|c| c.camera()));
+        // What the set-up should say that is not an error (angles beyond a
+        // coordinate's range) greets the user.
+        let notice = (!sim.notes().is_empty()).then(|| Notice {
+            kind: NoticeKind::Info,
+            text: sim.notes().join("; "),
+        });
         Self {
             draft: config.clone(),
             config,
@@ -167,7 +173,7 @@ impl Workbench {
             files: FilePaths::default(),
             muscle_filter: String::new(),
             sort_by_activity: true,
-            notice: None,
+            notice,
             screenshot: None,
             adapter: String::new(),
             last_frame: None,
@@ -362,6 +368,9 @@ impl Workbench {
         let mut sim = Simulation::new(config.clone())?;
         sim.step()?;
         self.last_rebuild_s = started.elapsed().as_secs_f64();
+        if !sim.notes().is_empty() {
+            self.info(sim.notes().join("; "));
+        }
         self.sim = sim;
         self.config = config.clone();
         self.draft = config;

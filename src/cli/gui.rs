@@ -2,10 +2,12 @@
 //! window. Without a display it says so and points to the offscreen
 //! commands.
 
+use super::args::heading;
 use super::setup::SetupArgs;
 use anyhow::{bail, Context, Result};
 use clap::Parser;
 use myofatigue::app::window::{self, SmokeTest, WindowError, WindowOptions};
+use myofatigue::app::{Session, Workbench};
 use std::path::PathBuf;
 
 /// Open the interactive workbench.
@@ -14,6 +16,11 @@ pub struct Args {
     /// Model, subject, protocol, fatigue and recruitment to start with (as for `simulate`).
     #[command(flatten)]
     pub setup: SetupArgs,
+    /// Open this saved session: its set-up, view and history (the set-up
+    /// flags are then left out). `simulate --save-session` and the
+    /// workbench's Save write one.
+    #[arg(long, help_heading = heading::MODEL)]
+    pub session: Option<PathBuf>,
 }
 
 /// Only the set-up flags, to get their defaults.
@@ -30,11 +37,18 @@ pub fn default_setup() -> SetupArgs {
 
 /// Opens the window; `smoke` runs the smoke test (steps, screenshot, exit).
 pub fn run(args: Args, smoke: Option<(usize, PathBuf)>) -> Result<()> {
-    let config = args.setup.to_config()?;
     let options = WindowOptions {
         smoke_test: smoke.map(|(steps, out)| SmokeTest { steps, out }),
     };
-    match window::run(config, options) {
+    let opened = match &args.session {
+        Some(path) => {
+            args.setup.check_left_out_beside_session()?;
+            let (session, sim) = Session::load(path)?;
+            window::run_workbench(Workbench::from_session(session, sim), options)
+        }
+        None => window::run(args.setup.to_config()?, options),
+    };
+    match opened {
         Ok(()) => Ok(()),
         Err(WindowError::NoDisplay) => bail!(
             "no display (DISPLAY and WAYLAND_DISPLAY are unset): `myofatigue snapshot --out ui.png` \

@@ -116,6 +116,9 @@ fn info(args: InfoArgs) -> Result<()> {
     let imported = load(&args.model, &args.regions)?;
     let model = &imported.model;
     let q = model.pose_from_degrees(&parse_pose(&args.pose)?)?;
+    for note in model.range_notes(&q) {
+        eprintln!("note: {note}");
+    }
     let pose = Pose::new(model, &q)?;
     let independent = model.independent_coordinates();
     let lengths: Vec<f64> = (0..model.muscles.len())

@@ -132,6 +132,9 @@ pub fn run(args: Args) -> Result<()> {
             }
             config.protocol.duration_s = config.protocol.duration_s.max(t);
             let mut sim = Simulation::new(config).context("setting up the simulation")?;
+            for note in sim.notes() {
+                eprintln!("note: {note}");
+            }
             let steps = (t / sim.dt_s()).round() as usize + 1;
             super::progress::run_steps(steps, |n| sim.step_n(n))?;
             let history = sim.history();
@@ -157,6 +160,9 @@ pub fn run(args: Args) -> Result<()> {
                 .map(|p| parse_pair("--pose", p))
                 .collect::<Result<_>>()?;
             let q = model.pose_from_degrees(&pose).context("--pose")?;
+            for note in model.range_notes(&q) {
+                eprintln!("note: {note}");
+            }
             let values = match mode {
                 ColorMode::Strength => vec![1.0; model.muscles.len()],
                 ColorMode::Activity => default_load_activities(&model, &q, &config)?,

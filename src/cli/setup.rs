@@ -152,6 +152,17 @@ pub struct SetupArgs {
 const DEFAULT_DURATION_S: f64 = 92.0;
 
 impl SetupArgs {
+    /// Refuses set-up flags given beside `--session`: the session holds its
+    /// own set-up, and a flag that would be ignored is a mistake to say.
+    pub fn check_left_out_beside_session(&self) -> Result<()> {
+        if format!("{self:?}") != format!("{:?}", super::gui::default_setup()) {
+            bail!(
+                "--session holds its own set-up: leave out the set-up flags (model, subject, protocol, fatigue, recruitment, time step)"
+            );
+        }
+        Ok(())
+    }
+
     /// --fatigue with its --params.
     fn fatigue_model(&self) -> Result<FatigueModelKind> {
         let mut fatigue = self.fatigue.kind();

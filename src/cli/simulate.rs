@@ -3,6 +3,7 @@
 use super::setup::SetupArgs;
 use anyhow::{Context, Result};
 use clap::Args as ClapArgs;
+use myofatigue::app::{Session, ViewSettings};
 use myofatigue::protocol::ProtocolKind;
 use myofatigue::sim::{
     ExportPlan, Layout, RegionAnalysis, RunKind, RunSummary, SimError, Simulation,
@@ -39,6 +40,14 @@ pub struct Args {
     /// every step.
     #[arg(long, default_value_t = 224)]
     pub history_mb: usize,
+    /// Re-run the set-up saved in this session file (the set-up flags are
+    /// then left out): the workbench's Save or --save-session writes one.
+    #[arg(long, help_heading = super::args::heading::MODEL)]
+    pub session: Option<PathBuf>,
+    /// Save the run as a session (set-up, history) that `gui --session`
+    /// and `snapshot --session` open.
+    #[arg(long, help_heading = super::args::heading::OUTPUT)]
+    pub save_session: Option<PathBuf>,
 }
 
 fn parse_layout(s: &str) -> Result<Layout, String> {
@@ -63,8 +72,22 @@ pub fn run(args: Args) -> Result<()> {
         }
         None => None,
     };
-    let config = args.setup.to_config()?;
-    let mut sim = Simulation::new(config).context("setting up the simulation")?;
+    if let Some(path) = &args.save_session {
+        myofatigue::atomic::check_writable(path)
+            .with_context(|| format!("--save-session {}", path.display()))?;
+    }
+    let mut sim = match &args.session {
+        Some(path) => {
+            args.setup.check_left_out_beside_session()?;
+            // The saved history is not needed: the run is made again.
+            let (_, sim) = Session::load(path)?;
+            sim
+        }
+        None => {
+            let config = args.setup.to_config()?;
+            Simulation::new(config).context("setting up the simulation")?
+        }
+    };
     for note in sim.notes() {
         eprintln!("note: {note}");
     }
@@ -129,6 +152,15 @@ fn report(
 ) -> Result<()> {
     if sim.history().is_empty() {
         return Ok(());
+    }
+    if let Some(path) = &args.save_session {
+        Session::new(
+            sim.config().clone(),
+            ViewSettings::default(),
+            sim.history().clone(),
+        )
+        .save(path)
+        .with_context(|| format!("--save-session {}", path.display()))?;
     }
     if let Some(plan) = plan {
         let files = plan.write(sim)?;

@@ -35,7 +35,7 @@ pub enum RunArg {
 /// Options of `myofatigue snapshot`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Restore this session file (the set-up flags are then ignored).
+    /// Restore this session file (the set-up flags are then left out).
     #[arg(long, help_heading = heading::MODEL)]
     pub session: Option<PathBuf>,
     /// Model, subject, protocol, fatigue and recruitment (as for `simulate`).
@@ -108,6 +108,7 @@ pub fn run(args: Args) -> Result<()> {
     }
     let mut wb = match &args.session {
         Some(path) => {
+            args.setup.check_left_out_beside_session()?;
             let (session, sim) = Session::load(path)?;
             let mut wb = Workbench::from_session(session, sim);
             let spinner = super::progress::spinner("re-simulating the session");

@@ -53,6 +53,9 @@ impl Default for Args {
 pub fn run(args: Args) -> Result<()> {
     let model = resolve_model(&args.model).context("loading the model")?;
     let q = model.pose_from_degrees(&parse_pose(&args.pose)?)?;
+    for note in model.range_notes(&q) {
+        eprintln!("note: {note}");
+    }
     let loads: Vec<NodeLoad> = if args.forces.is_empty() {
         model.default_loads.clone()
     } else {
