@@ -239,9 +239,26 @@ pub fn write_group_atomically(files: Vec<GroupFile<'_>>) -> std::io::Result<()> 
         Ok(())
     })();
     let temporaries: Vec<PathBuf> = written.iter().map(|t| t.path().to_path_buf()).collect();
+    // The renames come last, one after another: each is atomic, so every
+    // file is whole, old or new. All temporaries sit beside their targets,
+    // checked writable, so a rename failing here is rare (a file system
+    // error, a removed folder); the error then names the files already
+    // replaced, which stay new.
     let result = result.and_then(|()| {
+        let mut replaced: Vec<String> = Vec::new();
         for (tmp, (target, _)) in written.drain(..).zip(&targets) {
-            tmp.persist(target).map_err(|e| named(target, e.error))?;
+            tmp.persist(target).map_err(|e| {
+                let e = named(target, e.error);
+                if replaced.is_empty() {
+                    e
+                } else {
+                    std::io::Error::new(
+                        e.kind(),
+                        format!("{e} (already replaced: {})", replaced.join(", ")),
+                    )
+                }
+            })?;
+            replaced.push(target.display().to_string());
         }
         Ok(())
     });

@@ -307,17 +307,39 @@ fn sessions_are_saved_rerun_and_opened_from_the_command_line() {
     assert_eq!(o.status.code(), Some(1), "{e}");
     assert!(e.contains("no display"), "the session was read first: {e}");
 
+    // Refused whatever the value: `--model arm` is the default, and would
+    // be ignored just as silently as `--model trunk`.
     let other = dir.join("other.png");
     for cmd in ["simulate", "gui", "snapshot"] {
-        let mut args = vec![cmd, "--session", p, "--model", "trunk"];
-        if cmd == "snapshot" {
-            args.extend(["--out", other.to_str().unwrap()]);
+        for flag in [["--model", "trunk"], ["--model", "arm"], ["--dt", "0.01"]] {
+            let mut args = vec![cmd, "--session", p, flag[0], flag[1]];
+            if cmd == "snapshot" {
+                args.extend(["--out", other.to_str().unwrap()]);
+            }
+            let o = myofatigue(&args);
+            let e = String::from_utf8_lossy(&o.stderr);
+            assert_eq!(o.status.code(), Some(2), "{cmd} {flag:?}: {e}");
+            assert!(
+                e.contains("'--session <SESSION>' cannot be used with") && e.contains(flag[0]),
+                "{cmd} {flag:?}: {e}"
+            );
         }
-        let o = myofatigue(&args);
-        let e = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(1), "{cmd}: {e}");
-        assert!(e.contains("leave out the set-up flags"), "{cmd}: {e}");
     }
+    // --save-session onto a file of --out is refused before the run.
+    let out = dir.join("run.csv");
+    let o = myofatigue(&[
+        "simulate",
+        "--duration",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+        "--save-session",
+        dir.join("run.steps.csv").to_str().unwrap(),
+    ]);
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{e}");
+    assert!(e.contains("is also a file of --out"), "{e}");
+    assert!(!out.exists());
     let missing = dir.join("missing.json");
     let o = myofatigue(&["gui", "--session", missing.to_str().unwrap()]);
     let e = String::from_utf8_lossy(&o.stderr);

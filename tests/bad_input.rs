@@ -41,6 +41,7 @@ fn measured_boundary_with_short_series_is_refused() {
         times_s: vec![0.0, 1.0],
         angles_rad: vec![vec![1.5, 1.5]],
         force_n: vec![10.0, 10.0],
+        translations_in_radians: false,
     };
     let cases = [
         (

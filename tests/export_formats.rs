@@ -680,3 +680,36 @@ fn storage_tables_round_trip() {
     assert_eq!(m.force_n, [10.0, -2.5e-7, 1e300]);
     assert!((m.angles_rad[0][1] - 80.5_f64.to_radians()).abs() < 1e-15);
 }
+
+/// OpenSim's `inDegrees=yes` covers rotations only: a translational
+/// coordinate's column stays in metres once the model says it translates,
+/// while a rotational one is read as radians.
+#[test]
+fn degrees_in_a_storage_file_leave_translations_in_metres() {
+    let dir = folder("translations");
+    let mot = dir.join("ik.mot");
+    let mut text = String::from(
+        "Coordinates\nversion=1\nnRows=21\nnColumns=3\ninDegrees=yes\nendheader\ntime\tpelvis_ty\tknee_angle\n",
+    );
+    for i in 0..=20 {
+        text.push_str(&format!("{}\t0.95\t30\n", i as f64 * 0.05));
+    }
+    std::fs::write(&mot, text).unwrap();
+    let mut m = MeasuredBoundary::read(&mot).unwrap();
+    assert!(m.translations_in_radians);
+    m.map_to_model("leg", &["pelvis_ty", "knee_angle"], &["pelvis_ty"])
+        .unwrap();
+    assert!(!m.translations_in_radians);
+    for v in &m.angles_rad[0] {
+        assert!((v - 0.95).abs() < 1e-9, "pelvis_ty {v} m");
+    }
+    for v in &m.angles_rad[1] {
+        assert!((v - 30f64.to_radians()).abs() < 1e-9, "knee_angle {v} rad");
+    }
+    // Mapping again (a session's boundary) changes nothing.
+    let again = m.clone();
+    m.map_to_model("leg", &["pelvis_ty", "knee_angle"], &["pelvis_ty"])
+        .unwrap();
+    assert_eq!(m, again);
+    std::fs::remove_dir_all(&dir).unwrap();
+}

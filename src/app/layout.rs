@@ -257,7 +257,7 @@ fn lower_ui(wb: &mut Workbench, ui: &mut egui::Ui) {
                     Ok(()) => wb.info(format!(
                         "the study model now uses a = {a:.6} for every muscle (reset)"
                     )),
-                    Err(e) => wb.error(format!("cannot apply a = {a}: {e}")),
+                    Err(e) => wb.error(format!("cannot apply a = {a}: {}", crate::error_chain(&e))),
                 }
             }
         }

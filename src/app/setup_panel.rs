@@ -143,7 +143,7 @@ fn model_ui(ui: &mut Ui, config: &mut SimConfig, fields: &mut SetupFields) {
 /// Fits the strength factor of `config` to a measured maximum force at its
 /// load node (its subject, rig and angle as shown); the reason when it cannot.
 fn fit_strength_factor(config: &mut SimConfig, force_n: f64) -> Result<(), String> {
-    let k = calibrate_strength_factor(config, force_n).map_err(|e| e.to_string())?;
+    let k = calibrate_strength_factor(config, force_n).map_err(|e| crate::error_chain(&e))?;
     if !STRENGTH_FACTOR_RANGE.contains(&k) {
         return Err(format!(
             "{force_n} N needs a strength factor of {k:.3}, outside {:.1}-{:.1}",

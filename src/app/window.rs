@@ -366,7 +366,10 @@ impl App {
                     "myofatigue: the session was saved to {} (File > Load session opens it)",
                     path.display()
                 ),
-                Err(err) => eprintln!("myofatigue: the session could not be saved: {err}"),
+                Err(err) => eprintln!(
+                    "myofatigue: the session could not be saved: {}",
+                    crate::error_chain(&err)
+                ),
             }
         }
         self.error = Some(e);

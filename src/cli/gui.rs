@@ -19,7 +19,7 @@ pub struct Args {
     /// Open this saved session: its set-up, view and history (the set-up
     /// flags are then left out). `simulate --save-session` and the
     /// workbench's Save write one.
-    #[arg(long, help_heading = heading::MODEL)]
+    #[arg(long, help_heading = heading::MODEL, conflicts_with = super::setup::SETUP_GROUP)]
     pub session: Option<PathBuf>,
 }
 
@@ -42,7 +42,6 @@ pub fn run(args: Args, smoke: Option<(usize, PathBuf)>) -> Result<()> {
     };
     let opened = match &args.session {
         Some(path) => {
-            args.setup.check_left_out_beside_session()?;
             let (session, sim) = Session::load(path)?;
             window::run_workbench(Workbench::from_session(session, sim), options)
         }

@@ -15,7 +15,13 @@ use myofatigue::recruitment::Criterion;
 use myofatigue::sim::{calibrate_strength_factor, MaxTorque, SimConfig};
 use std::path::PathBuf;
 
+/// Id of the group of every set-up flag: `--session` conflicts with it, so
+/// that a set-up flag given beside a session (which holds its own set-up)
+/// is refused, not ignored, whatever its value.
+pub const SETUP_GROUP: &str = "setup";
+
 #[derive(ClapArgs, Debug, Clone)]
+#[group(id = SETUP_GROUP)]
 pub struct SetupArgs {
     /// Body model: built-in name (arm, trunk) or file.
     ///
@@ -152,17 +158,6 @@ pub struct SetupArgs {
 const DEFAULT_DURATION_S: f64 = 92.0;
 
 impl SetupArgs {
-    /// Refuses set-up flags given beside `--session`: the session holds its
-    /// own set-up, and a flag that would be ignored is a mistake to say.
-    pub fn check_left_out_beside_session(&self) -> Result<()> {
-        if format!("{self:?}") != format!("{:?}", super::gui::default_setup()) {
-            bail!(
-                "--session holds its own set-up: leave out the set-up flags (model, subject, protocol, fatigue, recruitment, time step)"
-            );
-        }
-        Ok(())
-    }
-
     /// --fatigue with its --params.
     fn fatigue_model(&self) -> Result<FatigueModelKind> {
         let mut fatigue = self.fatigue.kind();

@@ -1,7 +1,7 @@
 //! `myofatigue simulate`: run a fatigue simulation and its control run.
 
 use super::setup::SetupArgs;
-use anyhow::{Context, Result};
+use anyhow::{bail, Context, Result};
 use clap::Args as ClapArgs;
 use myofatigue::app::{Session, ViewSettings};
 use myofatigue::protocol::ProtocolKind;
@@ -42,7 +42,11 @@ pub struct Args {
     pub history_mb: usize,
     /// Re-run the set-up saved in this session file (the set-up flags are
     /// then left out): the workbench's Save or --save-session writes one.
-    #[arg(long, help_heading = super::args::heading::MODEL)]
+    #[arg(
+        long,
+        help_heading = super::args::heading::MODEL,
+        conflicts_with = super::setup::SETUP_GROUP
+    )]
     pub session: Option<PathBuf>,
     /// Save the run as a session (set-up, history) that `gui --session`
     /// and `snapshot --session` open.
@@ -75,17 +79,29 @@ pub fn run(args: Args) -> Result<()> {
     if let Some(path) = &args.save_session {
         myofatigue::atomic::check_writable(path)
             .with_context(|| format!("--save-session {}", path.display()))?;
+        let same = |f: &PathBuf| {
+            same_file::is_same_file(f, path).unwrap_or(false) || f.as_path() == path.as_path()
+        };
+        if let Some(f) = plan.iter().flat_map(|p| &p.files).find(|f| same(f)) {
+            bail!(
+                "--save-session {} is also a file of --out ({}): one would overwrite the other",
+                path.display(),
+                f.display()
+            );
+        }
     }
-    let mut sim = match &args.session {
+    // A re-run keeps the session's view, so that --save-session over it
+    // loses nothing the workbench showed.
+    let (mut sim, view) = match &args.session {
         Some(path) => {
-            args.setup.check_left_out_beside_session()?;
             // The saved history is not needed: the run is made again.
-            let (_, sim) = Session::load(path)?;
-            sim
+            let (session, sim) = Session::load(path)?;
+            (sim, session.view)
         }
         None => {
             let config = args.setup.to_config()?;
-            Simulation::new(config).context("setting up the simulation")?
+            let sim = Simulation::new(config).context("setting up the simulation")?;
+            (sim, ViewSettings::default())
         }
     };
     for note in sim.notes() {
@@ -115,7 +131,7 @@ pub fn run(args: Args) -> Result<()> {
     if let Some(b) = bar {
         b.finish_and_clear();
     }
-    let result = report(&args, plan.as_ref(), &sim, cut_short.as_ref());
+    let result = report(&args, plan.as_ref(), &sim, &view, cut_short.as_ref());
     match cut_short {
         None => result,
         Some(e) => {
@@ -148,19 +164,16 @@ fn report(
     args: &Args,
     plan: Option<&ExportPlan>,
     sim: &Simulation,
+    view: &ViewSettings,
     cut_short: Option<&SimError>,
 ) -> Result<()> {
     if sim.history().is_empty() {
         return Ok(());
     }
     if let Some(path) = &args.save_session {
-        Session::new(
-            sim.config().clone(),
-            ViewSettings::default(),
-            sim.history().clone(),
-        )
-        .save(path)
-        .with_context(|| format!("--save-session {}", path.display()))?;
+        Session::new(sim.config().clone(), view.clone(), sim.history().clone())
+            .save(path)
+            .with_context(|| format!("--save-session {}", path.display()))?;
     }
     if let Some(plan) = plan {
         let files = plan.write(sim)?;

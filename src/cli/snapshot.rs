@@ -36,7 +36,7 @@ pub enum RunArg {
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Restore this session file (the set-up flags are then left out).
-    #[arg(long, help_heading = heading::MODEL)]
+    #[arg(long, help_heading = heading::MODEL, conflicts_with = super::setup::SETUP_GROUP)]
     pub session: Option<PathBuf>,
     /// Model, subject, protocol, fatigue and recruitment (as for `simulate`).
     #[command(flatten)]
@@ -108,7 +108,6 @@ pub fn run(args: Args) -> Result<()> {
     }
     let mut wb = match &args.session {
         Some(path) => {
-            args.setup.check_left_out_beside_session()?;
             let (session, sim) = Session::load(path)?;
             let mut wb = Workbench::from_session(session, sim);
             let spinner = super::progress::spinner("re-simulating the session");

@@ -577,21 +577,16 @@ impl Model {
             .collect()
     }
 
-    /// Notes for `extents` (`(coordinate, lowest, highest)` in degrees, or
-    /// metres for translational coordinates, as
-    /// [`crate::protocol::Protocol::coordinate_extents_deg`] gives them) that
+    /// Notes for `extents` (`(coordinate, lowest, highest)` in the model's
+    /// units, radians or metres, as
+    /// [`crate::protocol::Protocol::coordinate_extents`] gives them) that
     /// leave a coordinate's range; names the model lacks are left to the
     /// caller's own check.
     pub fn extent_notes(&self, extents: &[(String, f64, f64)]) -> Vec<String> {
         extents
             .iter()
             .filter_map(|(name, lo, hi)| {
-                let c = &self.coordinates[self.coordinate_index(name)?];
-                let to_internal = |v: f64| match c.kind {
-                    CoordinateKind::Rotational => v.to_radians(),
-                    CoordinateKind::Translational => v,
-                };
-                c.range_note(to_internal(*lo), to_internal(*hi))
+                self.coordinates[self.coordinate_index(name)?].range_note(*lo, *hi)
             })
             .collect()
     }
@@ -617,9 +612,14 @@ impl Model {
                 });
             }
             let limit = crate::protocol::MAX_ABS_ANGLE_DEG;
-            if !deg.is_finite()
-                || (self.coordinates[i].kind == CoordinateKind::Rotational && deg.abs() > limit)
-            {
+            if !deg.is_finite() {
+                return Err(super::ModelError::PoseValue {
+                    coordinate: name.clone(),
+                    model: self.name.clone(),
+                    message: format!("{deg} is not a finite value"),
+                });
+            }
+            if self.coordinates[i].kind == CoordinateKind::Rotational && deg.abs() > limit {
                 return Err(super::ModelError::PoseValue {
                     coordinate: name.clone(),
                     model: self.name.clone(),

@@ -52,6 +52,13 @@ pub struct MeasuredBoundary {
     /// `angles_rad[k][i]`: coordinate k at sample i.
     pub angles_rad: Vec<Vec<f64>>,
     pub force_n: Vec<f64>,
+    /// The file gave its values in degrees (OpenSim's `inDegrees=yes`),
+    /// converted to radians when read. OpenSim's degrees cover only the
+    /// rotational coordinates, so the series of a translational coordinate
+    /// is converted back to metres once the model says which coordinates
+    /// translate ([`Self::map_to_model`]), which then clears this.
+    #[serde(default)]
+    pub translations_in_radians: bool,
 }
 
 /// Interpolated values at one time: (name, q, q') per coordinate and the force.
@@ -153,13 +160,15 @@ impl MeasuredBoundary {
             Some(f) => f.to_vec(),
             None => vec![0.0; table.times_s.len()],
         };
-        Self::from_samples(
+        let mut boundary = Self::from_samples(
             path,
             coordinates,
             table.times_s.clone(),
             angles_rad,
             force_n,
-        )
+        )?;
+        boundary.translations_in_radians = in_degrees;
+        Ok(boundary)
     }
 
     /// Whether the force series is zero throughout (a coordinates file
@@ -311,18 +320,22 @@ impl MeasuredBoundary {
             times_s,
             angles_rad: filtered,
             force_n,
+            translations_in_radians: false,
         })
     }
 
     /// Maps the coordinate names to `model`'s: a name the model has is
     /// kept; one it lacks becomes its [`COORDINATE_ALIASES`] entry when the
     /// model has that; any other is refused, naming the file, the column
-    /// and the model's coordinates. Returns the (file name, model name)
+    /// and the model's coordinates. The series of the coordinates in
+    /// `translational` (model names) read from a file in degrees go back
+    /// to the metres the file gave. Returns the (file name, model name)
     /// pairs that were mapped.
     pub fn map_to_model(
         &mut self,
         model_name: &str,
         model_coordinates: &[&str],
+        translational: &[&str],
     ) -> Result<Vec<(String, String)>, ProtocolError> {
         let csv = !is_storage_path(&self.source);
         let mut mapped = Vec::new();
@@ -370,6 +383,16 @@ impl MeasuredBoundary {
                     message: format!("two columns drive coordinate '{n}' of model '{model_name}'"),
                 });
             }
+        }
+        if self.translations_in_radians {
+            for (name, series) in names.iter().zip(self.angles_rad.iter_mut()) {
+                if translational.contains(&name.as_str()) {
+                    // The filter is linear: undoing the conversion after it
+                    // gives the filtered metres.
+                    series.iter_mut().for_each(|v| *v = v.to_degrees());
+                }
+            }
+            self.translations_in_radians = false;
         }
         self.coordinates = names;
         Ok(mapped)

@@ -166,39 +166,41 @@ pub const ELBOW_RIG_SUPPORTS: [&str; 3] = [
 
 impl Protocol {
     /// The extent of every coordinate this protocol prescribes, as
-    /// `(coordinate, lowest, highest)` in degrees: the driven coordinate
-    /// (its angle, or the dynamic range), the fixed coordinates, and every
-    /// column of a measured boundary. A model compares these with its
-    /// coordinates' ranges ([`crate::model::Model::range_notes`]).
-    pub fn coordinate_extents_deg(&self) -> Vec<(String, f64, f64)> {
+    /// `(coordinate, lowest, highest)` in the model's units (radians, or
+    /// metres for a translational coordinate of a measured file): the
+    /// driven coordinate (its angle, or the dynamic range), the fixed
+    /// coordinates, and every column of a measured boundary. A model
+    /// compares these with its coordinates' ranges
+    /// ([`crate::model::Model::extent_notes`]).
+    pub fn coordinate_extents(&self) -> Vec<(String, f64, f64)> {
         let mut out = Vec::new();
         match &self.kind {
             ProtocolKind::Isometric { angle_deg, .. }
             | ProtocolKind::Alternating { angle_deg, .. } => {
-                out.push((self.coordinate.clone(), *angle_deg, *angle_deg));
+                let a = angle_deg.to_radians();
+                out.push((self.coordinate.clone(), a, a));
             }
             ProtocolKind::Dynamic {
                 from_deg, to_deg, ..
             } => out.push((
                 self.coordinate.clone(),
-                from_deg.min(*to_deg),
-                from_deg.max(*to_deg),
+                from_deg.min(*to_deg).to_radians(),
+                from_deg.max(*to_deg).to_radians(),
             )),
             ProtocolKind::Measured(m) => {
                 for (name, series) in m.coordinates.iter().zip(&m.angles_rad) {
                     let lo = series.iter().copied().fold(f64::INFINITY, f64::min);
                     let hi = series.iter().copied().fold(f64::NEG_INFINITY, f64::max);
                     if lo.is_finite() && hi.is_finite() {
-                        out.push((name.clone(), lo.to_degrees(), hi.to_degrees()));
+                        out.push((name.clone(), lo, hi));
                     }
                 }
             }
         }
-        out.extend(
-            self.fixed_deg
-                .iter()
-                .map(|(name, deg)| (name.clone(), *deg, *deg)),
-        );
+        out.extend(self.fixed_deg.iter().map(|(name, deg)| {
+            let a = deg.to_radians();
+            (name.clone(), a, a)
+        }));
         out
     }
 

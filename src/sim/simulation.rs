@@ -113,7 +113,13 @@ impl Simulation {
             // Names the model lacks are mapped through the aliases (OpenSim's
             // arm26 to the built-in arm) or refused, naming file and column.
             let names: Vec<&str> = model.coordinates.iter().map(|c| c.name.as_str()).collect();
-            m.map_to_model(&model.name, &names)?;
+            let translational: Vec<&str> = model
+                .coordinates
+                .iter()
+                .filter(|c| c.kind == crate::model::CoordinateKind::Translational)
+                .map(|c| c.name.as_str())
+                .collect();
+            m.map_to_model(&model.name, &names, &translational)?;
         }
         let p = &config.protocol;
         let driven_coordinate = model.coordinate_index(&p.coordinate).ok_or_else(|| {
@@ -245,7 +251,7 @@ impl Simulation {
             )));
         }
         let n_steps = steps as usize;
-        let notes = model.extent_notes(&p.coordinate_extents_deg());
+        let notes = model.extent_notes(&p.coordinate_extents());
         let mut sim = Simulation {
             config,
             model,
@@ -486,9 +492,10 @@ impl Simulation {
                 };
                 let sol = match run.last_solved.take() {
                     // The same equilibrium and the same strengths: the same
-                    // problem, so the same solution (no solver ran).
+                    // problem, so the same solution (no solver ran; the
+                    // record keeps the solve's iterations, as a history
+                    // recorded before this reuse does).
                     Some((last, sol)) if last == strengths => RecruitmentSolution {
-                        iterations: 0,
                         setup_time_s: 0.0,
                         solve_time_s: 0.0,
                         polish_time_s: 0.0,
