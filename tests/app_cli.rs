@@ -89,9 +89,16 @@ fn snapshot_refuses_bad_input_clearly() {
         ),
     ];
     for (args, expected) in cases {
+        // A session holds its own set-up: --duration beside it is refused.
+        let setup: &[&str] = if args[0] == "--session" {
+            &[]
+        } else {
+            &["--duration", "1"]
+        };
         let result = bin()
             .arg("snapshot")
-            .args(["--duration", "1", "--time", "0.1"])
+            .args(setup)
+            .args(["--time", "0.1"])
             .args(&args)
             .arg("--out")
             .arg(&out)
