@@ -15,9 +15,9 @@ use std::hint::black_box;
 use std::time::Instant;
 
 use criterion::Criterion;
-use myofatigue::emg::io::text::parse_text;
+use myofatigue::emg::io::parse_text;
 use myofatigue::emg::io::ReadOptions;
-use myofatigue::emg::windows::{series_with, window_series, SpectralAnalyzer, WindowParams};
+use myofatigue::emg::{series_with, window_series, SpectralAnalyzer, WindowParams};
 
 const RATE_HZ: f64 = 1111.0;
 const SCIPY_BASELINE_MS: f64 = 2.2;

@@ -10,8 +10,8 @@
 //! argument, Hz; 1000 when left out); C3D files carry theirs.
 
 use anyhow::{Context, Result};
-use myofatigue::emg::analysis::{analyze, AnalysisInput, AnalysisParams};
 use myofatigue::emg::io::{read_recording, ReadOptions};
+use myofatigue::emg::{analyze, AnalysisInput, AnalysisParams};
 use std::path::PathBuf;
 
 fn main() -> Result<()> {

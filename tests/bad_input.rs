@@ -9,15 +9,15 @@ use std::path::{Path, PathBuf};
 
 use myofatigue::emg::filter::{design_band_pass, design_notches, BandPass, Notch};
 use myofatigue::emg::io::{read_recording, Channel, ReadOptions};
-use myofatigue::emg::loaded::{by_steady_angle, SteadyAngleRule};
 use myofatigue::emg::onsets::{
     calibrate_j, detect_onsets, CalibrationParams, OnsetParams, TimeRange,
 };
-use myofatigue::emg::recruitment_pattern::{motion_onsets, MotionOnsetParams};
 use myofatigue::emg::synth::{
     excitation_profile, mvc_recording, synthesize, Contraction, MvcRecording, SynthParams,
 };
 use myofatigue::emg::EmgError;
+use myofatigue::emg::{by_steady_angle, SteadyAngleRule};
+use myofatigue::emg::{motion_onsets, MotionOnsetParams};
 use myofatigue::import::{import_mjcf_text, import_osim_text, ImportOptions};
 use myofatigue::model::ModelError;
 use myofatigue::protocol::{MeasuredBoundary, Protocol, ProtocolKind};
@@ -699,8 +699,8 @@ fn an_unknown_graphics_backend_is_named() {
 /// `--alpha NaN` is refused by the flag's parser.
 #[test]
 fn rate_fits_refuse_overflowing_negative_and_nan_values() {
-    use myofatigue::emg::fit_rate::{fit_rate, RatePoint};
-    use myofatigue::emg::regression::linear_regression;
+    use myofatigue::emg::linear_regression;
+    use myofatigue::emg::{fit_rate, RatePoint};
     let pair = |load_pct, slope_pct_per_s| RatePoint {
         load_pct,
         slope_pct_per_s,

@@ -4,17 +4,15 @@
 
 use std::path::{Path, PathBuf};
 
-use myofatigue::emg::analysis::{
-    analyze, choose_part, preprocess, AnalysisInput, AnalysisParams, PartRule,
-};
-use myofatigue::emg::classify::{ClassifyParams, LuttmannClass, SlopeTest};
-use myofatigue::emg::io::c3d::parse_c3d;
-use myofatigue::emg::io::text::parse_text;
+use myofatigue::emg::io::parse_c3d;
+use myofatigue::emg::io::parse_text;
 use myofatigue::emg::io::{read_recording, Channel, RateSource, ReadOptions};
-use myofatigue::emg::loaded::{by_envelope, by_hold, EnvelopeRule, HoldRule, LoadedPart, Span};
 use myofatigue::emg::synth::{synthesize, FatigueEffect, SynthParams};
-use myofatigue::emg::windows::{window_series, MedianRule, SpectralAnalyzer, WindowParams};
 use myofatigue::emg::EmgError;
+use myofatigue::emg::{analyze, choose_part, preprocess, AnalysisInput, AnalysisParams, PartRule};
+use myofatigue::emg::{by_envelope, by_hold, EnvelopeRule, HoldRule, LoadedPart, Span};
+use myofatigue::emg::{window_series, MedianRule, SpectralAnalyzer, WindowParams};
+use myofatigue::emg::{ClassifyParams, LuttmannClass, SlopeTest};
 
 const DATA: &str = "../shared/data";
 

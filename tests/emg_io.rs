@@ -2,8 +2,8 @@
 
 use std::path::{Path, PathBuf};
 
-use myofatigue::emg::io::c3d::parse_c3d;
-use myofatigue::emg::io::text::parse_text;
+use myofatigue::emg::io::parse_c3d;
+use myofatigue::emg::io::parse_text;
 use myofatigue::emg::io::{
     align, read_recording, resample_to_rate, Channel, Delimiter, ReadOptions, ShortColumns,
 };
@@ -405,7 +405,7 @@ fn lf_crlf_and_lone_cr_line_ends_read_alike() {
 /// line, not read as that many one-sample channels.
 #[test]
 fn a_line_wider_than_any_recording_is_refused() {
-    use myofatigue::emg::io::text::MAX_COLUMNS;
+    use myofatigue::emg::io::MAX_COLUMNS;
     let line = vec!["0.5"; MAX_COLUMNS + 1].join("\t");
     let err = text(&format!("# comment\n{line}\n"), &at_1000_hz())
         .unwrap_err()

@@ -487,11 +487,11 @@ fn gait_c3d_channels_yield_onsets_per_stride() {
 }
 
 mod recruitment {
-    use myofatigue::emg::recruitment_pattern::{
+    use myofatigue::emg::synth::{dynamic_trial, DynamicTrial, SynthParams};
+    use myofatigue::emg::{
         motion_onsets, recruitment_pattern, MotionDirection, MotionOnsetParams, MuscleOnsets,
         PatternParams,
     };
-    use myofatigue::emg::synth::{dynamic_trial, DynamicTrial, SynthParams};
 
     /// Ten cycles with motion onsets every 2 s and known delays: muscle A
     /// (back) at -0.10 - 0.01 c s, B (back) at +0.05 s, C (abdomen) at

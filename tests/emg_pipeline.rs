@@ -4,19 +4,17 @@
 use std::f64::consts::PI;
 use std::path::Path;
 
-use myofatigue::emg::analysis::{analyze, AnalysisInput, AnalysisParams, PartRule};
-use myofatigue::emg::classify::LuttmannClass;
-use myofatigue::emg::cycles::{
-    analyze_cycles, find_phases, CycleParams, FlexionDirection, PhaseKind,
-};
 use myofatigue::emg::filter::Notch;
 use myofatigue::emg::io::{read_recording, Channel, ReadOptions, ShortColumns};
-use myofatigue::emg::loaded::{
+use myofatigue::emg::LuttmannClass;
+use myofatigue::emg::{analyze, AnalysisInput, AnalysisParams, PartRule};
+use myofatigue::emg::{analyze_cycles, find_phases, CycleParams, FlexionDirection, PhaseKind};
+use myofatigue::emg::{
     by_envelope, by_steady_angle, by_torque, EnvelopeRule, LoadedPart, Span, SteadyAngleRule,
     TorqueRule,
 };
-use myofatigue::emg::mvc::{mvc_torque, rms_reference, MvcParams};
-use myofatigue::emg::windows::{window_series, WindowParams};
+use myofatigue::emg::{mvc_torque, rms_reference, MvcParams};
+use myofatigue::emg::{window_series, WindowParams};
 
 const DATA: &str = "../shared/data";
 

@@ -3,17 +3,15 @@
 
 use std::f64::consts::PI;
 
-use myofatigue::emg::classify::{
-    classify, classify_trends, ClassifyParams, LuttmannClass, SlopeTest, Trend,
-};
 use myofatigue::emg::filter::{
     self, design_band_pass, filtfilt, magnitude, BandPass, FilterParams, Notch,
 };
-use myofatigue::emg::fit_rate::{fit_rate, RatePoint};
 use myofatigue::emg::io::Channel;
-use myofatigue::emg::regression::{linear_regression, p_value};
-use myofatigue::emg::windows::{window_series, SpectralAnalyzer, WindowParams};
 use myofatigue::emg::EmgError;
+use myofatigue::emg::{classify, classify_trends, ClassifyParams, LuttmannClass, SlopeTest, Trend};
+use myofatigue::emg::{fit_rate, RatePoint};
+use myofatigue::emg::{linear_regression, p_value};
+use myofatigue::emg::{window_series, SpectralAnalyzer, WindowParams};
 
 struct Rng(u64);
 impl Rng {
@@ -388,7 +386,7 @@ fn window_overlap_sets_the_step_and_absurd_windows_are_errors() {
 /// a window without positive force has no ratio (NaN).
 #[test]
 fn normalised_and_force_normalised_rms_follow_their_definitions() {
-    use myofatigue::emg::mvc::{force_normalise, normalise};
+    use myofatigue::emg::{force_normalise, normalise};
     let a = 0.8;
     let rate = 1000.0;
     let x: Vec<f64> = (0..1000)

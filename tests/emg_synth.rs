@@ -1,14 +1,14 @@
 //! The synthetic EMG generator: determinism, size principle, fatigue
 //! signature, MVC and dynamic trials.
 
-use myofatigue::emg::classify::{classify, ClassifyParams, LuttmannClass};
-use myofatigue::emg::regression::linear_regression;
+use myofatigue::emg::linear_regression;
 use myofatigue::emg::synth::{
     dynamic_trial, excitation_profile, mvc_recording, synthesize, Contraction, DynamicTrial,
     FatigueEffect, LoadedPhase, MvcRecording, NoiseLevel, SynthParams,
 };
-use myofatigue::emg::windows::{window_series, WindowParams};
 use myofatigue::emg::EmgError;
+use myofatigue::emg::{classify, ClassifyParams, LuttmannClass};
+use myofatigue::emg::{window_series, WindowParams};
 
 fn constant_excitation(level: f64, duration_s: f64, rate_hz: f64) -> Vec<f64> {
     vec![level; (duration_s * rate_hz) as usize]

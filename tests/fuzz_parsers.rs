@@ -42,8 +42,8 @@ use std::sync::{Arc, Mutex, Once, OnceLock};
 use std::time::{Duration, Instant};
 
 use myofatigue::app::{Session, Workbench};
-use myofatigue::emg::io::c3d::parse_c3d;
-use myofatigue::emg::io::text::parse_text;
+use myofatigue::emg::io::parse_c3d;
+use myofatigue::emg::io::parse_text;
 use myofatigue::emg::io::{resample_to_rate, ReadOptions, ShortColumns};
 use myofatigue::import::{import_mjcf, import_mjcf_text, import_osim_text, ImportOptions};
 use myofatigue::model::{

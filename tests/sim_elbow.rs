@@ -4,7 +4,7 @@ use myofatigue::fatigue::FatigueModelKind;
 use myofatigue::protocol::ResistDirection;
 use myofatigue::sim::{History, Quantity, RunKind, SimConfig, Simulation};
 
-use myofatigue::sim::validation::{run_trial, ElbowGroup};
+use myofatigue::sim::validation::{run_trial, Contraction, ElbowGroup};
 
 fn run(config: SimConfig) -> Simulation {
     let mut sim = Simulation::new(config).expect("simulation set-up");
@@ -26,7 +26,8 @@ fn trial(load: f64, minutes: f64, resist: ResistDirection, dt_s: f64) -> Simulat
 /// (published: biceps about 10 % and 10-15 %, triceps 10-15 % and 5-10 %).
 fn isometric_trials_lose_capacity_as_published(group: ElbowGroup) {
     for (load, minutes) in group.endurance_min() {
-        let r = run_trial(group, false, load, minutes * 60.0, 0.02).expect("trial runs");
+        let r = run_trial(group, Contraction::Isometric, load, minutes * 60.0, 0.02)
+            .expect("trial runs");
         println!(
             "{} {load} %: {} activity +{:.1} %, capacity -{:.1} %; region activity +{:.1} %, capacity -{:.1} %; SoF {:.1} %",
             group.name(),
@@ -91,8 +92,8 @@ fn control_run_stays_at_full_strength() {
 #[test]
 fn dynamic_trials_change_activity_much_less_than_isometric_ones() {
     for group in [ElbowGroup::Biceps, ElbowGroup::Triceps] {
-        let iso = run_trial(group, false, 50.0, 92.0, 0.02).unwrap();
-        let dynamic = run_trial(group, true, 50.0, 92.0, 0.02).unwrap();
+        let iso = run_trial(group, Contraction::Isometric, 50.0, 92.0, 0.02).unwrap();
+        let dynamic = run_trial(group, Contraction::Dynamic, 50.0, 92.0, 0.02).unwrap();
         println!(
             "{} 50 %: dynamic activity change {:+.1} %, isometric {:+.1} %",
             group.name(),
@@ -254,10 +255,10 @@ fn activity_is_force_over_the_current_strength() {
 /// validation report states.
 #[test]
 fn strength_factor_calibrates_to_a_measured_mvc_force() {
-    use myofatigue::sim::validation::{elbow_trial_config, ElbowGroup};
+    use myofatigue::sim::validation::{elbow_trial_config, Contraction, ElbowGroup};
     use myofatigue::sim::{calibrate_strength_factor, mvc_force_n};
     for group in [ElbowGroup::Biceps, ElbowGroup::Triceps] {
-        let config = elbow_trial_config(group, false, 50.0, 1.0, 0.01);
+        let config = elbow_trial_config(group, Contraction::Isometric, 50.0, 1.0, 0.01);
         let (target, _) = group.published_mvc_force_n();
         let k = calibrate_strength_factor(&config, target).unwrap();
         let mut calibrated = config.clone();
@@ -282,7 +283,7 @@ fn strength_factor_calibrates_to_a_measured_mvc_force() {
         let lever = sim.max_torque_at(q) / sim.max_force_at(q).unwrap();
         assert!((0.13..0.17).contains(&lever), "lever {lever} m");
     }
-    let config = elbow_trial_config(ElbowGroup::Biceps, false, 50.0, 1.0, 0.01);
+    let config = elbow_trial_config(ElbowGroup::Biceps, Contraction::Isometric, 50.0, 1.0, 0.01);
     assert!(calibrate_strength_factor(&config, -1.0).is_err());
 }
 

@@ -9,12 +9,12 @@ use std::path::Path;
 use egui::Color32;
 use egui_plot::{Line, Plot, PlotPoints, Points};
 
-use crate::emg::analysis::{analyze, Analysis, AnalysisInput, AnalysisParams};
 use crate::emg::filter::Notch;
-use crate::emg::fit_rate::{fit_rate, RateFit, RatePoint};
 use crate::emg::io::{read_recording, ReadOptions, Recording};
-use crate::emg::loaded::{LoadedPart, Span};
-use crate::emg::regression::LinearFit;
+use crate::emg::LinearFit;
+use crate::emg::{analyze, Analysis, AnalysisInput, AnalysisParams};
+use crate::emg::{fit_rate, RateFit, RatePoint};
+use crate::emg::{LoadedPart, Span};
 
 /// Most points of the raw-signal plot (as min/max pairs per column).
 pub const RAW_PLOT_COLUMNS: usize = 1200;

@@ -7,7 +7,7 @@
 //! rhythm) keep one row per coordinate, each balanced on its own.
 
 use super::inverse::{inverse_dynamics, MotionState};
-use crate::model::{kinematics::Pose, projected_moment_arm_matrix, Model, ModelError, NodeLoad};
+use crate::model::{projected_moment_arm_matrix, Model, ModelError, NodeLoad, Pose};
 
 /// Equilibrium of the muscles at one instant: row j says
 /// sum_i C[j][i] f_i = r_j for balanced coordinate `coordinates[j]`

@@ -1,6 +1,6 @@
 //! Recursive Newton-Euler inverse dynamics on the segment tree.
 
-use crate::model::{kinematics::Pose, CoordinateKind, LoadFrame, Model, ModelError, NodeLoad};
+use crate::model::{CoordinateKind, LoadFrame, Model, ModelError, NodeLoad, Pose};
 use glam::{DMat3, DVec3};
 
 /// Coordinates with their first and second time derivatives (rad, rad/s,

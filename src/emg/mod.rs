@@ -2,20 +2,48 @@
 //! measures, MVC normalisation, regression, cycles, Luttmann classification,
 //! fatigue-rate fit and onset detection (SCIENCE.md section 4).
 
-pub mod analysis;
-pub mod classify;
-pub mod cycles;
-pub mod error;
+mod analysis;
+mod classify;
+mod cycles;
+mod error;
 pub mod filter;
-pub mod fit_rate;
+mod fit_rate;
 pub mod io;
-pub mod loaded;
-pub mod mvc;
+mod loaded;
+mod mvc;
 pub mod onsets;
-pub mod recruitment_pattern;
-pub mod regression;
+mod recruitment_pattern;
+mod regression;
 pub mod stats;
 pub mod synth;
-pub mod windows;
+mod windows;
 
+pub use analysis::{
+    analyze, choose_part, preprocess, Analysis, AnalysisInput, AnalysisParams, PartRule,
+};
+pub use classify::{
+    classify, classify_trends, trend, Classification, ClassifyParams, LuttmannClass, SlopeTest,
+    Trend, DEFAULT_ALPHA,
+};
+pub use cycles::{
+    analyze_cycles, find_phases, Cycle, CycleAnalysis, CycleParams, FlexionDirection, Phase,
+    PhaseKind, PhaseSummary, PhaseTrends,
+};
 pub use error::EmgError;
+pub use fit_rate::{fit_rate, relative_slope_pct_per_s, RateFit, RatePoint};
+pub use loaded::{
+    by_envelope, by_hold, by_steady_angle, by_torque, EnvelopeRule, HoldRule, LoadedPart, Span,
+    SteadyAngleRule, TorqueRule, HOLD_MAX_POINTS,
+};
+pub use mvc::{
+    force_normalise, mvc_torque, normalise, peaks, rms_reference, MvcParams, MvcTorque, Plateau,
+};
+pub use recruitment_pattern::{
+    motion_onsets, recruitment_pattern, CyclePattern, FifthPattern, MotionDirection,
+    MotionOnsetParams, MuscleOnsets, PatternParams, RecruitmentPattern, RegionCount,
+};
+pub use regression::{linear_regression, p_value, LinearFit};
+pub use windows::{
+    series_with, window_series, MedianRule, SpectralAnalyzer, WindowMeasures, WindowParams,
+    WindowSeries,
+};

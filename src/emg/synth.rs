@@ -294,12 +294,12 @@ pub fn excitation_profile(
         }
     }
     let samples = (duration_s * rate_hz).round();
-    if samples > crate::emg::io::resample::MAX_SAMPLES as f64 {
+    if samples > crate::emg::io::MAX_SAMPLES as f64 {
         return Err(invalid(
             "duration_s",
             format!(
                 "{duration_s} s at {rate_hz} Hz is {samples:.0} samples, more than {}",
-                crate::emg::io::resample::MAX_SAMPLES
+                crate::emg::io::MAX_SAMPLES
             ),
         ));
     }

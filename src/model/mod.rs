@@ -15,6 +15,7 @@ mod file_segments;
 mod function;
 pub mod kinematics;
 pub mod path;
+mod pose;
 pub mod scaling;
 mod types;
 pub mod wrap;
@@ -26,8 +27,9 @@ pub use error::ModelError;
 pub use file::{load_model_file, parse_model, FORMAT_VERSION};
 pub use kinematics::{
     moment_arm_matrix, moment_arms, muscle_length, muscle_path_world, projected_moment_arm_matrix,
-    total_moment_arms, Pose,
+    total_moment_arms,
 };
+pub use pose::Pose;
 pub use scaling::{ReferenceBody, Sex, Subject, SubjectLengths};
 pub use types::*;
 pub use write::{model_to_toml, write_model_file, WriteOptions};

@@ -2,7 +2,7 @@
 //! dropped, moving points placed), the wrap tangent points between them, the
 //! length, and the analytic length gradient.
 
-use super::kinematics::{is_ancestor_or_self, Pose};
+use super::pose::{is_ancestor_or_self, Pose};
 use super::types::*;
 use super::wrap::{frame_with_z, wrap, WrapGeometry, WrapSolution};
 use glam::{DMat3, DVec3};

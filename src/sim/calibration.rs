@@ -25,11 +25,7 @@ pub fn mvc_force_n(config: &SimConfig) -> Result<f64, SimError> {
             *angle_deg
         }
         ProtocolKind::Dynamic { from_deg, .. } => *from_deg,
-        ProtocolKind::Measured(_) => {
-            return Err(SimError::Setup(
-                "a measured protocol has no angle to take the maximum force at".into(),
-            ))
-        }
+        ProtocolKind::Measured(_) => return Err(SimError::MeasuredProtocolHasNoAngle),
     };
     let mut c = config.clone();
     c.max_torque = MaxTorque::Computed;
@@ -54,9 +50,9 @@ pub fn calibrate_strength_factor(
     measured_force_n: f64,
 ) -> Result<f64, SimError> {
     if !(measured_force_n.is_finite() && measured_force_n > 0.0) {
-        return Err(SimError::Setup(format!(
-            "a measured maximum force must be positive, got {measured_force_n} N"
-        )));
+        return Err(SimError::MeasuredForceNotPositive {
+            force_n: measured_force_n,
+        });
     }
     let mut c = config.clone();
     for _ in 0..MAX_ITERATIONS {
@@ -65,14 +61,14 @@ pub fn calibrate_strength_factor(
             return Ok(c.subject.strength_factor);
         }
         if !(force.is_finite() && force > 0.0) {
-            return Err(SimError::Setup(format!(
-                "the model holds no force at the load node with strength factor {}",
-                c.subject.strength_factor
-            )));
+            return Err(SimError::NoForceAtLoadNode {
+                strength_factor: c.subject.strength_factor,
+            });
         }
         c.subject.strength_factor *= measured_force_n / force;
     }
-    Err(SimError::Setup(format!(
-        "the strength factor for {measured_force_n} N did not settle in {MAX_ITERATIONS} iterations"
-    )))
+    Err(SimError::StrengthFactorUnsettled {
+        force_n: measured_force_n,
+        iterations: MAX_ITERATIONS,
+    })
 }

@@ -5,7 +5,7 @@
 //! scapulae): they share the force equally.
 
 use super::error::SimError;
-use crate::model::{kinematics::Pose, LoadFrame, Model, NodeLoad};
+use crate::model::{LoadFrame, Model, NodeLoad, Pose};
 use crate::protocol::ResistDirection;
 use glam::DVec3;
 
@@ -41,7 +41,7 @@ impl LoadGeometry {
         resist: ResistDirection,
     ) -> Result<Self, SimError> {
         if nodes.is_empty() {
-            return Err(SimError::Setup("the protocol names no load node".into()));
+            return Err(SimError::NoLoadNode);
         }
         let axis = pose.coordinate_axis_world[coordinate];
         let origin = pose.coordinate_origin_world[coordinate];
@@ -52,10 +52,10 @@ impl LoadGeometry {
             let radial = at - origin;
             let radial = radial - axis * axis.dot(radial);
             if radial.length() < 1e-6 {
-                return Err(SimError::Setup(format!(
-                    "node '{}' lies on the axis of coordinate '{}': a force there makes no torque",
-                    n.name, model.coordinates[coordinate].name
-                )));
+                return Err(SimError::NodeOnAxis {
+                    node: n.name.clone(),
+                    coordinate: model.coordinates[coordinate].name.clone(),
+                });
             }
             let tangent = axis.cross(radial).normalize();
             let direction = match resist {

@@ -6,7 +6,7 @@
 //! parametric LP), so bisection on s(T) = 1 finds the maximum reliably; it is
 //! called once per pose at set-up, so ~40 solves are cheap.
 
-use super::error::SimError;
+use super::error::{SimError, SolveFor};
 use super::loads::LoadGeometry;
 use crate::dynamics::{equilibrium_over, MotionState};
 use crate::model::Model;
@@ -37,7 +37,7 @@ pub fn max_external_torque_n_m(
     };
     let mut recruiter = Recruiter::new(options).map_err(|source| SimError::Recruitment {
         t_s: 0.0,
-        run: "maximum-torque",
+        run: SolveFor::MaximumTorque,
         source,
     })?;
     let state = MotionState::at_rest(q.to_vec());
@@ -56,17 +56,16 @@ pub fn max_external_torque_n_m(
             Err(crate::recruitment::RecruitmentError::Unbalanceable { .. }) => Ok(None),
             Err(source) => Err(SimError::Recruitment {
                 t_s: 0.0,
-                run: "maximum-torque",
+                run: SolveFor::MaximumTorque,
                 source,
             }),
         }
     };
     let over = |a: Option<f64>| a.is_none_or(|a| a > 1.0);
     if over(activity_at(0.0)?) {
-        return Err(SimError::Setup(format!(
-            "model '{}' cannot hold its own weight at this pose with activities <= 1",
-            model.name
-        )));
+        return Err(SimError::CannotHoldOwnWeight {
+            model: model.name.clone(),
+        });
     }
     let mut lo = 0.0;
     let mut hi = 10.0;
@@ -74,9 +73,7 @@ pub fn max_external_torque_n_m(
         lo = hi;
         hi *= 2.0;
         if hi > 1e7 {
-            return Err(SimError::Setup(
-                "maximum torque is unbounded: check muscle strengths".into(),
-            ));
+            return Err(SimError::UnboundedMaxTorque);
         }
     }
     while hi - lo > REL_TOL * hi {

@@ -16,7 +16,7 @@ mod summary;
 
 pub use calibration::{calibrate_strength_factor, mvc_force_n};
 pub use config::{MaxTorque, SimConfig};
-pub use error::SimError;
+pub use error::{SimError, SolveFor};
 pub use export::{
     write_atomically, write_csv, write_json, ExportError, ExportFormat, ExportPlan, Layout,
 };

@@ -2,14 +2,14 @@
 //! recruitment settings in one object, stepped on demand.
 
 use super::config::{MaxTorque, SimConfig};
-use super::error::SimError;
-use super::history::{History, RunRecord, StepRecord};
+use super::error::{SimError, SolveFor};
+use super::history::{History, RunKind, RunRecord, StepRecord};
 use super::loads::LoadGeometry;
 use super::max_torque::max_external_torque_n_m;
 use crate::dynamics::{equilibrium_over, Equilibrium, MotionState};
 use crate::fatigue::{FatigueModel, JointClass, MuscleFatigueInput, MuscleFatigueState};
 use crate::import::resolve_model;
-use crate::model::{kinematics::Pose, scaling::scale_model, Model, NodeLoad};
+use crate::model::{scaling::scale_model, Model, NodeLoad, Pose};
 use crate::protocol::{LoadDemand, ProtocolKind};
 use crate::recruitment::{Recruiter, RecruitmentProblem, RecruitmentSolution};
 
@@ -103,10 +103,7 @@ impl Simulation {
         config.protocol.validate()?;
         config.fatigue.validate()?;
         if !(config.dt_s.is_finite() && config.dt_s > 0.0 && config.dt_s <= 1.0) {
-            return Err(SimError::Setup(format!(
-                "time step must lie in (0, 1] s, got {}",
-                config.dt_s
-            )));
+            return Err(SimError::TimeStep { dt_s: config.dt_s });
         }
         let model = scale_model(base, &config.subject)?;
         if let ProtocolKind::Measured(m) = &mut config.protocol.kind {
@@ -123,28 +120,28 @@ impl Simulation {
         }
         let p = &config.protocol;
         let driven_coordinate = model.coordinate_index(&p.coordinate).ok_or_else(|| {
-            SimError::Setup(format!(
-                "protocol drives coordinate '{}', which model '{}' does not have",
-                p.coordinate, model.name
-            ))
+            SimError::DrivenCoordinateMissing {
+                coordinate: p.coordinate.clone(),
+                model: model.name.clone(),
+            }
         })?;
         let load_nodes = p
             .load_node_names()
             .map(|name| {
-                model.node_index(name).ok_or_else(|| {
-                    SimError::Setup(format!(
-                        "protocol loads node '{name}', which model '{}' does not have",
-                        model.name
-                    ))
-                })
+                model
+                    .node_index(name)
+                    .ok_or_else(|| SimError::LoadNodeMissing {
+                        node: name.to_string(),
+                        model: model.name.clone(),
+                    })
             })
             .collect::<Result<Vec<_>, _>>()?;
         for (name, _) in &p.fixed_deg {
             if model.coordinate_index(name).is_none() {
-                return Err(SimError::Setup(format!(
-                    "protocol fixes coordinate '{name}', which model '{}' does not have",
-                    model.name
-                )));
+                return Err(SimError::FixedCoordinateMissing {
+                    coordinate: name.clone(),
+                    model: model.name.clone(),
+                });
             }
         }
         let mut supported = Vec::new();
@@ -157,24 +154,23 @@ impl Simulation {
                 Some(i) => supported.push(i),
                 None if crate::protocol::ELBOW_RIG_SUPPORTS.contains(&name.as_str()) => {}
                 None => {
-                    return Err(SimError::Setup(format!(
-                        "the rig supports coordinate '{name}', which model '{}' does not have (its coordinates: {})",
-                        model.name,
-                        model
+                    return Err(SimError::SupportedCoordinateMissing {
+                        coordinate: name.clone(),
+                        model: model.name.clone(),
+                        available: model
                             .coordinates
                             .iter()
                             .map(|c| c.name.as_str())
                             .collect::<Vec<_>>()
-                            .join(", ")
-                    )))
+                            .join(", "),
+                    })
                 }
             }
         }
         if supported.contains(&driven_coordinate) {
-            return Err(SimError::Setup(format!(
-                "the driven coordinate '{}' cannot also be supported by the rig",
-                p.coordinate
-            )));
+            return Err(SimError::DrivenCoordinateSupported {
+                coordinate: p.coordinate.clone(),
+            });
         }
         let balanced_rows: Vec<usize> = model
             .balanced_coordinates()
@@ -203,7 +199,7 @@ impl Simulation {
             let recruiter = Recruiter::new(config.recruitment_options()).map_err(|source| {
                 SimError::Recruitment {
                     t_s: 0.0,
-                    run: "set-up",
+                    run: SolveFor::SetUp,
                     source,
                 }
             })?;
@@ -245,10 +241,12 @@ impl Simulation {
         history.set_budget_bytes(super::history::DEFAULT_HISTORY_BUDGET_BYTES);
         let steps = (p.duration_s / config.dt_s).round().max(1.0);
         if steps > MAX_STEPS as f64 {
-            return Err(SimError::Setup(format!(
-                "{} s in steps of {} s is {steps:.0} steps, more than the {MAX_STEPS} a run may hold: use a larger time step or a shorter duration",
-                p.duration_s, config.dt_s
-            )));
+            return Err(SimError::TooManySteps {
+                duration_s: p.duration_s,
+                dt_s: config.dt_s,
+                steps,
+                max: MAX_STEPS,
+            });
         }
         let n_steps = steps as usize;
         let notes = model.extent_notes(&p.coordinate_extents());
@@ -277,9 +275,7 @@ impl Simulation {
     fn build_max_torque_table(&self) -> Result<Vec<(f64, f64)>, SimError> {
         if let MaxTorque::Given { torque_n_m } = self.config.max_torque {
             if !(torque_n_m.is_finite() && torque_n_m > 0.0) {
-                return Err(SimError::Setup(format!(
-                    "maximum torque must be positive, got {torque_n_m} N m"
-                )));
+                return Err(SimError::MaxTorqueNotPositive { torque_n_m });
             }
             return Ok(vec![(0.0, torque_n_m)]);
         }
@@ -349,9 +345,7 @@ impl Simulation {
         let (_, pose) = self.pose_at(angle_rad)?;
         let lever_m = self.geometry(&pose)?.lever_m.abs();
         if !(lever_m.is_finite() && lever_m > 0.0) {
-            return Err(SimError::Setup(
-                "the load node has no lever arm about the driven coordinate".into(),
-            ));
+            return Err(SimError::NoLeverArm);
         }
         Ok(self.max_torque_at(angle_rad) / lever_m)
     }
@@ -472,7 +466,7 @@ impl Simulation {
         }
         let eq = match &self.last_equilibrium {
             Some((_, _, eq)) => eq,
-            None => return Err(SimError::Setup("no equilibrium for the step".into())),
+            None => return Err(SimError::NoEquilibrium),
         };
         let n_regions = self.history.regions.len();
         let muscle_region = &self.muscle_region;
@@ -480,69 +474,68 @@ impl Simulation {
             .moment_coordinate
             .and_then(|c| eq.coordinates.iter().position(|&r| r == c));
         let dt = self.config.dt_s;
-        let solve =
-            |run: &mut Run, name: &'static str| -> Result<(RunRecord, Vec<f64>), SimError> {
-                let strengths: Vec<f64> = run.states.iter().map(|s| s.f_cem_n).collect();
-                let problem = RecruitmentProblem {
-                    coordinate_names: &eq.coordinate_names,
-                    muscle_names: &eq.muscle_names,
-                    moment_arms_m: &eq.moment_arms_m,
-                    required_n_m: &eq.required_n_m,
-                    strengths_n: &strengths,
-                };
-                let sol = match run.last_solved.take() {
-                    // The same equilibrium and the same strengths: the same
-                    // problem, so the same solution (no solver ran; the
-                    // record keeps the solve's iterations, as a history
-                    // recorded before this reuse does).
-                    Some((last, sol)) if last == strengths => RecruitmentSolution {
-                        setup_time_s: 0.0,
-                        solve_time_s: 0.0,
-                        polish_time_s: 0.0,
-                        ..sol
-                    },
-                    _ => run
-                        .recruiter
-                        .solve(&problem)
-                        .map_err(|source| SimError::Recruitment {
-                            t_s,
-                            run: name,
-                            source,
-                        })?,
-                };
-                run.last_solved = Some((strengths.clone(), sol.clone()));
-                let mut region_force_n = vec![0.0; n_regions];
-                for (f, &k) in sol.forces_n.iter().zip(muscle_region) {
-                    region_force_n[k] += f;
-                }
-                let mut region_moment_n_m = Vec::new();
-                if let Some(row) = moment_row {
-                    let n_m = sol.forces_n.len();
-                    let arms = &eq.moment_arms_m[row * n_m..(row + 1) * n_m];
-                    region_moment_n_m.resize(n_regions, 0.0);
-                    for ((f, r), &k) in sol.forces_n.iter().zip(arms).zip(muscle_region) {
-                        region_moment_n_m[k] += r * f;
-                    }
-                }
-                let record = RunRecord {
-                    force_n: sol.forces_n.clone(),
-                    activity: sol.activities.clone(),
-                    f_cem_n: strengths,
-                    state_of_fatigue_percent: run
-                        .states
-                        .iter()
-                        .map(|s| s.state_of_fatigue_percent)
-                        .collect(),
-                    region_force_n,
-                    region_moment_n_m,
-                    residual_rel: sol.residual_rel,
-                    iterations: sol.iterations,
-                    fallback: sol.fallback,
-                };
-                Ok((record, sol.forces_n))
+        let solve = |run: &mut Run, kind: RunKind| -> Result<(RunRecord, Vec<f64>), SimError> {
+            let strengths: Vec<f64> = run.states.iter().map(|s| s.f_cem_n).collect();
+            let problem = RecruitmentProblem {
+                coordinate_names: &eq.coordinate_names,
+                muscle_names: &eq.muscle_names,
+                moment_arms_m: &eq.moment_arms_m,
+                required_n_m: &eq.required_n_m,
+                strengths_n: &strengths,
             };
-        let (fat_rec, fat_forces) = solve(&mut self.fatigued, "fatigued")?;
-        let (ctl_rec, ctl_forces) = solve(&mut self.control, "control")?;
+            let sol = match run.last_solved.take() {
+                // The same equilibrium and the same strengths: the same
+                // problem, so the same solution (no solver ran; the
+                // record keeps the solve's iterations, as a history
+                // recorded before this reuse does).
+                Some((last, sol)) if last == strengths => RecruitmentSolution {
+                    setup_time_s: 0.0,
+                    solve_time_s: 0.0,
+                    polish_time_s: 0.0,
+                    ..sol
+                },
+                _ => run
+                    .recruiter
+                    .solve(&problem)
+                    .map_err(|source| SimError::Recruitment {
+                        t_s,
+                        run: SolveFor::Run(kind),
+                        source,
+                    })?,
+            };
+            run.last_solved = Some((strengths.clone(), sol.clone()));
+            let mut region_force_n = vec![0.0; n_regions];
+            for (f, &k) in sol.forces_n.iter().zip(muscle_region) {
+                region_force_n[k] += f;
+            }
+            let mut region_moment_n_m = Vec::new();
+            if let Some(row) = moment_row {
+                let n_m = sol.forces_n.len();
+                let arms = &eq.moment_arms_m[row * n_m..(row + 1) * n_m];
+                region_moment_n_m.resize(n_regions, 0.0);
+                for ((f, r), &k) in sol.forces_n.iter().zip(arms).zip(muscle_region) {
+                    region_moment_n_m[k] += r * f;
+                }
+            }
+            let record = RunRecord {
+                force_n: sol.forces_n.clone(),
+                activity: sol.activities.clone(),
+                f_cem_n: strengths,
+                state_of_fatigue_percent: run
+                    .states
+                    .iter()
+                    .map(|s| s.state_of_fatigue_percent)
+                    .collect(),
+                region_force_n,
+                region_moment_n_m,
+                residual_rel: sol.residual_rel,
+                iterations: sol.iterations,
+                fallback: sol.fallback,
+            };
+            Ok((record, sol.forces_n))
+        };
+        let (fat_rec, fat_forces) = solve(&mut self.fatigued, RunKind::Fatigued)?;
+        let (ctl_rec, ctl_forces) = solve(&mut self.control, RunKind::Control)?;
         for (run, forces) in [
             (&mut self.fatigued, &fat_forces),
             (&mut self.control, &ctl_forces),
@@ -572,10 +565,7 @@ impl Simulation {
         });
         self.step_index += 1;
         // `records` was just pushed, so `last` exists.
-        self.history
-            .records
-            .last()
-            .ok_or_else(|| SimError::Setup("history is empty after a step".into()))
+        self.history.records.last().ok_or(SimError::NoStepRecorded)
     }
 
     /// Up to `n` steps, stopping at the end of the protocol; returns how many ran.

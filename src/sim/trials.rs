@@ -5,7 +5,7 @@
 //! node or resisted direction.
 
 use super::config::SimConfig;
-use super::validation::{elbow_trial_config, ElbowGroup};
+use super::validation::{elbow_trial_config, Contraction, ElbowGroup};
 use super::validation_trunk::trunk_trial_config;
 use crate::protocol::Protocol;
 
@@ -75,12 +75,20 @@ impl StudyTrial {
         let elbow_s = 1.53 * 60.0;
         let trunk_s = Protocol::TRUNK_TRIAL_DURATION_S;
         match self {
-            StudyTrial::ElbowIsometric => {
-                elbow_trial_config(ElbowGroup::Biceps, false, 50.0, elbow_s, dt_s)
-            }
-            StudyTrial::ElbowDynamic => {
-                elbow_trial_config(ElbowGroup::Biceps, true, 50.0, elbow_s, dt_s)
-            }
+            StudyTrial::ElbowIsometric => elbow_trial_config(
+                ElbowGroup::Biceps,
+                Contraction::Isometric,
+                50.0,
+                elbow_s,
+                dt_s,
+            ),
+            StudyTrial::ElbowDynamic => elbow_trial_config(
+                ElbowGroup::Biceps,
+                Contraction::Dynamic,
+                50.0,
+                elbow_s,
+                dt_s,
+            ),
             StudyTrial::TrunkIsometric => trunk_trial_config(false, 50.0, trunk_s, dt_s),
             StudyTrial::TrunkDynamic => trunk_trial_config(true, 35.0, trunk_s, dt_s),
         }

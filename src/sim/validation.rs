@@ -99,16 +99,30 @@ pub fn study_subject(strength_factor: f64) -> Subject {
     }
 }
 
+/// How a trial moves the elbow.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Contraction {
+    /// Held at one angle.
+    Isometric,
+    /// Flexed and extended through the study's range.
+    Dynamic,
+}
+
+impl Contraction {
+    /// Both, isometric first (the report's order).
+    pub const ALL: [Contraction; 2] = [Contraction::Isometric, Contraction::Dynamic];
+}
+
 /// A study elbow trial on the built-in arm.
 pub fn elbow_trial_config(
     group: ElbowGroup,
-    dynamic: bool,
+    contraction: Contraction,
     load_percent: f64,
     duration_s: f64,
     dt_s: f64,
 ) -> SimConfig {
     let mut c = SimConfig::elbow_isometric(load_percent, duration_s);
-    if dynamic {
+    if contraction == Contraction::Dynamic {
         c.protocol = Protocol::elbow_dynamic(load_percent, duration_s);
         if let ProtocolKind::Dynamic { loaded_phase, .. } = &mut c.protocol.kind {
             // Each group is loaded in its concentric phase.
@@ -172,30 +186,35 @@ pub fn mean_group_activity(
 /// Run one trial and measure it.
 pub fn run_trial(
     group: ElbowGroup,
-    dynamic: bool,
+    contraction: Contraction,
     load_percent: f64,
     duration_s: f64,
     dt_s: f64,
 ) -> Result<TrialResult, SimError> {
+    let dynamic = contraction == Contraction::Dynamic;
     let mut sim = Simulation::new(elbow_trial_config(
         group,
-        dynamic,
+        contraction,
         load_percent,
         duration_s,
         dt_s,
     ))?;
     sim.run_to_end()?;
-    let summary =
-        RunSummary::of(sim.history()).ok_or_else(|| SimError::Setup("no step recorded".into()))?;
+    let summary = RunSummary::of(sim.history()).ok_or(SimError::NoStepRecorded)?;
     let region = group.region();
     let prefix = group.muscle_prefix();
     let h = sim.history();
-    let (iso_act, loss, sof) = summary
-        .region_changes(region, 0.05)
-        .ok_or_else(|| SimError::Setup(format!("no muscle of region {region} carries the load")))?;
+    let (iso_act, loss, sof) =
+        summary
+            .region_changes(region, 0.05)
+            .ok_or_else(|| SimError::NoRegionCarriesLoad {
+                region: region.to_string(),
+            })?;
     let (muscle_iso_act, muscle_loss, _) = summary
         .changes_where(|m| m.region == region && m.name.starts_with(prefix), 0.05)
-        .ok_or_else(|| SimError::Setup(format!("no muscle named {prefix}* carries the load")))?;
+        .ok_or_else(|| SimError::NoMuscleCarriesLoad {
+            prefix: prefix.to_string(),
+        })?;
     let in_region = |i: usize| h.muscle_regions[i] == region;
     let in_muscle = |i: usize| in_region(i) && h.muscle_names[i].starts_with(prefix);
     let (activity_change, muscle_activity_change) = if dynamic {
@@ -238,7 +257,7 @@ pub fn run_elbow_mvc() -> Result<Vec<MvcComparison>, SimError> {
     [ElbowGroup::Biceps, ElbowGroup::Triceps]
         .into_iter()
         .map(|group| {
-            let config = elbow_trial_config(group, false, 50.0, 1.0, 0.01);
+            let config = elbow_trial_config(group, Contraction::Isometric, 50.0, 1.0, 0.01);
             Ok(MvcComparison {
                 group,
                 force_n: super::mvc_force_n(&config)?,
@@ -256,9 +275,9 @@ pub fn run_elbow_mvc() -> Result<Vec<MvcComparison>, SimError> {
 pub fn run_elbow_validation(dt_s: f64) -> Result<Vec<TrialResult>, SimError> {
     let mut out = Vec::new();
     for group in [ElbowGroup::Biceps, ElbowGroup::Triceps] {
-        for dynamic in [false, true] {
+        for contraction in Contraction::ALL {
             for (load, minutes) in group.endurance_min() {
-                out.push(run_trial(group, dynamic, load, minutes * 60.0, dt_s)?);
+                out.push(run_trial(group, contraction, load, minutes * 60.0, dt_s)?);
             }
         }
     }

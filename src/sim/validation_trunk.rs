@@ -194,9 +194,8 @@ pub fn run_trunk_config_on(config: SimConfig, base: &Model) -> Result<TrunkTrial
     let mut sim = Simulation::with_model(config, base)?;
     sim.run_to_end()?;
     let h = sim.history();
-    let analysis =
-        RegionAnalysis::of(h).ok_or_else(|| SimError::Setup("no step recorded".into()))?;
-    let summary = RunSummary::of(h).ok_or_else(|| SimError::Setup("no step recorded".into()))?;
+    let analysis = RegionAnalysis::of(h).ok_or(SimError::NoStepRecorded)?;
+    let summary = RunSummary::of(h).ok_or(SimError::NoStepRecorded)?;
     let loss = |region: &str| {
         summary
             .region_changes(region, LOADED_ACTIVITY)

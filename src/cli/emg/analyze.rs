@@ -4,16 +4,14 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use anyhow::{bail, Context};
-use myofatigue::emg::analysis::{analyze, Analysis, AnalysisInput, AnalysisParams};
-use myofatigue::emg::classify::{SlopeTest, DEFAULT_ALPHA};
-use myofatigue::emg::cycles::{CycleAnalysis, FlexionDirection};
 use myofatigue::emg::filter::{BandPass, Notch};
 use myofatigue::emg::io::{Channel, Recording};
-use myofatigue::emg::loaded::{
-    EnvelopeRule, HoldRule, LoadedPart, Span, SteadyAngleRule, TorqueRule,
-};
-use myofatigue::emg::regression::LinearFit;
-use myofatigue::emg::windows::MedianRule;
+use myofatigue::emg::LinearFit;
+use myofatigue::emg::MedianRule;
+use myofatigue::emg::{analyze, Analysis, AnalysisInput, AnalysisParams};
+use myofatigue::emg::{CycleAnalysis, FlexionDirection};
+use myofatigue::emg::{EnvelopeRule, HoldRule, LoadedPart, Span, SteadyAngleRule, TorqueRule};
+use myofatigue::emg::{SlopeTest, DEFAULT_ALPHA};
 
 use super::ReadArgs;
 
@@ -397,9 +395,8 @@ fn cycles_summary(c: &CycleAnalysis) -> String {
     if n == 0 {
         return s;
     }
-    let mean = |f: &dyn Fn(&myofatigue::emg::cycles::Cycle) -> f64| {
-        c.cycles.iter().map(f).sum::<f64>() / n as f64
-    };
+    let mean =
+        |f: &dyn Fn(&myofatigue::emg::Cycle) -> f64| c.cycles.iter().map(f).sum::<f64>() / n as f64;
     let _ = writeln!(
         s,
         "  flexion phases:   mean RMS {:.4}, mean MPF {:.2} Hz",

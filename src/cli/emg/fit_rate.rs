@@ -3,8 +3,8 @@
 use std::path::PathBuf;
 
 use anyhow::{bail, Context};
-use myofatigue::emg::analysis::{analyze, AnalysisInput, AnalysisParams};
-use myofatigue::emg::fit_rate::{fit_rate, RatePoint};
+use myofatigue::emg::{analyze, AnalysisInput, AnalysisParams};
+use myofatigue::emg::{fit_rate, RatePoint};
 use serde::Serialize;
 
 use super::ReadArgs;
@@ -52,7 +52,7 @@ fn parse_trial(s: &str) -> Result<(PathBuf, f64), String> {
 #[derive(Serialize)]
 struct Report {
     points: Vec<RatePoint>,
-    fit: myofatigue::emg::fit_rate::RateFit,
+    fit: myofatigue::emg::RateFit,
 }
 
 /// Runs the subcommand.

@@ -3,9 +3,9 @@
 use std::path::PathBuf;
 
 use anyhow::Context;
-use myofatigue::emg::io::c3d::{parse_c3d, AnalogScaling};
-use myofatigue::emg::io::text::{parse_text, short_column_len};
 use myofatigue::emg::io::{file_kind, FileKind, RateSource};
+use myofatigue::emg::io::{parse_c3d, AnalogScaling};
+use myofatigue::emg::io::{parse_text, short_column_len};
 use serde::Serialize;
 
 use super::ReadArgs;

@@ -170,6 +170,43 @@ fn decode_f32(p: Processor, b: [u8; 4]) -> f32 {
 
 /// Parses a C3D file already in memory.
 pub fn parse_c3d(path: &Path, bytes: &[u8]) -> Result<C3dData, EmgError> {
+    let (r, params) = open(path, bytes)?;
+    let points = PointLayout::read(&r, &params)?;
+    let analog = AnalogLayout::read(&r, &params, points.rate_hz)?;
+    let analog_scaling = analog_scaling(&r, &params, &analog)?;
+    let data = DataSection::locate(&r, &points, &analog)?;
+    let columns = decode_analog(&r, &points, &analog, &data, &analog_scaling)?;
+    let channels = columns
+        .into_iter()
+        .enumerate()
+        .map(|(c, samples)| {
+            let label = analog
+                .labels
+                .get(c)
+                .filter(|l| !l.is_empty())
+                .cloned()
+                .unwrap_or_else(|| format!("A{}", c + 1));
+            let mut ch = Channel::new(label, analog.rate_hz, samples);
+            ch.unit = analog.units.get(c).filter(|u| !u.is_empty()).cloned();
+            ch
+        })
+        .collect();
+    Ok(C3dData {
+        source: path.to_path_buf(),
+        processor: r.processor,
+        point_count: points.count,
+        point_rate_hz: points.rate_hz,
+        frames: points.frames,
+        float_format: points.float_format,
+        analog_per_frame: analog.per_frame,
+        analog_rate_hz: analog.rate_hz,
+        analog: channels,
+        analog_scaling,
+    })
+}
+
+/// The header's first bytes and the processor type; then the parameters.
+fn open<'a>(path: &'a Path, bytes: &'a [u8]) -> Result<(Reader<'a>, Vec<Param>), EmgError> {
     let mut r = Reader {
         path,
         bytes,
@@ -195,78 +232,138 @@ pub fn parse_c3d(path: &Path, bytes: &[u8]) -> Result<C3dData, EmgError> {
         }
     };
     let params = read_parameters(&r, param_start)?;
-    let find = |group: &str, name: &str| {
-        params
-            .iter()
-            .find(|p| p.group.eq_ignore_ascii_case(group) && p.name.eq_ignore_ascii_case(name))
-    };
+    Ok((r, params))
+}
 
-    let header_points = r.u16(2, "header")? as usize;
-    let header_analog_total = r.u16(4, "header")? as usize;
-    let first_frame = r.u16(6, "header")? as usize;
-    let last_frame = r.u16(8, "header")? as usize;
-    let header_scale = r.f32(12, "header")?;
-    let header_data_start = r.u16(16, "header")? as usize;
-    let header_rate = r.f32(20, "header")?;
+/// The parameter `group:name`, compared without case as the format asks.
+fn find<'p>(params: &'p [Param], group: &str, name: &str) -> Option<&'p Param> {
+    params
+        .iter()
+        .find(|p| p.group.eq_ignore_ascii_case(group) && p.name.eq_ignore_ascii_case(name))
+}
 
-    let point_count = match find("POINT", "USED") {
-        Some(p) => int_scalar(&r, p)? as u16 as usize,
-        None => header_points,
-    };
-    let point_scale = match find("POINT", "SCALE") {
-        Some(p) => float_values(&r, p)?
-            .first()
-            .copied()
-            .unwrap_or(header_scale),
-        None => header_scale,
-    };
-    let float_format = point_scale < 0.0;
-    let point_rate_hz = match find("POINT", "RATE") {
-        Some(p) => float_values(&r, p)?.first().copied().unwrap_or(header_rate) as f64,
-        None => header_rate as f64,
-    };
-    let data_start = match find("POINT", "DATA_START") {
-        Some(p) => int_scalar(&r, p)? as u16 as usize,
-        None => header_data_start,
-    };
-    let mut frames = (last_frame + 1).saturating_sub(first_frame.max(1));
-    if let Some(p) = find("POINT", "FRAMES") {
-        frames = frames.max(int_scalar(&r, p)? as u16 as usize);
+/// The 3D point data's layout: the POINT parameters, the header where absent.
+struct PointLayout {
+    count: usize,
+    float_format: bool,
+    rate_hz: f64,
+    data_start: usize,
+    frames: usize,
+}
+
+impl PointLayout {
+    fn read(r: &Reader, params: &[Param]) -> Result<Self, EmgError> {
+        let header_points = r.u16(2, "header")? as usize;
+        let first_frame = r.u16(6, "header")? as usize;
+        let last_frame = r.u16(8, "header")? as usize;
+        let header_scale = r.f32(12, "header")?;
+        let header_data_start = r.u16(16, "header")? as usize;
+        let header_rate = r.f32(20, "header")?;
+
+        let count = match find(params, "POINT", "USED") {
+            Some(p) => int_scalar(r, p)? as u16 as usize,
+            None => header_points,
+        };
+        let scale = match find(params, "POINT", "SCALE") {
+            Some(p) => float_values(r, p)?.first().copied().unwrap_or(header_scale),
+            None => header_scale,
+        };
+        let rate_hz = match find(params, "POINT", "RATE") {
+            Some(p) => float_values(r, p)?.first().copied().unwrap_or(header_rate) as f64,
+            None => header_rate as f64,
+        };
+        let data_start = match find(params, "POINT", "DATA_START") {
+            Some(p) => int_scalar(r, p)? as u16 as usize,
+            None => header_data_start,
+        };
+        let mut frames = (last_frame + 1).saturating_sub(first_frame.max(1));
+        if let Some(p) = find(params, "POINT", "FRAMES") {
+            frames = frames.max(int_scalar(r, p)? as u16 as usize);
+        }
+        Ok(PointLayout {
+            count,
+            float_format: scale < 0.0,
+            rate_hz,
+            data_start,
+            frames,
+        })
     }
 
-    let analog_used = match find("ANALOG", "USED") {
-        Some(p) => int_scalar(&r, p)? as u16 as usize,
-        None => 0,
-    };
-    let analog_per_frame = if analog_used == 0 {
-        0
-    } else if !header_analog_total.is_multiple_of(analog_used) {
-        return Err(r.err(
-            "header",
-            format!("{header_analog_total} analog samples per frame do not divide among ANALOG:USED = {analog_used} channels"),
-        ));
-    } else {
-        header_analog_total / analog_used
-    };
-    let analog_rate_hz = match find("ANALOG", "RATE") {
-        Some(p) => float_values(&r, p)?.first().copied().unwrap_or(0.0) as f64,
-        None => point_rate_hz * analog_per_frame as f64,
-    };
-    if analog_used > 0 && !(analog_rate_hz.is_finite() && analog_rate_hz > 0.0) {
-        return Err(r.err(
-            "ANALOG:RATE",
-            format!("{analog_rate_hz} is not a positive rate"),
-        ));
+    /// Bytes per stored value: 4 in floating-point files, 2 in integer ones.
+    fn word(&self) -> usize {
+        if self.float_format {
+            4
+        } else {
+            2
+        }
     }
+}
 
-    let labels = concat_strings(&r, &[find("ANALOG", "LABELS"), find("ANALOG", "LABELS2")])?;
-    let units = concat_strings(&r, &[find("ANALOG", "UNITS"), find("ANALOG", "UNITS2")])?;
-    let unsigned = match find("ANALOG", "FORMAT") {
-        Some(p) => string_values(p)
-            .first()
-            .is_some_and(|s| s.eq_ignore_ascii_case("UNSIGNED")),
-        None => false,
-    };
+/// The analog channels' layout and names: the ANALOG parameters.
+struct AnalogLayout {
+    used: usize,
+    per_frame: usize,
+    rate_hz: f64,
+    labels: Vec<String>,
+    units: Vec<String>,
+    unsigned: bool,
+}
+
+impl AnalogLayout {
+    fn read(r: &Reader, params: &[Param], point_rate_hz: f64) -> Result<Self, EmgError> {
+        let header_analog_total = r.u16(4, "header")? as usize;
+        let used = match find(params, "ANALOG", "USED") {
+            Some(p) => int_scalar(r, p)? as u16 as usize,
+            None => 0,
+        };
+        let per_frame = if used == 0 {
+            0
+        } else if !header_analog_total.is_multiple_of(used) {
+            return Err(r.err(
+                "header",
+                format!("{header_analog_total} analog samples per frame do not divide among ANALOG:USED = {used} channels"),
+            ));
+        } else {
+            header_analog_total / used
+        };
+        let rate_hz = match find(params, "ANALOG", "RATE") {
+            Some(p) => float_values(r, p)?.first().copied().unwrap_or(0.0) as f64,
+            None => point_rate_hz * per_frame as f64,
+        };
+        if used > 0 && !(rate_hz.is_finite() && rate_hz > 0.0) {
+            return Err(r.err("ANALOG:RATE", format!("{rate_hz} is not a positive rate")));
+        }
+        let pair = |a: &str, b: &str| [find(params, "ANALOG", a), find(params, "ANALOG", b)];
+        let labels = concat_strings(r, &pair("LABELS", "LABELS2"))?;
+        let units = concat_strings(r, &pair("UNITS", "UNITS2"))?;
+        let unsigned = match find(params, "ANALOG", "FORMAT") {
+            Some(p) => string_values(p)
+                .first()
+                .is_some_and(|s| s.eq_ignore_ascii_case("UNSIGNED")),
+            None => false,
+        };
+        Ok(AnalogLayout {
+            used,
+            per_frame,
+            rate_hz,
+            labels,
+            units,
+            unsigned,
+        })
+    }
+}
+
+/// Each analog channel's offset and scales: ANALOG:SCALE, OFFSET and
+/// GEN_SCALE, which the format requires whenever there are analog channels.
+fn analog_scaling(
+    r: &Reader,
+    params: &[Param],
+    analog: &AnalogLayout,
+) -> Result<Vec<AnalogScaling>, EmgError> {
+    let analog_used = analog.used;
+    if analog_used == 0 {
+        return Ok(Vec::new());
+    }
     let required = |name: &str| {
         r.err(
             &format!("ANALOG:{name}"),
@@ -278,81 +375,52 @@ pub fn parse_c3d(path: &Path, bytes: &[u8]) -> Result<C3dData, EmgError> {
     };
     let mut scales: Vec<f64> = Vec::new();
     let mut offsets: Vec<f64> = Vec::new();
-    let mut gen_scale = 1.0;
-    if analog_used > 0 {
-        let scale_params = [find("ANALOG", "SCALE"), find("ANALOG", "SCALE2")];
-        if scale_params[0].is_none() {
-            return Err(required("SCALE"));
-        }
-        for p in scale_params.into_iter().flatten() {
-            scales.extend(float_values(&r, p)?.into_iter().map(f64::from));
-        }
-        let offset_params = [find("ANALOG", "OFFSET"), find("ANALOG", "OFFSET2")];
-        if offset_params[0].is_none() {
-            return Err(required("OFFSET"));
-        }
-        for p in offset_params.into_iter().flatten() {
-            offsets.extend(int_values(&r, p)?.into_iter().map(|v| {
-                if unsigned {
-                    f64::from(v as u16)
-                } else {
-                    f64::from(v)
-                }
-            }));
-        }
-        gen_scale = match find("ANALOG", "GEN_SCALE") {
-            Some(p) => float_values(&r, p)?
-                .first()
-                .copied()
-                .map(f64::from)
-                .ok_or_else(|| param_err(&r, p, "has no value"))?,
-            None => return Err(required("GEN_SCALE")),
-        };
-        for (name, got) in [("SCALE", scales.len()), ("OFFSET", offsets.len())] {
-            if got < analog_used {
-                return Err(r.err(
-                    &format!("ANALOG:{name}"),
-                    format!(
-                        "{got} values for {analog_used} analog channels (ANALOG:USED); the C3D \
-                         format requires one per channel"
-                    ),
-                ));
+    let scale_params = [
+        find(params, "ANALOG", "SCALE"),
+        find(params, "ANALOG", "SCALE2"),
+    ];
+    if scale_params[0].is_none() {
+        return Err(required("SCALE"));
+    }
+    for p in scale_params.into_iter().flatten() {
+        scales.extend(float_values(r, p)?.into_iter().map(f64::from));
+    }
+    let offset_params = [
+        find(params, "ANALOG", "OFFSET"),
+        find(params, "ANALOG", "OFFSET2"),
+    ];
+    if offset_params[0].is_none() {
+        return Err(required("OFFSET"));
+    }
+    for p in offset_params.into_iter().flatten() {
+        offsets.extend(int_values(r, p)?.into_iter().map(|v| {
+            if analog.unsigned {
+                f64::from(v as u16)
+            } else {
+                f64::from(v)
             }
+        }));
+    }
+    let gen_scale = match find(params, "ANALOG", "GEN_SCALE") {
+        Some(p) => float_values(r, p)?
+            .first()
+            .copied()
+            .map(f64::from)
+            .ok_or_else(|| param_err(r, p, "has no value"))?,
+        None => return Err(required("GEN_SCALE")),
+    };
+    for (name, got) in [("SCALE", scales.len()), ("OFFSET", offsets.len())] {
+        if got < analog_used {
+            return Err(r.err(
+                &format!("ANALOG:{name}"),
+                format!(
+                    "{got} values for {analog_used} analog channels (ANALOG:USED); the C3D \
+                     format requires one per channel"
+                ),
+            ));
         }
     }
-
-    // The data section: check its size before allocating anything from counts.
-    let word = if float_format { 4 } else { 2 };
-    let frame_bytes = point_count
-        .checked_mul(4 * word)
-        .and_then(|p| {
-            analog_used
-                .checked_mul(analog_per_frame)
-                .and_then(|a| a.checked_mul(word))
-                .and_then(|a| a.checked_add(p))
-        })
-        .ok_or_else(|| r.err("header", "frame size overflows"))?;
-    if data_start == 0 {
-        return Err(r.err("POINT:DATA_START", "data start block is 0"));
-    }
-    let data_offset = (data_start - 1) * 512;
-    let needed = frames
-        .checked_mul(frame_bytes)
-        .and_then(|n| n.checked_add(data_offset))
-        .ok_or_else(|| r.err("header", "data size overflows"))?;
-    if needed > bytes.len() {
-        let held = bytes.len().saturating_sub(data_offset) / frame_bytes.max(1);
-        return Err(r.err(
-            "data section",
-            format!("truncated: {frames} frames expected, the file holds {held}"),
-        ));
-    }
-
-    let samples_per_channel = frames * analog_per_frame;
-    let mut columns: Vec<Vec<f64>> = (0..analog_used)
-        .map(|_| Vec::with_capacity(samples_per_channel))
-        .collect();
-    let analog_scaling: Vec<AnalogScaling> = scales
+    Ok(scales
         .iter()
         .zip(&offsets)
         .take(analog_used)
@@ -361,25 +429,86 @@ pub fn parse_c3d(path: &Path, bytes: &[u8]) -> Result<C3dData, EmgError> {
             scale,
             gen_scale,
         })
+        .collect())
+}
+
+/// Where the data section starts and how long a frame is, checked against
+/// the file's size before anything is allocated from the counts.
+struct DataSection {
+    offset: usize,
+    frame_bytes: usize,
+}
+
+impl DataSection {
+    fn locate(r: &Reader, points: &PointLayout, analog: &AnalogLayout) -> Result<Self, EmgError> {
+        let word = points.word();
+        let frame_bytes = points
+            .count
+            .checked_mul(4 * word)
+            .and_then(|p| {
+                analog
+                    .used
+                    .checked_mul(analog.per_frame)
+                    .and_then(|a| a.checked_mul(word))
+                    .and_then(|a| a.checked_add(p))
+            })
+            .ok_or_else(|| r.err("header", "frame size overflows"))?;
+        if points.data_start == 0 {
+            return Err(r.err("POINT:DATA_START", "data start block is 0"));
+        }
+        let offset = (points.data_start - 1) * 512;
+        let frames = points.frames;
+        let needed = frames
+            .checked_mul(frame_bytes)
+            .and_then(|n| n.checked_add(offset))
+            .ok_or_else(|| r.err("header", "data size overflows"))?;
+        if needed > r.bytes.len() {
+            let held = r.bytes.len().saturating_sub(offset) / frame_bytes.max(1);
+            return Err(r.err(
+                "data section",
+                format!("truncated: {frames} frames expected, the file holds {held}"),
+            ));
+        }
+        Ok(DataSection {
+            offset,
+            frame_bytes,
+        })
+    }
+}
+
+/// The analog samples of every frame, scaled to the channels' units; a
+/// value that does not scale to a finite number becomes NaN.
+fn decode_analog(
+    r: &Reader,
+    points: &PointLayout,
+    analog: &AnalogLayout,
+    data: &DataSection,
+    scaling: &[AnalogScaling],
+) -> Result<Vec<Vec<f64>>, EmgError> {
+    let word = points.word();
+    let analog_used = analog.used;
+    let samples_per_channel = points.frames * analog.per_frame;
+    let mut columns: Vec<Vec<f64>> = (0..analog_used)
+        .map(|_| Vec::with_capacity(samples_per_channel))
         .collect();
-    let factors: Vec<(f64, f64)> = analog_scaling
+    let factors: Vec<(f64, f64)> = scaling
         .iter()
         .map(|a| (a.offset, a.scale * a.gen_scale))
         .collect();
-    for frame in 0..frames {
-        let analog_at = data_offset + frame * frame_bytes + point_count * 4 * word;
+    for frame in 0..points.frames {
+        let analog_at = data.offset + frame * data.frame_bytes + points.count * 4 * word;
         let block = r.slice(
             analog_at,
-            analog_used * analog_per_frame * word,
+            analog_used * analog.per_frame * word,
             "data section",
         )?;
         for (s, chunk) in block.chunks_exact(word).enumerate() {
             let channel = s % analog_used;
-            let raw = if float_format {
+            let raw = if points.float_format {
                 decode_f32(r.processor, [chunk[0], chunk[1], chunk[2], chunk[3]]) as f64
             } else {
                 let v = decode_i16(r.processor, [chunk[0], chunk[1]]);
-                if unsigned {
+                if analog.unsigned {
                     v as u16 as f64
                 } else {
                     v as f64
@@ -393,34 +522,7 @@ pub fn parse_c3d(path: &Path, bytes: &[u8]) -> Result<C3dData, EmgError> {
             }
         }
     }
-
-    let analog = columns
-        .into_iter()
-        .enumerate()
-        .map(|(c, samples)| {
-            let label = labels
-                .get(c)
-                .filter(|l| !l.is_empty())
-                .cloned()
-                .unwrap_or_else(|| format!("A{}", c + 1));
-            let mut ch = Channel::new(label, analog_rate_hz, samples);
-            ch.unit = units.get(c).filter(|u| !u.is_empty()).cloned();
-            ch
-        })
-        .collect();
-
-    Ok(C3dData {
-        source: path.to_path_buf(),
-        processor: r.processor,
-        point_count,
-        point_rate_hz,
-        frames,
-        float_format,
-        analog_per_frame,
-        analog_rate_hz,
-        analog,
-        analog_scaling,
-    })
+    Ok(columns)
 }
 
 fn read_parameters(r: &Reader, start: usize) -> Result<Vec<Param>, EmgError> {

@@ -12,9 +12,9 @@
 //! Sample `i` of a channel lies at `t = i / rate_hz` seconds: every channel of
 //! a recording starts at `t = 0`, whatever its rate.
 
-pub mod c3d;
-pub mod resample;
-pub mod text;
+mod c3d;
+mod resample;
+mod text;
 
 use std::path::{Path, PathBuf};
 
@@ -22,8 +22,10 @@ use serde::Serialize;
 
 use crate::emg::EmgError;
 
+pub use c3d::{parse_c3d, AnalogScaling, C3dData, Processor};
+pub use resample::MAX_SAMPLES;
 pub use resample::{align, resample_linear, resample_to_rate, sample_at};
-pub use text::{Delimiter, ShortColumns};
+pub use text::{parse_text, short_column_len, Delimiter, ShortColumns, MAX_COLUMNS};
 
 /// Text from a file made safe to print: control characters (escape
 /// sequences, bells, line ends inside a name) are written as `\xNN` (or

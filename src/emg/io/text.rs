@@ -148,62 +148,139 @@ pub fn parse_text(path: &Path, bytes: &[u8], options: &ReadOptions) -> Result<Re
             "not UTF-8 text (is this a binary file?)".into(),
         )
     })?;
-
-    // Position the lines at the first non-blank, non-comment line.
-    let mut probe = Lines::new(text);
-    let lines = loop {
-        let here = probe.clone();
-        match probe.next() {
-            None => return Err(fail(1, "the file holds no data".into())),
-            Some((_, l)) if l.trim().is_empty() => {}
-            Some(_) => break here,
+    let layout = Layout::find(text, options, &fail)?;
+    let data = read_columns(&layout, &fail)?;
+    let (time_column, detected_time, rate_hz) =
+        time_and_rate(path, options, &layout, &data, &fail)?;
+    let columns = layout.columns;
+    let labels = layout.labels;
+    let mut channels = Vec::with_capacity(columns);
+    for (col, samples) in data.into_iter().enumerate() {
+        if Some(col) == time_column {
+            continue;
         }
-    };
-
-    let delimiter = match options.delimiter {
-        Some(d) => d,
-        None => detect_delimiter(lines.clone().take(20).map(|(_, l)| l)),
-    };
-    let decimal_comma = options
-        .decimal_comma
-        .unwrap_or(delimiter != Delimiter::Comma);
-    if decimal_comma && delimiter == Delimiter::Comma {
-        return Err(EmgError::InvalidParameter {
-            name: "decimal_comma".into(),
-            message: "a decimal comma cannot be read with a comma delimiter".into(),
-        });
+        let (label, unit) = match labels.as_ref().and_then(|ls| ls.get(col)) {
+            Some(l) if !l.is_empty() => split_unit(l),
+            _ => (format!("column {}", col + 1), None),
+        };
+        let mut channel = match options.short_columns {
+            ShortColumns::Keep => Channel::new(label, rate_hz, samples),
+            ShortColumns::Stretch => stretch_short(label, rate_hz, samples),
+        };
+        channel.unit = unit;
+        channels.push(channel);
     }
+    let rate_source = match time_column {
+        Some(c) => RateSource::TimeColumn {
+            column: c + 1,
+            detected: detected_time.is_some(),
+        },
+        None => RateSource::Given,
+    };
+    Ok(Recording {
+        source: path.to_path_buf(),
+        channels,
+        rate_source,
+    })
+}
 
-    let mut after_first = lines.clone();
-    let (first_line_no, first_line) = after_first.next().unwrap_or((1, ""));
-    let first_cells = cells(first_line, delimiter).count();
-    if first_cells > MAX_COLUMNS {
-        return Err(fail(
+/// Where the data starts and how it is laid out: delimiter, decimal mark,
+/// header labels, the number of columns.
+struct Layout<'a> {
+    delimiter: Delimiter,
+    decimal_comma: bool,
+    labels: Option<Vec<String>>,
+    /// The lines after the header (or from the first data line).
+    data_lines: Lines<'a>,
+    columns: usize,
+    first_line_no: usize,
+}
+
+impl<'a> Layout<'a> {
+    fn find(
+        text: &'a str,
+        options: &ReadOptions,
+        fail: &dyn Fn(usize, String) -> EmgError,
+    ) -> Result<Self, EmgError> {
+        // Position the lines at the first non-blank, non-comment line.
+        let mut probe = Lines::new(text);
+        let lines = loop {
+            let here = probe.clone();
+            match probe.next() {
+                None => return Err(fail(1, "the file holds no data".into())),
+                Some((_, l)) if l.trim().is_empty() => {}
+                Some(_) => break here,
+            }
+        };
+
+        let delimiter = match options.delimiter {
+            Some(d) => d,
+            None => detect_delimiter(lines.clone().take(20).map(|(_, l)| l)),
+        };
+        let decimal_comma = options
+            .decimal_comma
+            .unwrap_or(delimiter != Delimiter::Comma);
+        if decimal_comma && delimiter == Delimiter::Comma {
+            return Err(EmgError::InvalidParameter {
+                name: "decimal_comma".into(),
+                message: "a decimal comma cannot be read with a comma delimiter".into(),
+            });
+        }
+
+        let mut after_first = lines.clone();
+        let (first_line_no, first_line) = after_first.next().unwrap_or((1, ""));
+        let first_cells = cells(first_line, delimiter).count();
+        if first_cells > MAX_COLUMNS {
+            return Err(fail(
+                first_line_no,
+                format!(
+                    "{first_cells} cells on one line, more than the {MAX_COLUMNS} columns a recording \
+                     may have (is one signal written across the line, or were the line ends lost?)"
+                ),
+            ));
+        }
+        let is_header = match options.header {
+            Some(h) => h,
+            None => cells(first_line, delimiter)
+                .any(|c| !c.trim().is_empty() && parse_cell(c, decimal_comma).is_err()),
+        };
+        let (labels, data_lines) = if is_header {
+            let labels: Vec<String> = cells(first_line, delimiter)
+                .map(|c| escape_str(c.trim()))
+                .collect();
+            (Some(labels), after_first)
+        } else {
+            (None, lines)
+        };
+        let columns = labels.as_ref().map_or(first_cells, Vec::len);
+        if columns == 0 {
+            return Err(fail(first_line_no, "no columns found".into()));
+        }
+        Ok(Layout {
+            delimiter,
+            decimal_comma,
+            labels,
+            data_lines,
+            columns,
             first_line_no,
-            format!(
-                "{first_cells} cells on one line, more than the {MAX_COLUMNS} columns a recording \
-                 may have (is one signal written across the line, or were the line ends lost?)"
-            ),
-        ));
+        })
     }
-    let is_header = match options.header {
-        Some(h) => h,
-        None => cells(first_line, delimiter)
-            .any(|c| !c.trim().is_empty() && parse_cell(c, decimal_comma).is_err()),
-    };
-    let (labels, data_lines) = if is_header {
-        let labels: Vec<String> = cells(first_line, delimiter)
-            .map(|c| escape_str(c.trim()))
-            .collect();
-        (Some(labels), after_first)
-    } else {
-        (None, lines)
-    };
-    let columns = labels.as_ref().map_or(first_cells, Vec::len);
-    if columns == 0 {
-        return Err(fail(first_line_no, "no columns found".into()));
-    }
+}
 
+/// Every data line's cells into columns; a missing cell is NaN, and all-empty
+/// rows at the end are dropped.
+fn read_columns(
+    layout: &Layout,
+    fail: &dyn Fn(usize, String) -> EmgError,
+) -> Result<Vec<Vec<f64>>, EmgError> {
+    let Layout {
+        delimiter,
+        decimal_comma,
+        ref data_lines,
+        columns,
+        first_line_no,
+        ..
+    } = *layout;
     // Room for the rows the file seems to hold, from the first lines' length
     // (pages reserved but never written cost no memory).
     let sampled: Vec<usize> = data_lines
@@ -271,7 +348,26 @@ pub fn parse_text(path: &Path, bytes: &[u8], options: &ReadOptions) -> Result<Re
             "the file holds a header but no samples".into(),
         ));
     }
+    Ok(data)
+}
 
+/// The time column (named in the options, labelled, or detected in a file
+/// without header) and the sampling rate: given, from the time column, or
+/// both when they agree to 1 %.
+fn time_and_rate(
+    path: &Path,
+    options: &ReadOptions,
+    layout: &Layout,
+    data: &[Vec<f64>],
+    fail: &dyn Fn(usize, String) -> EmgError,
+) -> Result<(Option<usize>, Option<usize>, f64), EmgError> {
+    let Layout {
+        ref labels,
+        ref data_lines,
+        columns,
+        first_line_no,
+        ..
+    } = *layout;
     let labelled_time = options.time_column.or_else(|| {
         labels
             .as_ref()
@@ -332,35 +428,7 @@ pub fn parse_text(path: &Path, bytes: &[u8], options: &ReadOptions) -> Result<Re
             message: format!("{rate_hz} is not a positive sampling rate"),
         });
     }
-
-    let mut channels = Vec::with_capacity(columns);
-    for (col, samples) in data.into_iter().enumerate() {
-        if Some(col) == time_column {
-            continue;
-        }
-        let (label, unit) = match labels.as_ref().and_then(|ls| ls.get(col)) {
-            Some(l) if !l.is_empty() => split_unit(l),
-            _ => (format!("column {}", col + 1), None),
-        };
-        let mut channel = match options.short_columns {
-            ShortColumns::Keep => Channel::new(label, rate_hz, samples),
-            ShortColumns::Stretch => stretch_short(label, rate_hz, samples),
-        };
-        channel.unit = unit;
-        channels.push(channel);
-    }
-    let rate_source = match time_column {
-        Some(c) => RateSource::TimeColumn {
-            column: c + 1,
-            detected: detected_time.is_some(),
-        },
-        None => RateSource::Given,
-    };
-    Ok(Recording {
-        source: path.to_path_buf(),
-        channels,
-        rate_source,
-    })
+    Ok((time_column, detected_time, rate_hz))
 }
 
 /// Length of a short column's leading values when every cell after them is

@@ -18,8 +18,8 @@ use crate::import::xml::{child_numbers, err_at, vec3_of, Elem};
 use crate::model::path::wrap_geometry;
 use crate::model::wrap::wrap;
 use crate::model::{
-    kinematics::Pose, ActiveRange, LoadFrame, Model, ModelError, MovingPoint, Muscle, Node,
-    NodeLoad, PathPoint, PathWrap, Side, SidePoint, WrapObject, WrapShape,
+    ActiveRange, LoadFrame, Model, ModelError, MovingPoint, Muscle, Node, NodeLoad, PathPoint,
+    PathWrap, Pose, Side, SidePoint, WrapObject, WrapShape,
 };
 use glam::DVec3;
 

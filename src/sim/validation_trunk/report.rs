@@ -345,278 +345,313 @@ fn trunk_differences(v: &TrunkValidation) -> String {
     let iso: Vec<&TrunkTrialResult> = v.trials.iter().filter(|r| !r.dynamic).collect();
     let dynamic: Vec<&TrunkTrialResult> = v.trials.iter().filter(|r| r.dynamic).collect();
     let mut s = String::from("\n**Differences (trunk).**\n\n");
-    let span = |xs: &[f64]| {
-        (
-            xs.iter().copied().fold(f64::INFINITY, f64::min),
-            xs.iter().copied().fold(f64::NEG_INFINITY, f64::max),
-        )
-    };
     if !iso.is_empty() {
-        let ub: Vec<f64> = iso
-            .iter()
-            .map(|r| window(&r.analysis, "upper_back").1)
-            .collect();
-        let lb: Vec<f64> = iso
-            .iter()
-            .map(|r| window(&r.analysis, "lower_back").1)
-            .collect();
-        let tr: Vec<f64> = iso
-            .iter()
-            .map(|r| window(&r.analysis, "transversus").1)
-            .collect();
-        let ratio: Vec<f64> = iso
-            .iter()
-            .map(|r| ratio_windows(&r.analysis, "upper_back", "lower_back").1)
-            .collect();
-        let ((ub0, ub1), (lb0, lb1), (tr0, tr1), (q0, q1)) =
-            (span(&ub), span(&lb), span(&tr), span(&ratio));
-        let rises = ub.iter().all(|&x| x > 1.0);
-        let start = |region: &str| {
-            let v: Vec<f64> = iso
-                .iter()
-                .filter_map(|r| {
-                    r.region_start_activity
-                        .iter()
-                        .find(|(g, _)| g == region)
-                        .map(|(_, a)| *a)
-                })
-                .collect();
-            span(&v)
-        };
-        let lloss: Vec<f64> = iso.iter().map(|r| r.lower_back_capacity_loss).collect();
-        let (ll0, ll1) = span(&lloss);
-        let (la0, la1) = start("lower_back");
-        let (ua0, ua1) = start("upper_back");
-        s.push_str(&format!(
-            "- Upper back (the study's region: trapezius only; its Figure 3.22): its force normalised to control is {ub0:.3}-{ub1:.3} in the last tenth{}, and the upper / lower back ratio ends at {q0:.3}-{q1:.3} of the control run's. The trapezius holds the shoulder girdle and the arms' weight: it starts at {:.0}-{:.0} % activity (force-weighted), the lower back (multifidi and the erector spinae's lumbar and thoracic parts) at {:.0}-{:.0} %, which loses {:.1}-{:.1} % of its capacity while its force normalised to control reaches {lb0:.3}-{lb1:.3}.\n",
-            if rises { ": it rises, as published" } else { ": it does not rise, unlike the published finding" },
-            ua0 * 100.0,
-            ua1 * 100.0,
-            la0 * 100.0,
-            la1 * 100.0,
-            ll0 * 100.0,
-            ll1 * 100.0
-        ));
-        for r in &iso {
-            let names: Vec<String> = r
-                .takeover
-                .iter()
-                .map(|(name, c, f)| format!("{name} {:+.1} N ({c:.1} -> {f:.1} N)", f - c))
-                .collect();
-            s.push_str(&format!(
-                "- Who takes over at {:.0} %: the muscles outside the lower back whose force over the last tenth rises most above the control run's: {}.\n",
-                r.load_percent,
-                if names.is_empty() { "none".to_string() } else { names.join(", ") }
-            ));
-        }
-        let tra_start = start("transversus");
-        let tra_first = iso
-            .iter()
-            .all(|r| r.most_active_at_start.0.starts_with("TrA_"));
-        s.push_str(&format!(
-            "- Transversus: its force normalised to control falls to {tr0:.3}-{tr1:.3}, {} published. Its intra-abdominal-pressure equivalent extends every lumbar level with a moment arm as long as the erector spinae's, and p = 3 gives strong, well-placed elements high activities: it starts at {:.0}-{:.0} % activity{}, so it tires first and sheds load to the back muscles.\n",
-            if tr.iter().all(|&x| x < 1.0) { "as" } else { "not as" },
-            tra_start.0 * 100.0,
-            tra_start.1 * 100.0,
-            if tra_first { ", the most active muscle at the start" } else { "" }
-        ));
-        let ra_active = iso.iter().any(|r| {
-            r.analysis
-                .group("rectus_abdominis")
-                .is_some_and(|g| g.active_control || g.active_fatigued)
-        });
-        let eo_peak = iso
-            .iter()
-            .filter_map(|r| r.analysis.group("obliquus_externus"))
-            .map(|g| g.peak_activity_control.max(g.peak_activity_fatigued))
-            .fold(0.0, f64::max);
-        let eo_control = iso
-            .iter()
-            .filter_map(|r| r.analysis.group("obliquus_externus"))
-            .all(|g| g.active_control);
-        let mut active: Vec<String> = iso
-            .iter()
-            .flat_map(|r| {
-                r.analysis
-                    .abdominal_groups()
-                    .flat_map(|g| g.active_muscles.clone())
-            })
-            .collect();
-        active.sort();
-        active.dedup();
-        let only_eo4 = !active.is_empty() && active.iter().all(|n| n.starts_with("EO4_"));
-        let mechanism = if only_eo4 {
-            "EO4 runs from the lower ribs to the rectus sheath, which MyoTorso carries on L5, so it flexes L4/L5-L1/L2 but not L5/S1. The muscles balance every lumbar level on its own (the rhythm is a driver, not a constraint that could carry moments), and the pad and the body's weight load L5/S1 more than L1/L2; recruitment then pulls harder with the long extensors, which extend every level, and cancels their surplus above L5/S1 with EO4, cheaper than loading the few short extensors that span L5/S1 alone. So our model shows an abdominal co-activation, as the experiment did in about half of the measurements and the published simulation could not, but for a mechanical reason present without fatigue, not as a response to it"
-        } else if active.is_empty() {
-            "no abdominal muscle is needed: the extensors balance every lumbar level on their own"
-        } else {
-            "they flex some lumbar levels more than others, which lets the long extensors carry the larger moment at L5/S1 while the abdominal muscles cancel their surplus at the upper levels (every level is balanced on its own: the rhythm is a driver, not a constraint that could carry moments)"
-        };
-        s.push_str(&format!(
-            "- Abdominal muscles: rectus abdominis {}; obliquus externus {} (peak {:.0} % activity; published: inactive){}. The elements above 1 % are {}: {mechanism}.\n",
-            if ra_active { "activates (published: inactive)" } else { "stays inactive, as published" },
-            if eo_peak > 0.01 { "activates" } else { "stays inactive" },
-            eo_peak * 100.0,
-            if eo_control { ", in the control run as well as the fatigued one" } else { "" },
-            if active.is_empty() { "none".to_string() } else { active.join(", ") },
-        ));
-        let loss: Vec<f64> = iso.iter().map(|r| r.lower_back_capacity_loss).collect();
-        let (l0, l1) = span(&loss);
-        s.push_str(&format!(
-            "- Lower-back fatigue: the loaded lower-back muscles lose {:.1}-{:.1} % of their capacity over the {:.0} s, consistent with the fatigue the study verified in 84.9 % of its measurements (it gives no capacity figure).\n",
-            l0 * 100.0,
-            l1 * 100.0,
-            Protocol::TRUNK_TRIAL_DURATION_S
-        ));
+        s.push_str(&upper_back_difference(&iso));
+        s.push_str(&takeover_differences(&iso));
+        s.push_str(&transversus_difference(&iso));
+        s.push_str(&abdominal_difference(&iso));
+        s.push_str(&lower_back_fatigue_difference(&iso));
     }
     if !dynamic.is_empty() {
-        let dev: Vec<f64> = dynamic
-            .iter()
-            .flat_map(|r| {
-                [
-                    ratio_windows(&r.analysis, "upper_back", "lower_back").1,
-                    ratio_windows(&r.analysis, "abdomen", "lower_back").1,
-                ]
-            })
-            .map(|x| (x - 1.0).abs())
-            .collect();
-        let max_dev = dev.iter().copied().fold(0.0, f64::max);
-        let loss: Vec<f64> = dynamic.iter().map(|r| r.erector_capacity_loss).collect();
-        let (l0, l1) = span(&loss);
-        let no_rec: Vec<f64> = v.without_recovery.iter().map(|(_, x)| *x).collect();
-        let (n0, n1) = span(&no_rec);
-        let recovering = dynamic
-            .iter()
-            .map(|r| r.erector_recovering.len())
-            .max()
-            .unwrap_or(0);
-        let total = dynamic.iter().map(|r| r.erector_count).max().unwrap_or(0);
-        let max_t = dynamic.iter().map(|r| r.max_torque_n_m).fold(0.0, f64::max);
-        s.push_str(&format!(
-            "- Dynamic recruitment: the upper / lower back and abdomen / lower back ratios stay within {:.1} % of the control run's, as published (no recruitment change).\n",
-            max_dev * 100.0
-        ));
-        let recovering_min = dynamic
-            .iter()
-            .map(|r| r.erector_recovering.len())
-            .min()
-            .unwrap_or(0);
-        let moments: Vec<f64> = dynamic
-            .iter()
-            .flat_map(|r| [r.unloaded_l5s1_moment_n_m.0, r.unloaded_l5s1_moment_n_m.1])
-            .collect();
-        let (m0, m1) = span(&moments);
-        s.push_str(&format!(
-            "- Dynamic capacity: the erector spinae lose {:.1}-{:.1} % of their capacity (weighted mean), against {:.1}-{:.1} % with recovery switched off, so recovery restores part of it, as published; but the loss is not slight. Recovery (E12) needs an activity below 5 %, and in the unloaded flexion phase the back muscles still hold the upper body's weight: {m0:.0}-{m1:.0} N m of extension about L5/S1 between 5 and 25 deg, against a maximum external torque of {max_t:.0} N m (the model with the study's strength factor 1.22). Only {recovering_min}-{recovering} of the {total} erector spinae elements drop below the threshold there and regain capacity (the summed erector F_cem still falls in every unloaded phase, by less each cycle).\n",
-            l0 * 100.0,
-            l1 * 100.0,
-            n0 * 100.0,
-            n1 * 100.0
-        ));
-        if let (Some((f_strong, strong)), Some(r35)) = (v.strength_scan.last(), study_dynamic(v)) {
-            s.push_str(&format!(
-                "- Dynamic capacity and strength: a stronger subject carries the body's weight with a smaller share of its strength, and more erector elements rest below 5 % in flexion: at strength factor {f_strong} (maximum torque {:.0} N m) the {:.0} % trial costs {:.1} % ({} of {} elements recover) instead of {:.1} %; most elements still carry the weight in flexion and tire there too.\n",
-                strong.max_torque_n_m,
-                STRENGTH_SCAN_LOAD_PERCENT,
-                strong.erector_capacity_loss * 100.0,
-                strong.erector_recovering.len(),
-                strong.erector_count,
-                r35.erector_capacity_loss * 100.0,
-            ));
-        }
-        if let (Some(carried), Some(_)) = (&v.weight_supported, study_dynamic(v)) {
-            // Flexion and extension each take half of the cycle.
-            let half_cycle_s = Protocol::trunk_dynamic(STRENGTH_SCAN_LOAD_PERCENT, 1.0)
-                .cycle_s()
-                .unwrap_or(0.0)
-                / 2.0;
-            let params = StudyParams::default();
-            let (fixed_point, _) = params.cyclic_steady_deficit(
-                params.trunk_rate_per_percent,
-                STRENGTH_SCAN_LOAD_PERCENT / 100.0,
-                half_cycle_s,
-                half_cycle_s,
-            );
-            s.push_str(&format!(
-                "- Dynamic capacity and the body's weight: with the weight carried by the rig (gravity off, not the study's set-up) {} of the {} erector spinae elements rest below 5 % in flexion and the {:.0} % trial costs {:.1} % over {:.0} s (summed F_cem {:.1} %), below 5 % and close to the fixed point of E11 and E12 for a muscle at {:.0} % for {half_cycle_s:.0} s and at rest for {half_cycle_s:.0} s, {:.1} % (`StudyParams::cyclic_steady_deficit`): a slight loss, partly restored in every flexion phase, as the study reports. So the published finding needs back muscles that rest in the unloaded phase; on the study's rig as we model it (no support of the upper body) the upper body's weight keeps most of them working there.\n",
-                carried.erector_recovering.len(),
-                carried.erector_count,
-                STRENGTH_SCAN_LOAD_PERCENT,
-                carried.erector_capacity_loss * 100.0,
-                carried.duration_s,
-                carried.erector_summed_capacity_loss * 100.0,
-                STRENGTH_SCAN_LOAD_PERCENT,
-                fixed_point * 100.0,
-            ));
-            if !v.duration_scan.is_empty() {
-                let listed = study_rig_by_duration(v)
-                    .iter()
-                    .map(|r| {
-                        format!(
-                            "{:.1} % after {:.0} s",
-                            r.erector_capacity_loss * 100.0,
-                            r.duration_s
-                        )
-                    })
-                    .collect::<Vec<_>>()
-                    .join(", ");
-                s.push_str(&format!(
-                    "- Dynamic capacity and duration: with the weight on the back muscles the loss grows almost in proportion to the trial's length ({listed}); the study gives no duration for its dynamic trials, and we keep {:.0} s, the length of the isometric ones, rather than choose one to meet a bound.\n",
-                    Protocol::TRUNK_TRIAL_DURATION_S
-                ));
-            }
-        }
+        s.push_str(&dynamic_recruitment_and_capacity(v, &dynamic));
+        s.push_str(&dynamic_strength_and_weight(v));
     }
     if !v.scan.is_empty() {
-        let with: Vec<String> = v
-            .scan
+        s.push_str(&coactivation_across_criteria(v));
+    }
+    s
+}
+
+/// The smallest and largest of `xs`.
+fn span(xs: &[f64]) -> (f64, f64) {
+    (
+        xs.iter().copied().fold(f64::INFINITY, f64::min),
+        xs.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+    )
+}
+
+/// The span over the trials of a region's force-weighted activity at the start.
+fn start_activity_span(iso: &[&TrunkTrialResult], region: &str) -> (f64, f64) {
+    let v: Vec<f64> = iso
+        .iter()
+        .filter_map(|r| {
+            r.region_start_activity
+                .iter()
+                .find(|(g, _)| g == region)
+                .map(|(_, a)| *a)
+        })
+        .collect();
+    span(&v)
+}
+
+/// A region's force normalised to control over the last tenth, per trial.
+fn last_window(iso: &[&TrunkTrialResult], region: &str) -> Vec<f64> {
+    iso.iter().map(|r| window(&r.analysis, region).1).collect()
+}
+
+/// The upper back's rise and the regions' start activities (isometric trials).
+fn upper_back_difference(iso: &[&TrunkTrialResult]) -> String {
+    let ub = last_window(iso, "upper_back");
+    let lb = last_window(iso, "lower_back");
+    let ratio: Vec<f64> = iso
+        .iter()
+        .map(|r| ratio_windows(&r.analysis, "upper_back", "lower_back").1)
+        .collect();
+    let ((ub0, ub1), (lb0, lb1), (q0, q1)) = (span(&ub), span(&lb), span(&ratio));
+    let rises = ub.iter().all(|&x| x > 1.0);
+    let lloss: Vec<f64> = iso.iter().map(|r| r.lower_back_capacity_loss).collect();
+    let (ll0, ll1) = span(&lloss);
+    let (la0, la1) = start_activity_span(iso, "lower_back");
+    let (ua0, ua1) = start_activity_span(iso, "upper_back");
+    format!(
+        "- Upper back (the study's region: trapezius only; its Figure 3.22): its force normalised to control is {ub0:.3}-{ub1:.3} in the last tenth{}, and the upper / lower back ratio ends at {q0:.3}-{q1:.3} of the control run's. The trapezius holds the shoulder girdle and the arms' weight: it starts at {:.0}-{:.0} % activity (force-weighted), the lower back (multifidi and the erector spinae's lumbar and thoracic parts) at {:.0}-{:.0} %, which loses {:.1}-{:.1} % of its capacity while its force normalised to control reaches {lb0:.3}-{lb1:.3}.\n",
+        if rises { ": it rises, as published" } else { ": it does not rise, unlike the published finding" },
+        ua0 * 100.0,
+        ua1 * 100.0,
+        la0 * 100.0,
+        la1 * 100.0,
+        ll0 * 100.0,
+        ll1 * 100.0
+    )
+}
+
+/// Who takes over from the lower back, per isometric trial.
+fn takeover_differences(iso: &[&TrunkTrialResult]) -> String {
+    let mut s = String::new();
+    for r in iso {
+        let names: Vec<String> = r
+            .takeover
             .iter()
-            .filter(|c| c.coactivates)
-            .map(|c| {
-                format!(
-                    "{}{}",
-                    criterion_label(&c.criterion),
-                    if c.upper_bound { " with f <= N" } else { "" }
-                )
-            })
+            .map(|(name, c, f)| format!("{name} {:+.1} N ({c:.1} -> {f:.1} N)", f - c))
             .collect();
-        let without: Vec<String> = v
-            .scan
-            .iter()
-            .filter(|c| !c.coactivates)
-            .map(|c| {
-                format!(
-                    "{}{}",
-                    criterion_label(&c.criterion),
-                    if c.upper_bound { " with f <= N" } else { "" }
-                )
-            })
-            .collect();
-        let text = if without.is_empty() {
-            format!(
-                "under every criterion tried ({})",
-                v.scan
-                    .iter()
-                    .map(|c| format!(
-                        "{}{}",
-                        criterion_label(&c.criterion),
-                        if c.upper_bound { " with f <= N" } else { "" }
-                    ))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            )
-        } else if with.is_empty() {
-            "under none of the criteria tried".to_string()
-        } else {
-            format!(
-                "under {} and stay below 1 % under {}",
-                with.join(", "),
-                without.join(", ")
-            )
-        };
         s.push_str(&format!(
-            "- Co-activation across criteria: the abdominal muscles activate {text}; whether they activate is decided by the level-by-level balance, not by the criterion or the bound.\n"
+            "- Who takes over at {:.0} %: the muscles outside the lower back whose force over the last tenth rises most above the control run's: {}.\n",
+            r.load_percent,
+            if names.is_empty() { "none".to_string() } else { names.join(", ") }
         ));
     }
     s
+}
+
+/// The transversus tires first and sheds load (isometric trials).
+fn transversus_difference(iso: &[&TrunkTrialResult]) -> String {
+    let tr = last_window(iso, "transversus");
+    let (tr0, tr1) = span(&tr);
+    let tra_start = start_activity_span(iso, "transversus");
+    let tra_first = iso
+        .iter()
+        .all(|r| r.most_active_at_start.0.starts_with("TrA_"));
+    format!(
+        "- Transversus: its force normalised to control falls to {tr0:.3}-{tr1:.3}, {} published. Its intra-abdominal-pressure equivalent extends every lumbar level with a moment arm as long as the erector spinae's, and p = 3 gives strong, well-placed elements high activities: it starts at {:.0}-{:.0} % activity{}, so it tires first and sheds load to the back muscles.\n",
+        if tr.iter().all(|&x| x < 1.0) { "as" } else { "not as" },
+        tra_start.0 * 100.0,
+        tra_start.1 * 100.0,
+        if tra_first { ", the most active muscle at the start" } else { "" }
+    )
+}
+
+/// Which abdominal muscles activate, and why (isometric trials).
+fn abdominal_difference(iso: &[&TrunkTrialResult]) -> String {
+    let ra_active = iso.iter().any(|r| {
+        r.analysis
+            .group("rectus_abdominis")
+            .is_some_and(|g| g.active_control || g.active_fatigued)
+    });
+    let eo_peak = iso
+        .iter()
+        .filter_map(|r| r.analysis.group("obliquus_externus"))
+        .map(|g| g.peak_activity_control.max(g.peak_activity_fatigued))
+        .fold(0.0, f64::max);
+    let eo_control = iso
+        .iter()
+        .filter_map(|r| r.analysis.group("obliquus_externus"))
+        .all(|g| g.active_control);
+    let mut active: Vec<String> = iso
+        .iter()
+        .flat_map(|r| {
+            r.analysis
+                .abdominal_groups()
+                .flat_map(|g| g.active_muscles.clone())
+        })
+        .collect();
+    active.sort();
+    active.dedup();
+    let only_eo4 = !active.is_empty() && active.iter().all(|n| n.starts_with("EO4_"));
+    let mechanism = if only_eo4 {
+        "EO4 runs from the lower ribs to the rectus sheath, which MyoTorso carries on L5, so it flexes L4/L5-L1/L2 but not L5/S1. The muscles balance every lumbar level on its own (the rhythm is a driver, not a constraint that could carry moments), and the pad and the body's weight load L5/S1 more than L1/L2; recruitment then pulls harder with the long extensors, which extend every level, and cancels their surplus above L5/S1 with EO4, cheaper than loading the few short extensors that span L5/S1 alone. So our model shows an abdominal co-activation, as the experiment did in about half of the measurements and the published simulation could not, but for a mechanical reason present without fatigue, not as a response to it"
+    } else if active.is_empty() {
+        "no abdominal muscle is needed: the extensors balance every lumbar level on their own"
+    } else {
+        "they flex some lumbar levels more than others, which lets the long extensors carry the larger moment at L5/S1 while the abdominal muscles cancel their surplus at the upper levels (every level is balanced on its own: the rhythm is a driver, not a constraint that could carry moments)"
+    };
+    format!(
+        "- Abdominal muscles: rectus abdominis {}; obliquus externus {} (peak {:.0} % activity; published: inactive){}. The elements above 1 % are {}: {mechanism}.\n",
+        if ra_active { "activates (published: inactive)" } else { "stays inactive, as published" },
+        if eo_peak > 0.01 { "activates" } else { "stays inactive" },
+        eo_peak * 100.0,
+        if eo_control { ", in the control run as well as the fatigued one" } else { "" },
+        if active.is_empty() { "none".to_string() } else { active.join(", ") },
+    )
+}
+
+/// The lower back's capacity loss (isometric trials).
+fn lower_back_fatigue_difference(iso: &[&TrunkTrialResult]) -> String {
+    let loss: Vec<f64> = iso.iter().map(|r| r.lower_back_capacity_loss).collect();
+    let (l0, l1) = span(&loss);
+    format!(
+        "- Lower-back fatigue: the loaded lower-back muscles lose {:.1}-{:.1} % of their capacity over the {:.0} s, consistent with the fatigue the study verified in 84.9 % of its measurements (it gives no capacity figure).\n",
+        l0 * 100.0,
+        l1 * 100.0,
+        Protocol::TRUNK_TRIAL_DURATION_S
+    )
+}
+
+/// Recruitment ratios and the erector spinae's capacity in the dynamic trials.
+fn dynamic_recruitment_and_capacity(v: &TrunkValidation, dynamic: &[&TrunkTrialResult]) -> String {
+    let mut s = String::new();
+    let dev: Vec<f64> = dynamic
+        .iter()
+        .flat_map(|r| {
+            [
+                ratio_windows(&r.analysis, "upper_back", "lower_back").1,
+                ratio_windows(&r.analysis, "abdomen", "lower_back").1,
+            ]
+        })
+        .map(|x| (x - 1.0).abs())
+        .collect();
+    let max_dev = dev.iter().copied().fold(0.0, f64::max);
+    let loss: Vec<f64> = dynamic.iter().map(|r| r.erector_capacity_loss).collect();
+    let (l0, l1) = span(&loss);
+    let no_rec: Vec<f64> = v.without_recovery.iter().map(|(_, x)| *x).collect();
+    let (n0, n1) = span(&no_rec);
+    let recovering = dynamic
+        .iter()
+        .map(|r| r.erector_recovering.len())
+        .max()
+        .unwrap_or(0);
+    let total = dynamic.iter().map(|r| r.erector_count).max().unwrap_or(0);
+    let max_t = dynamic.iter().map(|r| r.max_torque_n_m).fold(0.0, f64::max);
+    s.push_str(&format!(
+        "- Dynamic recruitment: the upper / lower back and abdomen / lower back ratios stay within {:.1} % of the control run's, as published (no recruitment change).\n",
+        max_dev * 100.0
+    ));
+    let recovering_min = dynamic
+        .iter()
+        .map(|r| r.erector_recovering.len())
+        .min()
+        .unwrap_or(0);
+    let moments: Vec<f64> = dynamic
+        .iter()
+        .flat_map(|r| [r.unloaded_l5s1_moment_n_m.0, r.unloaded_l5s1_moment_n_m.1])
+        .collect();
+    let (m0, m1) = span(&moments);
+    s.push_str(&format!(
+        "- Dynamic capacity: the erector spinae lose {:.1}-{:.1} % of their capacity (weighted mean), against {:.1}-{:.1} % with recovery switched off, so recovery restores part of it, as published; but the loss is not slight. Recovery (E12) needs an activity below 5 %, and in the unloaded flexion phase the back muscles still hold the upper body's weight: {m0:.0}-{m1:.0} N m of extension about L5/S1 between 5 and 25 deg, against a maximum external torque of {max_t:.0} N m (the model with the study's strength factor 1.22). Only {recovering_min}-{recovering} of the {total} erector spinae elements drop below the threshold there and regain capacity (the summed erector F_cem still falls in every unloaded phase, by less each cycle).\n",
+        l0 * 100.0,
+        l1 * 100.0,
+        n0 * 100.0,
+        n1 * 100.0
+    ));
+    s
+}
+
+/// The dynamic capacity loss against strength, the body's weight and duration.
+fn dynamic_strength_and_weight(v: &TrunkValidation) -> String {
+    let mut s = String::new();
+    if let (Some((f_strong, strong)), Some(r35)) = (v.strength_scan.last(), study_dynamic(v)) {
+        s.push_str(&format!(
+            "- Dynamic capacity and strength: a stronger subject carries the body's weight with a smaller share of its strength, and more erector elements rest below 5 % in flexion: at strength factor {f_strong} (maximum torque {:.0} N m) the {:.0} % trial costs {:.1} % ({} of {} elements recover) instead of {:.1} %; most elements still carry the weight in flexion and tire there too.\n",
+            strong.max_torque_n_m,
+            STRENGTH_SCAN_LOAD_PERCENT,
+            strong.erector_capacity_loss * 100.0,
+            strong.erector_recovering.len(),
+            strong.erector_count,
+            r35.erector_capacity_loss * 100.0,
+        ));
+    }
+    if let (Some(carried), Some(_)) = (&v.weight_supported, study_dynamic(v)) {
+        // Flexion and extension each take half of the cycle.
+        let half_cycle_s = Protocol::trunk_dynamic(STRENGTH_SCAN_LOAD_PERCENT, 1.0)
+            .cycle_s()
+            .unwrap_or(0.0)
+            / 2.0;
+        let params = StudyParams::default();
+        let (fixed_point, _) = params.cyclic_steady_deficit(
+            params.trunk_rate_per_percent,
+            STRENGTH_SCAN_LOAD_PERCENT / 100.0,
+            half_cycle_s,
+            half_cycle_s,
+        );
+        s.push_str(&format!(
+            "- Dynamic capacity and the body's weight: with the weight carried by the rig (gravity off, not the study's set-up) {} of the {} erector spinae elements rest below 5 % in flexion and the {:.0} % trial costs {:.1} % over {:.0} s (summed F_cem {:.1} %), below 5 % and close to the fixed point of E11 and E12 for a muscle at {:.0} % for {half_cycle_s:.0} s and at rest for {half_cycle_s:.0} s, {:.1} % (`StudyParams::cyclic_steady_deficit`): a slight loss, partly restored in every flexion phase, as the study reports. So the published finding needs back muscles that rest in the unloaded phase; on the study's rig as we model it (no support of the upper body) the upper body's weight keeps most of them working there.\n",
+            carried.erector_recovering.len(),
+            carried.erector_count,
+            STRENGTH_SCAN_LOAD_PERCENT,
+            carried.erector_capacity_loss * 100.0,
+            carried.duration_s,
+            carried.erector_summed_capacity_loss * 100.0,
+            STRENGTH_SCAN_LOAD_PERCENT,
+            fixed_point * 100.0,
+        ));
+        if !v.duration_scan.is_empty() {
+            let listed = study_rig_by_duration(v)
+                .iter()
+                .map(|r| {
+                    format!(
+                        "{:.1} % after {:.0} s",
+                        r.erector_capacity_loss * 100.0,
+                        r.duration_s
+                    )
+                })
+                .collect::<Vec<_>>()
+                .join(", ");
+            s.push_str(&format!(
+                "- Dynamic capacity and duration: with the weight on the back muscles the loss grows almost in proportion to the trial's length ({listed}); the study gives no duration for its dynamic trials, and we keep {:.0} s, the length of the isometric ones, rather than choose one to meet a bound.\n",
+                Protocol::TRUNK_TRIAL_DURATION_S
+            ));
+        }
+    }
+    s
+}
+
+/// A scanned criterion with its bound, as the report names it.
+fn scan_label(c: &CoactivationResult) -> String {
+    format!(
+        "{}{}",
+        criterion_label(&c.criterion),
+        if c.upper_bound { " with f <= N" } else { "" }
+    )
+}
+
+/// Whether the abdominal muscles activate under each criterion scanned.
+fn coactivation_across_criteria(v: &TrunkValidation) -> String {
+    let with: Vec<String> = v
+        .scan
+        .iter()
+        .filter(|c| c.coactivates)
+        .map(scan_label)
+        .collect();
+    let without: Vec<String> = v
+        .scan
+        .iter()
+        .filter(|c| !c.coactivates)
+        .map(scan_label)
+        .collect();
+    let text = if without.is_empty() {
+        format!(
+            "under every criterion tried ({})",
+            v.scan.iter().map(scan_label).collect::<Vec<_>>().join(", ")
+        )
+    } else if with.is_empty() {
+        "under none of the criteria tried".to_string()
+    } else {
+        format!(
+            "under {} and stay below 1 % under {}",
+            with.join(", "),
+            without.join(", ")
+        )
+    };
+    format!(
+        "- Co-activation across criteria: the abdominal muscles activate {text}; whether they activate is decided by the level-by-level balance, not by the criterion or the bound.\n"
+    )
 }
