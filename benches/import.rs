@@ -122,6 +122,7 @@ fn import(c: &mut Bench) {
             moment_arms_m: &eq.moment_arms_m,
             required_n_m: &eq.required_n_m,
             strengths_n: strengths,
+            min_activities: &[],
         };
         if let Err(e) = recruiter.solve_into(&problem, &mut solution) {
             panic!("{e}");

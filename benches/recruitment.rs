@@ -106,6 +106,7 @@ fn problem<'a>(c: &'a Case, strengths: &'a [f64]) -> RecruitmentProblem<'a> {
         moment_arms_m: &c.eq.moment_arms_m,
         required_n_m: &c.eq.required_n_m,
         strengths_n: strengths,
+        min_activities: &[],
     }
 }
 

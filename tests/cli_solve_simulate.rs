@@ -130,6 +130,7 @@ fn solve_help_documents_every_flag() {
         "--force",
         "--criterion",
         "--upper-bound",
+        "--min-activation",
         "--json",
     ] {
         assert!(out.contains(flag), "{flag} missing from help");

@@ -122,7 +122,10 @@ fn model_info_text_and_bad_pose() {
 
 /// `model convert` writes a TOML that `model info` and `solve` read, and
 /// `solve` takes the OpenSim file itself, giving OpenSim's static
-/// optimisation (BIClong 78.256 N at p = 2 with the file's hand load).
+/// optimisation at p = 2 with the file's hand load: BIClong 81.893 N with the
+/// file's minimum activation 0.01 (OpenSim converged), 78.256 N with
+/// `--min-activation off` (OpenSim on the `_minact0` file); the converted
+/// TOML keeps the minimum activation.
 #[test]
 fn convert_writes_a_model_solve_reads_and_solve_takes_osim_directly() {
     if !present("../shared/data/opensim/arm2dof_Millard.osim") {
@@ -146,10 +149,14 @@ fn convert_writes_a_model_solve_reads_and_solve_takes_osim_directly() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    for model in [
+    let models = [
         out_file.to_str().unwrap(),
         "../shared/data/opensim/arm2dof_Millard.osim",
-    ] {
+    ];
+    for (model, (switch, want)) in models
+        .into_iter()
+        .flat_map(|m| [(m, ("on", 81.893)), (m, ("off", 78.256))])
+    {
         let out = bin()
             .args([
                 "solve",
@@ -159,6 +166,8 @@ fn convert_writes_a_model_solve_reads_and_solve_takes_osim_directly() {
                 "shoulder_flex=0,elbow_flex=90",
                 "--criterion",
                 "poly:2",
+                "--min-activation",
+                switch,
                 "--json",
             ])
             .output()
@@ -176,7 +185,7 @@ fn convert_writes_a_model_solve_reads_and_solve_takes_osim_directly() {
             .find(|m| m["name"] == "BIClong")
             .unwrap();
         let f = bic["force_n"].as_f64().unwrap();
-        assert!((f - 78.256).abs() < 0.078, "{model}: {f}");
+        assert!((f - want).abs() < 1e-3 * want, "{model} {switch}: {f}");
     }
     let _ = std::fs::remove_dir_all(&dir);
 }

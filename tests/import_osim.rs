@@ -57,7 +57,9 @@ fn arm2dof_imports_bodies_joints_muscles_and_the_hand_load() {
 }
 
 /// Static optimisation of the arm at shoulder 0 deg, elbow 90 deg with
-/// 20 N down at the hand matches OpenSim's within 0.1 %: p = 2 gives
+/// 20 N down at the hand, the minimum activations left out (none given to
+/// the problem), matches OpenSim's on the `_minact0` file within 0.1 %
+/// (with them: `tests/recruitment_min_activation.rs`): p = 2 gives
 /// BIClong 78.256, BRA 96.744, DELTant 139.455 N; p = 3 gives 74.604,
 /// 101.844, 141.581 N; the other muscles stay at 0.
 #[test]
@@ -88,6 +90,7 @@ fn arm2dof_static_optimisation_matches_opensim() {
         moment_arms_m: &eq.moment_arms_m,
         required_n_m: &eq.required_n_m,
         strengths_n: &strengths,
+        min_activities: &[],
     };
     for (p, expected) in [
         (2.0, [78.256, 96.744, 139.455]),

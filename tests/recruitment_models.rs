@@ -27,6 +27,7 @@ fn solve_with(
         moment_arms_m: &eq.moment_arms_m,
         required_n_m: &required,
         strengths_n: &strengths,
+        min_activities: &[],
     };
     solve(
         &problem,

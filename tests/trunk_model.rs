@@ -405,6 +405,7 @@ fn every_coordinate_balances_in_both_directions() {
                     moment_arms_m: &eq.moment_arms_m,
                     required_n_m: &required,
                     strengths_n: &strengths,
+                    min_activities: &[],
                 };
                 for criterion in [Criterion::Polynomial { p: 3.0 }, Criterion::MinMax] {
                     let options = RecruitmentOptions {
@@ -480,6 +481,7 @@ fn warm_starts_follow_a_fatiguing_trunk_at_high_exponents() {
                 moment_arms_m: &eq.moment_arms_m,
                 required_n_m: &eq.required_n_m,
                 strengths_n: &strengths,
+                min_activities: &[],
             };
             recruiter
                 .solve_into(&problem, &mut solution)

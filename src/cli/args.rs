@@ -28,6 +28,29 @@ pub mod heading {
     pub const EMG: &str = "EMG";
 }
 
+/// A switch given as `on` or `off` (`--min-activation`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum OnOffArg {
+    On,
+    Off,
+}
+
+impl OnOffArg {
+    /// Whether it is `on`.
+    pub fn on(self) -> bool {
+        self == OnOffArg::On
+    }
+
+    /// `on` or `off`.
+    pub fn text(self) -> &'static str {
+        if self.on() {
+            "on"
+        } else {
+            "off"
+        }
+    }
+}
+
 /// `--fatigue`: the fatigue model, with its default parameters (`--params`
 /// changes them).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]

@@ -98,6 +98,7 @@ fn default_load_activities(model: &Model, q: &[f64], config: &SimConfig) -> Resu
         moment_arms_m: &eq.moment_arms_m,
         required_n_m: &eq.required_n_m,
         strengths_n: &strengths,
+        min_activities: &model.min_activations(),
     };
     let sol = solve(&problem, &config.recruitment_options())
         .with_context(|| format!("recruitment of the default loads of model '{}'", model.name))?;

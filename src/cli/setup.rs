@@ -3,8 +3,8 @@
 //! run one.
 
 use super::args::{
-    heading, parse_criterion, FatigueArg, LoadedPhaseArg, PadArg, ProtocolArg, ResistArg, SexArg,
-    TrialArg,
+    heading, parse_criterion, FatigueArg, LoadedPhaseArg, OnOffArg, PadArg, ProtocolArg, ResistArg,
+    SexArg, TrialArg,
 };
 use anyhow::{bail, Context, Result};
 use clap::Args as ClapArgs;
@@ -152,6 +152,13 @@ pub struct SetupArgs {
     /// Enforce f <= N (activity at most 1).
     #[arg(long, help_heading = heading::RECRUITMENT)]
     pub upper_bound: bool,
+    /// The model's minimum activations as lower bounds.
+    ///
+    /// On keeps each muscle's activity at or above its minimum activation
+    /// (OpenSim minimum_activation, a MuJoCo ctrlrange lower end): force >=
+    /// a_min x current strength. Off ignores them.
+    #[arg(long, value_enum, ignore_case = true, default_value = "on", value_name = "on|off", hide_possible_values = true, help_heading = heading::RECRUITMENT)]
+    pub min_activation: OnOffArg,
 }
 
 /// Duration without --duration or --trial (s).
@@ -192,6 +199,7 @@ impl SetupArgs {
             config.fatigue = self.fatigue_model()?;
             config.criterion = self.criterion;
             config.upper_bound = self.upper_bound;
+            config.min_activation = self.min_activation.on();
             if let Some(PadArg(pad)) = self.pad {
                 if config.model != "trunk" {
                     bail!(
@@ -289,6 +297,7 @@ impl SetupArgs {
             fatigue,
             criterion: self.criterion,
             upper_bound: self.upper_bound,
+            min_activation: self.min_activation.on(),
             dt_s: self.dt,
             max_torque: match self.mvc_torque {
                 Some(t) => MaxTorque::Given { torque_n_m: t },

@@ -1,6 +1,6 @@
 //! `myofatigue solve`: one recruitment at one pose and load.
 
-use super::args::{criterion_text, heading, parse_criterion, parse_force, parse_pose};
+use super::args::{criterion_text, heading, parse_criterion, parse_force, parse_pose, OnOffArg};
 use anyhow::{Context, Result};
 use clap::Args as ClapArgs;
 use glam::DVec3;
@@ -32,6 +32,13 @@ pub struct Args {
     /// Enforce f <= N (activity at most 1); off reports overload instead.
     #[arg(long, help_heading = heading::RECRUITMENT)]
     pub upper_bound: bool,
+    /// The model's minimum activations as lower bounds.
+    ///
+    /// On keeps each muscle's activity at or above its minimum activation
+    /// (OpenSim minimum_activation, a MuJoCo ctrlrange lower end): force >=
+    /// a_min x current strength. Off ignores them.
+    #[arg(long, value_enum, ignore_case = true, default_value = "on", value_name = "on|off", hide_possible_values = true, help_heading = heading::RECRUITMENT)]
+    pub min_activation: OnOffArg,
     /// Print JSON instead of a table.
     #[arg(long, help_heading = heading::OUTPUT)]
     pub json: bool,
@@ -45,6 +52,7 @@ impl Default for Args {
             forces: vec![],
             criterion: Criterion::default(),
             upper_bound: false,
+            min_activation: OnOffArg::On,
             json: false,
         }
     }
@@ -82,14 +90,17 @@ pub fn run(args: Args) -> Result<()> {
     let options = RecruitmentOptions {
         criterion: args.criterion,
         upper_bound: args.upper_bound,
+        min_activation: args.min_activation.on(),
         ..Default::default()
     };
+    let floors = model.min_activations();
     let problem = RecruitmentProblem {
         coordinate_names: &eq.coordinate_names,
         muscle_names: &eq.muscle_names,
         moment_arms_m: &eq.moment_arms_m,
         required_n_m: &eq.required_n_m,
         strengths_n: &strengths,
+        min_activities: &floors,
     };
     let sol = solve(&problem, &options)
         .with_context(|| format!("recruitment on model '{}'", model.name))?;
@@ -117,8 +128,14 @@ pub fn run(args: Args) -> Result<()> {
         println!("{}", serde_json::to_string_pretty(&out)?);
         return Ok(());
     }
+    // The minimum activation is named only where the model has one.
+    let floor_text = if model.has_min_activations() {
+        format!(", minimum activation {}", args.min_activation.text())
+    } else {
+        String::new()
+    };
     println!(
-        "model {} ({} muscles), criterion {}, upper bound {}",
+        "model {} ({} muscles), criterion {}, upper bound {}{floor_text}",
         model.name,
         model.muscles.len(),
         criterion_text(&args.criterion),

@@ -222,6 +222,8 @@ pub(super) struct RawMuscle {
     pub strength_scale: Option<f64>,
     #[serde(default)]
     pub fatigue_rate_per_percent: Option<f64>,
+    #[serde(default)]
+    pub min_activation: Option<f64>,
     pub path: Vec<RawPathPoint>,
 }
 

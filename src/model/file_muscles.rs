@@ -174,6 +174,14 @@ pub(super) fn validate_muscles(
                 ));
             }
         }
+        let min_activation = m.min_activation.unwrap_or(0.0);
+        if !(min_activation.is_finite() && (0.0..1.0).contains(&min_activation)) {
+            return Err(ctx.err(
+                &span,
+                item,
+                format!("min_activation {min_activation} must be at least 0 and below 1"),
+            ));
+        }
         let mut path = Vec::with_capacity(n_points);
         let mut path_wraps: Vec<PathWrap> = Vec::new();
         for (k, p) in m.path.iter().enumerate() {
@@ -305,6 +313,7 @@ pub(super) fn validate_muscles(
             endurance_joint: m.endurance_joint.clone(),
             strength_n,
             fatigue_rate_per_percent: m.fatigue_rate_per_percent,
+            min_activation,
             path,
             wraps: path_wraps,
         });

@@ -424,6 +424,11 @@ pub struct Muscle {
     pub strength_n: f64,
     /// Per-muscle override of the study fatigue rate a [% per s per % load].
     pub fatigue_rate_per_percent: Option<f64>,
+    /// Lowest activation the muscle keeps, in [0, 1) (OpenSim's
+    /// `minimum_activation`, a MuJoCo muscle's `ctrlrange` lower end); 0 for
+    /// none. The recruitment keeps its activity `f / F_cem` at or above it
+    /// (`RecruitmentOptions::min_activation`).
+    pub min_activation: f64,
     /// Origin first, insertion last.
     pub path: Vec<PathPoint>,
     /// Wrapping surfaces between path points, sorted by `after_point`, at
@@ -450,6 +455,16 @@ pub struct NodeLoad {
 }
 
 impl Model {
+    /// Each muscle's minimum activation, in muscle order.
+    pub fn min_activations(&self) -> Vec<f64> {
+        self.muscles.iter().map(|m| m.min_activation).collect()
+    }
+
+    /// Whether any muscle has a minimum activation above 0.
+    pub fn has_min_activations(&self) -> bool {
+        self.muscles.iter().any(|m| m.min_activation > 0.0)
+    }
+
     pub fn segment_index(&self, name: &str) -> Option<usize> {
         self.segments.iter().position(|s| s.name == name)
     }

@@ -306,6 +306,9 @@ pub fn model_to_toml(model: &Model, options: &WriteOptions) -> String {
         if let Some(a) = m.fatigue_rate_per_percent {
             let _ = writeln!(out, "fatigue_rate_per_percent = {}", num(a));
         }
+        if m.min_activation != 0.0 {
+            let _ = writeln!(out, "min_activation = {}", num(m.min_activation));
+        }
         out.push_str("path = [\n");
         for (k, p) in m.path.iter().enumerate() {
             let _ = write!(

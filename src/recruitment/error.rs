@@ -26,6 +26,14 @@ pub enum RecruitmentError {
         /// The strength given (N).
         value: f64,
     },
+    /// A minimum activation is not a number in [0, 1).
+    #[error("muscle {muscle}: minimum activation {value} is not a number at least 0 and below 1")]
+    InvalidMinActivity {
+        /// Name of the muscle.
+        muscle: String,
+        /// The minimum activation given.
+        value: f64,
+    },
     /// A moment arm or a required generalized force is NaN or infinite.
     #[error("{what} is not finite ({value})")]
     NonFinite {

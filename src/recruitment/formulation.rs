@@ -14,6 +14,14 @@
 //! - min/max (LP): `x = (u, s)`, minimise `s`; rows `-u <= 0`, `u - s <= 0`,
 //!   optionally `s <= u_max` (which bounds every `u`).
 //!
+//! With minimum activations the variables are the activities above the
+//! floor, `u = a - l` (`Reduction::lower`, see `reduce.rs`), and the
+//! criterion is evaluated at `l + u`: the QP's linear term is `q = 2 l`
+//! (`(l + u)^2 = u^2 + 2 l u + const`), the power cone's third entry is
+//! `l_k + u_k`, min/max's rows are `l_k + u_k - s <= 0`, and an upper bound
+//! on the activity is `u_k <= u_max - l_k`. With `l = 0` these are the rows
+//! above.
+//!
 //! Only `M` and `b_hat` (and `u_max`) change between simulation steps of one
 //! model: `P`, `q`, the cones and every other entry of `A` are constants of
 //! the shape, which is why the problem is posed in activities. A `Formulation`
@@ -145,6 +153,36 @@ pub(super) fn fallback_settings(options: &RecruitmentOptions) -> DefaultSettings
     }
 }
 
+/// Writes the numbers that depend on the upper bound and the floors
+/// `reduction.lower`: the upper-bound rows (`u_max - l_k`), the floor rows
+/// (`+-l_k`) and, for the QP, `q = 2 l`.
+fn write_floors(
+    reduction: &Reduction,
+    kind: Kind,
+    upper: Option<f64>,
+    upper_rows: &[(usize, Option<usize>)],
+    floor_rows: &[(usize, usize, f64)],
+    b: &mut [f64],
+    q: &mut [f64],
+) {
+    let floor = |k: usize| reduction.lower.get(k).copied().unwrap_or(0.0);
+    for &(row, k) in upper_rows {
+        if let (Some(value), Some(upper)) = (b.get_mut(row), upper) {
+            *value = upper - k.map_or(0.0, floor);
+        }
+    }
+    for &(row, k, sign) in floor_rows {
+        if let Some(value) = b.get_mut(row) {
+            *value = sign * floor(k);
+        }
+    }
+    if kind == Kind::Quadratic {
+        for (k, value) in q.iter_mut().enumerate().take(reduction.free_cols.len()) {
+            *value = 2.0 * floor(k);
+        }
+    }
+}
+
 /// A clarabel solver set up for one problem shape, with the buffers to
 /// overwrite its numbers.
 pub(super) struct Formulation {
@@ -157,8 +195,13 @@ pub(super) struct Formulation {
     a_nzval: Vec<f64>,
     positions: Vec<(usize, usize)>,
     b: Vec<f64>,
-    /// Positions in `b` that hold the activity upper bound.
-    upper_rows: Vec<usize>,
+    /// Positions in `b` that hold the activity upper bound, with the free
+    /// muscle whose floor they subtract (none for min/max's `s <= u_max`).
+    upper_rows: Vec<(usize, Option<usize>)>,
+    /// Positions in `b` that hold a free muscle's floor `l_k`, with its sign.
+    floor_rows: Vec<(usize, usize, f64)>,
+    /// The linear term of the objective (`2 l` for the QP).
+    q: Vec<f64>,
     n_u: usize,
     m_e: usize,
 }
@@ -189,6 +232,7 @@ impl Formulation {
         let mut cones: Vec<SupportedConeT<f64>> = vec![ZeroConeT(m_e)];
         let mut b: Vec<f64> = reduction.load.clone();
         let mut upper_rows = Vec::new();
+        let mut floor_rows = Vec::new();
         let n_x = match kind {
             Kind::Quadratic => n_u,
             Kind::Power { .. } => 2 * n_u,
@@ -215,7 +259,7 @@ impl Formulation {
                 if upper_bound {
                     for (k, column) in columns.iter_mut().enumerate().take(n_u) {
                         column.push((next_row + k, 1.0, None));
-                        upper_rows.push(next_row + k);
+                        upper_rows.push((next_row + k, Some(k)));
                     }
                     next_row += n_u;
                     n_nonneg += n_u;
@@ -230,6 +274,7 @@ impl Formulation {
                         columns[n_u + k].push((base, -1.0, None));
                         columns[k].push((base + 2, -1.0, None));
                         b.extend([0.0, 1.0, 0.0]);
+                        floor_rows.push((base + 2, k, 1.0));
                         cones.push(PowerConeT(1.0 / p));
                         q[n_u + k] = 1.0;
                     }
@@ -248,12 +293,13 @@ impl Formulation {
                 for k in 0..n_u {
                     columns[k].push((next_row + k, 1.0, None));
                     columns[n_u].push((next_row + k, -1.0, None));
+                    floor_rows.push((next_row + k, k, -1.0));
                 }
                 next_row += n_u;
                 n_nonneg += n_u;
                 if upper_bound {
                     columns[n_u].push((next_row, 1.0, None));
-                    upper_rows.push(next_row);
+                    upper_rows.push((next_row, None));
                     next_row += 1;
                     n_nonneg += 1;
                 }
@@ -266,11 +312,15 @@ impl Formulation {
         let assembled = assemble(next_row, &columns);
         let a_nzval = assembled.matrix.nzval.clone();
         let mut formulation_b = b;
-        for &row in &upper_rows {
-            if let (Some(value), Some(upper)) = (formulation_b.get_mut(row), upper) {
-                *value = upper;
-            }
-        }
+        write_floors(
+            reduction,
+            kind,
+            upper,
+            &upper_rows,
+            &floor_rows,
+            &mut formulation_b,
+            &mut q,
+        );
         let solver = DefaultSolver::new(
             &p_matrix,
             &q,
@@ -293,6 +343,8 @@ impl Formulation {
             positions: assembled.positions,
             b: formulation_b,
             upper_rows,
+            floor_rows,
+            q,
             n_u,
             m_e,
         })
@@ -324,16 +376,23 @@ impl Formulation {
         for (target, &value) in self.b.iter_mut().zip(&reduction.load) {
             *target = value;
         }
-        for &row in &self.upper_rows {
-            if let (Some(value), Some(upper)) = (self.b.get_mut(row), upper) {
-                *value = upper;
-            }
-        }
+        write_floors(
+            reduction,
+            self.kind,
+            upper,
+            &self.upper_rows,
+            &self.floor_rows,
+            &mut self.b,
+            &mut self.q,
+        );
         let failed = |e: clarabel::solver::DataUpdateError| RecruitmentError::SolverFailed {
             status: format!("could not update the solver data: {e}"),
         };
         self.solver.update_A(&self.a_nzval).map_err(failed)?;
         self.solver.update_b(&self.b).map_err(failed)?;
+        if self.kind == Kind::Quadratic {
+            self.solver.update_q(&self.q).map_err(failed)?;
+        }
         Ok(())
     }
 

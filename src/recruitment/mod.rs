@@ -9,8 +9,12 @@
 //! ```
 //!
 //! with `G = sum (f_i / N_i)^p` (any `p > 1`) or `G = max f_i / N_i`, and
-//! report activities `a_i = f_i / N_i`. The layer is pure linear algebra: it
-//! knows nothing of the model, fatigue or the simulation.
+//! report activities `a_i = f_i / N_i`. Minimum activations `a_min`
+//! (`RecruitmentProblem::min_activities`, switched by
+//! `RecruitmentOptions::min_activation`) replace `f >= 0` by `f >= a_min N`:
+//! the reduction shifts the variables by these floors and the criterion is
+//! evaluated at the shifted activities (`reduce.rs`). The layer is pure
+//! linear algebra: it knows nothing of the model, fatigue or the simulation.
 //!
 //! Pipeline of one solve ([`Recruiter::solve`]):
 //! 1. validate the input (typed errors naming the muscle or coordinate);

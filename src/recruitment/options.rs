@@ -50,6 +50,11 @@ pub struct RecruitmentOptions {
     /// optimal face, which can include co-contraction of antagonists and
     /// depends on solver details.
     pub minmax_tie_break: bool,
+    /// Keep every activity at or above the problem's minimum activation
+    /// (`RecruitmentProblem::min_activities`, from the model's muscles). On by
+    /// default, which changes nothing for a model without minimum
+    /// activations; off, the minimums are ignored (force >= 0 only).
+    pub min_activation: bool,
     /// Interior-point iteration limit (per stage).
     pub max_iterations: u32,
     /// Wall-clock limit of one interior-point solve (s).
@@ -92,6 +97,7 @@ impl Default for RecruitmentOptions {
             criterion: Criterion::default(),
             upper_bound: false,
             minmax_tie_break: true,
+            min_activation: true,
             max_iterations: 100,
             time_limit_s: f64::INFINITY,
             tolerance_gap: 1e-8,

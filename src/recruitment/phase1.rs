@@ -75,6 +75,9 @@ pub(super) fn diagnose(
             if !others.is_empty() {
                 detail.push_str(&format!("; also unbalanced: {}", others.join(", ")));
             }
+            if let Some(&j) = reduction.active_rows.get(worst) {
+                detail.push_str(&reduction.floor_note(j));
+            }
             RecruitmentError::Unbalanceable {
                 coordinate: name(worst),
                 required_n_m: required,
@@ -119,7 +122,12 @@ pub(super) fn least_squares_balance(
             column.push((n_rows + k, 1.0, None));
         }
         n_rows += n_u;
-        b.resize(n_rows, 1.0 / reduction.load_scale);
+        // The activity bound less each muscle's floor (u is the activity
+        // above the minimum, see `reduce.rs`).
+        let bound = 1.0 / reduction.load_scale;
+        b.extend(
+            (0..n_u).map(|k| (bound - reduction.lower.get(k).copied().unwrap_or(0.0)).max(0.0)),
+        );
     }
     let a = assemble(n_rows, &columns).matrix;
     let p = CscMatrix::new(

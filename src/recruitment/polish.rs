@@ -28,6 +28,8 @@ const ROUNDING_FLOOR: f64 = 1e-15;
 #[derive(Debug, Default, Clone)]
 pub(super) struct Polisher {
     weights: Vec<f64>,
+    /// Per muscle: its upper limit (the bound less its floor).
+    limits: Vec<f64>,
     gram: Vec<f64>,
     residual: Vec<f64>,
     y: Vec<f64>,
@@ -52,7 +54,10 @@ fn subtract_product(matrix: &Columns, u: &[f64], out: &mut [f64]) {
 impl Polisher {
     /// Polishes `u` in place: sets muscles whose activity is not above their
     /// lower-bound dual to zero (when `zero_inactive`), then corrects onto
-    /// `M u = load` within `0 <= u <= upper`.
+    /// `M u = load` within `0 <= u_k <= upper - floors_k` (`u` being the
+    /// activities above the floors of the minimum activations; `floors`
+    /// empty for none).
+    #[allow(clippy::too_many_arguments)]
     pub fn polish(
         &mut self,
         matrix: &Columns,
@@ -60,6 +65,7 @@ impl Polisher {
         u: &mut [f64],
         lower_duals: &[f64],
         upper: Option<f64>,
+        floors: &[f64],
         zero_inactive: bool,
     ) {
         let n_u = u.len();
@@ -68,12 +74,15 @@ impl Polisher {
             return;
         }
         let upper = upper.unwrap_or(f64::INFINITY);
+        self.limits.clear();
+        self.limits
+            .extend((0..n_u).map(|k| (upper - floors.get(k).copied().unwrap_or(0.0)).max(0.0)));
         for (k, value) in u.iter_mut().enumerate() {
             let dual = lower_duals.get(k).copied().unwrap_or(0.0);
             if *value <= 0.0 || (zero_inactive && *value <= dual) {
                 *value = 0.0;
             }
-            *value = value.min(upper);
+            *value = value.min(self.limits[k]);
         }
         // A pass is exact up to rounding, so a residual at the rounding
         // level of the load ends the passes (an absolute bound alone is never
@@ -89,8 +98,11 @@ impl Polisher {
                 break;
             }
             self.weights.clear();
-            self.weights
-                .extend(u.iter().map(|&x| x.min(upper - x).max(0.0)));
+            self.weights.extend(
+                u.iter()
+                    .zip(&self.limits)
+                    .map(|(&x, &limit)| x.min(limit - x).max(0.0)),
+            );
             self.gram.clear();
             self.gram.resize(m_e * m_e, 0.0);
             for (k, &weight) in self.weights.iter().enumerate() {
@@ -107,7 +119,7 @@ impl Polisher {
                 if weight == 0.0 {
                     continue;
                 }
-                *value = (*value + weight * matrix.dot(k, &self.y)).clamp(0.0, upper);
+                *value = (*value + weight * matrix.dot(k, &self.y)).clamp(0.0, self.limits[k]);
             }
         }
     }
@@ -218,7 +230,7 @@ mod tests {
         let duals = [0.0, 0.0, 0.5];
         let matrix = Columns::from_dense(&matrix, 1, 3);
         let mut polisher = Polisher::default();
-        polisher.polish(&matrix, &load, &mut u, &duals, None, true);
+        polisher.polish(&matrix, &load, &mut u, &duals, None, &[], true);
         assert_eq!(u[2], 0.0);
         assert!(residual_norm(&matrix, &load, &u) < 1e-14);
         assert!((u[0] - 0.6).abs() < 1e-7 && (u[1] - 0.8).abs() < 1e-7);

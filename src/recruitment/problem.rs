@@ -20,6 +20,14 @@ pub struct RecruitmentProblem<'a> {
     pub required_n_m: &'a [f64],
     /// `N_i`, length `n_muscles`: the muscles' current strengths (N), positive.
     pub strengths_n: &'a [f64],
+    /// Minimum activations `a_min_i` in [0, 1), length `n_muscles`, or empty
+    /// for none: with `RecruitmentOptions::min_activation` on, every activity
+    /// is kept at or above its minimum, `f_i >= a_min_i N_i` (E8's activity
+    /// `f / N` is the activation times the current strength). The bound
+    /// follows the current strength: a fatigued muscle's floor force falls
+    /// with its strength, so the bound never asks for more than the muscle can
+    /// give and its activity stays at least `a_min_i`.
+    pub min_activities: &'a [f64],
 }
 
 impl RecruitmentProblem<'_> {
@@ -43,6 +51,21 @@ impl RecruitmentProblem<'_> {
             ("required_n_m", n_c, self.required_n_m.len()),
             ("strengths_n", n_m, self.strengths_n.len()),
         ];
+        if !self.min_activities.is_empty() && self.min_activities.len() != n_m {
+            return Err(RecruitmentError::DimensionMismatch {
+                what: "min_activities",
+                expected: n_m,
+                found: self.min_activities.len(),
+            });
+        }
+        for (muscle, &value) in self.muscle_names.iter().zip(self.min_activities) {
+            if !(value.is_finite() && (0.0..1.0).contains(&value)) {
+                return Err(RecruitmentError::InvalidMinActivity {
+                    muscle: muscle.clone(),
+                    value,
+                });
+            }
+        }
         for (what, expected, found) in checks {
             if expected != found {
                 return Err(RecruitmentError::DimensionMismatch {

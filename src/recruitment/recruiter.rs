@@ -145,10 +145,12 @@ impl Recruiter {
         solution.polish_time_s = 0.0;
 
         if self.reduction.reduce(problem, &self.options)? == Outcome::NoLoad {
+            // Nothing is left once every muscle pulls with its floor force
+            // (zero without minimum activations): the floors are optimal,
+            // the criterion growing with every activity.
             solution.status = SolveStatus::NoLoad;
-            solution.residual_abs_n_m = 0.0;
-            solution.residual_rel = 0.0;
-            solution.objective = 0.0;
+            self.u.clear();
+            self.write_solution(problem, solution);
             solution.setup_time_s = start.elapsed().as_secs_f64();
             return Ok(());
         }
@@ -226,7 +228,12 @@ impl Recruiter {
         }
 
         if self.kind == Kind::MinMax && self.options.minmax_tie_break && self.options.polish {
-            let s_max = self.u.iter().copied().fold(0.0, f64::max);
+            let s_max = self
+                .u
+                .iter()
+                .zip(&self.reduction.lower)
+                .map(|(u, l)| u + l)
+                .fold(0.0, f64::max);
             self.u_first_stage.clone_from(&self.u);
             solution.refined = false;
             solution.polish_time_s += polish_start.elapsed().as_secs_f64();
@@ -327,10 +334,14 @@ impl Recruiter {
         let reduction = &self.reduction;
         self.u.clear();
         self.u.resize(reduction.free_cols.len(), 0.0);
-        if !self
-            .refiner
-            .warm_start(&reduction.columns, &reduction.load, &mut self.u, bound, p)
-        {
+        if !self.refiner.warm_start(
+            &reduction.columns,
+            &reduction.load,
+            &mut self.u,
+            bound,
+            &reduction.lower,
+            p,
+        ) {
             return false;
         }
         self.polisher.polish(
@@ -339,6 +350,7 @@ impl Recruiter {
             &mut self.u,
             &[],
             bound,
+            &reduction.lower,
             false,
         );
         true
@@ -450,10 +462,14 @@ impl Recruiter {
             let reduction = &self.reduction;
             self.u.clear();
             self.u.extend(self.u_interior.iter().map(|v| v.max(0.0)));
-            if self
-                .refiner
-                .dual_ascent(&reduction.columns, &reduction.load, &mut self.u, bound, p)
-                && self.polish_and_accept(problem, solution, bound, true, Fallback::DualAscent)
+            if self.refiner.dual_ascent(
+                &reduction.columns,
+                &reduction.load,
+                &mut self.u,
+                bound,
+                &reduction.lower,
+                p,
+            ) && self.polish_and_accept(problem, solution, bound, true, Fallback::DualAscent)
             {
                 return Ok(true);
             }
@@ -527,6 +543,7 @@ impl Recruiter {
             &mut self.u,
             &[],
             bound,
+            &self.reduction.lower,
             false,
         );
         solution.refined = refined;
@@ -577,6 +594,7 @@ impl Recruiter {
                 &self.duals,
                 &self.upper_duals,
                 upper,
+                &reduction.lower,
                 p,
             )
         });
@@ -591,6 +609,7 @@ impl Recruiter {
             &mut self.u,
             &self.duals,
             activity_bound,
+            &reduction.lower,
             !refined,
         );
         let first_residual = residual_norm(&reduction.columns, &reduction.load, &self.u);
@@ -604,6 +623,7 @@ impl Recruiter {
                 &mut self.u,
                 &self.duals,
                 activity_bound,
+                &reduction.lower,
                 false,
             );
             if residual_norm(&reduction.columns, &reduction.load, &self.u) > first_residual {
@@ -617,8 +637,21 @@ impl Recruiter {
     /// residual and criterion value in the problem's own units.
     fn write_solution(&self, problem: &RecruitmentProblem, solution: &mut RecruitmentSolution) {
         let reduction = &self.reduction;
+        // Muscles the reduction dropped stay at their floor (0 without
+        // minimum activations); the free ones add their part above it.
+        for (i, (a, f)) in solution
+            .activities
+            .iter_mut()
+            .zip(solution.forces_n.iter_mut())
+            .enumerate()
+        {
+            let floor = reduction.min_activity.get(i).copied().unwrap_or(0.0);
+            *a = floor;
+            *f = floor * problem.strengths_n.get(i).copied().unwrap_or(0.0);
+        }
         for (&i, &u) in reduction.free_cols.iter().zip(&self.u) {
-            let activity = u * reduction.load_scale;
+            let floor = reduction.min_activity.get(i).copied().unwrap_or(0.0);
+            let activity = u * reduction.load_scale + floor;
             if let (Some(a), Some(f), Some(&strength)) = (
                 solution.activities.get_mut(i),
                 solution.forces_n.get_mut(i),

@@ -11,6 +11,15 @@
 //!   the wrong way, or (upper bound on) whose muscles at full strength cannot
 //!   supply the load, is reported as `Unbalanceable`.
 //!
+//! Minimum activations `a_min` (when on) shift the variables: `f = a_min N +
+//! g` with `g >= 0`, so the reduction and its checks see the load that is
+//! left once every muscle pulls with its floor force, `r' = r - C (a_min N)`.
+//! A muscle dropped here keeps its floor force; an unloaded row of `r'`
+//! whose muscles pull one way keeps them at the floor; a row of `r'` no free
+//! muscle can supply is reported with the floor torques in the message. Only
+//! the criterion sees the shift (`Reduction::lower`): it is evaluated at the
+//! activity `lower + u`.
+//!
 //! The rest is scaled for conditioning: variables are activities `u = f / N`,
 //! every equilibrium row of `C diag(N)` is divided by its norm and the loads
 //! are scaled to unit norm. The polynomial and min/max criteria are positively
@@ -72,6 +81,15 @@ pub(super) struct Reduction {
     /// The 2-norm of the row-scaled loads: activities of the reduced problem
     /// times this are the real activities.
     pub load_scale: f64,
+    /// Per muscle: the minimum activation applied (0 for all when off).
+    pub min_activity: Vec<f64>,
+    /// Per coordinate: the torque of the muscles' floor forces, `C (a_min N)`.
+    floor_torque: Vec<f64>,
+    /// Per coordinate: `r - floor_torque`, the load left for the optimiser.
+    shifted: Vec<f64>,
+    /// Per free muscle: its minimum activation in the reduced problem's units
+    /// (`a_min / load_scale`): the criterion is evaluated at `lower + u`.
+    pub lower: Vec<f64>,
 }
 
 impl Reduction {
@@ -81,12 +99,48 @@ impl Reduction {
         problem: &RecruitmentProblem,
         options: &RecruitmentOptions,
     ) -> Result<Outcome, RecruitmentError> {
+        let n_m = problem.n_muscles();
+        let c = problem.moment_arms_m;
+        let strengths = problem.strengths_n;
+        self.min_activity.clear();
+        if options.min_activation && problem.min_activities.len() == n_m {
+            self.min_activity.extend_from_slice(problem.min_activities);
+        } else {
+            self.min_activity.resize(n_m, 0.0);
+        }
+        self.floor_torque.clear();
+        self.shifted.clear();
+        for (j, &r_j) in problem.required_n_m.iter().enumerate() {
+            let row = c.get(j * n_m..(j + 1) * n_m).unwrap_or(&[]);
+            let floor: f64 = row
+                .iter()
+                .zip(strengths)
+                .zip(&self.min_activity)
+                .filter(|(_, &a)| a != 0.0)
+                .map(|((c_ji, n_i), a_i)| c_ji * n_i * a_i)
+                .sum();
+            self.floor_torque.push(floor);
+            self.shifted.push(r_j - floor);
+        }
+        let shifted = std::mem::take(&mut self.shifted);
+        let outcome = self.reduce_shifted(problem, options, &shifted);
+        self.shifted = shifted;
+        outcome
+    }
+
+    /// `reduce` for the load `r` left after the floor forces.
+    fn reduce_shifted(
+        &mut self,
+        problem: &RecruitmentProblem,
+        options: &RecruitmentOptions,
+        r: &[f64],
+    ) -> Result<Outcome, RecruitmentError> {
         let n_c = problem.n_coordinates();
         let n_m = problem.n_muscles();
         let c = problem.moment_arms_m;
-        let r = problem.required_n_m;
         let strengths = problem.strengths_n;
 
+        self.lower.clear();
         let max_abs_load = r.iter().fold(0.0_f64, |acc, v| acc.max(v.abs()));
         if max_abs_load == 0.0 {
             return Ok(Outcome::NoLoad);
@@ -136,7 +190,7 @@ impl Reduction {
                         }
                     }
                 } else if pos + neg == 0 || (r_j > 0.0 && pos == 0) || (r_j < 0.0 && neg == 0) {
-                    return Err(self.row_error(problem, j, pos, neg));
+                    return Err(self.row_error(problem, j, r_j, pos, neg));
                 }
             }
             if !changed {
@@ -150,7 +204,7 @@ impl Reduction {
                 let mut capacity_neg = 0.0;
                 let muscles = &self.row_muscles[self.row_start[j]..self.row_start[j + 1]];
                 for &i in muscles.iter().filter(|&&i| self.col_free[i]) {
-                    let torque = c[j * n_m + i] * strengths[i];
+                    let torque = c[j * n_m + i] * strengths[i] * (1.0 - self.min_activity[i]);
                     if torque > 0.0 {
                         capacity_pos += torque;
                     } else {
@@ -163,19 +217,38 @@ impl Reduction {
                     capacity_neg
                 };
                 if r[j].abs() > capacity.abs() {
+                    let detail = format!(
+                        "with forces bounded by the strengths (upper bound on), the muscles spanning it can supply at most {capacity} N m{}",
+                        self.floor_note(j)
+                    );
                     return Err(RecruitmentError::Unbalanceable {
                         coordinate: problem.coordinate_names[j].clone(),
-                        required_n_m: r[j],
-                        detail: format!(
-                            "with forces bounded by the strengths (upper bound on), the muscles spanning it can supply at most {capacity} N m"
-                        ),
+                        required_n_m: problem.required_n_m[j],
+                        detail,
                     });
                 }
             }
         }
 
-        self.build_scaled(problem, max_abs_load)?;
+        self.build_scaled(problem, r, max_abs_load)?;
+        let scale = self.load_scale;
+        self.lower
+            .extend(self.free_cols.iter().map(|&i| self.min_activity[i] / scale));
         Ok(Outcome::Reduced)
+    }
+
+    /// For messages about coordinate `j`: what the floor forces of the
+    /// minimum activations take of its load (empty without them).
+    pub(super) fn floor_note(&self, j: usize) -> String {
+        let floor = self.floor_torque.get(j).copied().unwrap_or(0.0);
+        if floor == 0.0 {
+            return String::new();
+        }
+        format!(
+            " (the muscles' minimum activations, which keep every muscle at or above its \
+             floor force, supply {floor} N m there; --min-activation off, \
+             RecruitmentOptions::min_activation false, drops them)"
+        )
     }
 
     /// Counts the free muscles with positive and negative moment arms about `j`.
@@ -199,11 +272,11 @@ impl Reduction {
         &self,
         problem: &RecruitmentProblem,
         j: usize,
+        required: f64,
         pos: usize,
         neg: usize,
     ) -> RecruitmentError {
         let n_m = problem.n_muscles();
-        let required = problem.required_n_m[j];
         let spanning: Vec<usize> = (0..n_m).filter(|&i| self.nonzero[j * n_m + i]).collect();
         let detail = if spanning.is_empty() {
             "no muscle has a moment arm about it".to_string()
@@ -236,9 +309,15 @@ impl Reduction {
                 pos + neg
             )
         };
+        let floor = self.floor_note(j);
+        let detail = if floor.is_empty() {
+            detail
+        } else {
+            format!("{detail}: {required} N m remain to balance{floor}")
+        };
         RecruitmentError::Unbalanceable {
             coordinate: problem.coordinate_names[j].clone(),
-            required_n_m: required,
+            required_n_m: problem.required_n_m[j],
             detail,
         }
     }
@@ -250,6 +329,7 @@ impl Reduction {
     fn build_scaled(
         &mut self,
         problem: &RecruitmentProblem,
+        r: &[f64],
         max_abs_load: f64,
     ) -> Result<(), RecruitmentError> {
         let n_m = problem.n_muscles();
@@ -301,8 +381,7 @@ impl Reduction {
             }
             self.scaled_start.push(self.scaled_values.len());
             self.row_scale.push(scale);
-            self.load
-                .push(problem.required_n_m[j] / max_abs_load * scale);
+            self.load.push(r[j] / max_abs_load * scale);
         }
         let m_e = self.active_rows.len();
         self.matrix.clear();

@@ -20,6 +20,12 @@
 //! the system is solved again (a few rounds of an active-set method started
 //! at the interior-point guess); if that does not settle, the caller keeps the
 //! interior-point solution.
+//!
+//! With minimum activations the variables are the activities above the
+//! floors `l` (`u = a - l`, see `reduce.rs`): a free muscle has `u_k =
+//! (g_k/p)^(1/(p-1)) - l_k`, a slack one `u_k = 0` (activity at its floor,
+//! `g_k <= p l_k^(p-1)`), a saturated one `u_k = u_max - l_k`. With `l = 0`
+//! this is the system above.
 
 use super::columns::{mirror_lower, Columns};
 use super::polish::solve_semidefinite;
@@ -53,6 +59,9 @@ pub(super) struct Refiner {
     /// Per equation: the magnitude of its terms (rounding tolerance).
     column: Vec<f64>,
     step: Vec<f64>,
+    /// Per muscle: the floor `l_k` of its activity (0 without minimum
+    /// activations); set by each public entry point.
+    floors: Vec<f64>,
     /// `sets` and `y` hold a converged state usable by `warm_start`.
     warm: bool,
 }
@@ -72,6 +81,7 @@ impl Refiner {
         lower_duals: &[f64],
         upper_duals: &[f64],
         upper: Option<f64>,
+        floors: &[f64],
         p: f64,
     ) -> bool {
         let n_u = u.len();
@@ -79,14 +89,16 @@ impl Refiner {
         if n_u == 0 || m_e == 0 || matrix.n_cols() != n_u || matrix.n_rows() != m_e {
             return false;
         }
+        self.set_floors(floors, n_u);
         let u_max = upper.unwrap_or(f64::INFINITY);
         self.sets.clear();
+        let floors = &self.floors;
         self.sets.extend((0..n_u).map(|k| {
             let lower_dual = lower_duals.get(k).copied().unwrap_or(0.0);
             let upper_dual = upper_duals.get(k).copied().unwrap_or(0.0);
             if u[k] <= lower_dual {
                 Set::Slack
-            } else if upper.is_some() && u_max - u[k] <= upper_dual {
+            } else if upper.is_some() && u_max - floors[k] - u[k] <= upper_dual {
                 Set::Saturated
             } else {
                 Set::Free
@@ -111,6 +123,7 @@ impl Refiner {
         load: &[f64],
         u: &mut [f64],
         upper: Option<f64>,
+        floors: &[f64],
         p: f64,
     ) -> bool {
         let n_u = u.len();
@@ -123,6 +136,7 @@ impl Refiner {
         {
             return false;
         }
+        self.set_floors(floors, n_u);
         self.iterate(matrix, load, u, upper.unwrap_or(f64::INFINITY), p, false)
     }
 
@@ -145,12 +159,14 @@ impl Refiner {
     /// Returns `true` and overwrites `u` on convergence to the rounding
     /// level of the dual.
     #[allow(clippy::needless_range_loop)] // u, g and sets side by side
+    #[allow(clippy::too_many_arguments)]
     pub fn dual_ascent(
         &mut self,
         matrix: &Columns,
         load: &[f64],
         u: &mut [f64],
         upper: Option<f64>,
+        floors: &[f64],
         p: f64,
     ) -> bool {
         let n_u = u.len();
@@ -159,6 +175,7 @@ impl Refiner {
         if n_u == 0 || m_e == 0 || matrix.n_cols() != n_u || matrix.n_rows() != m_e {
             return false;
         }
+        self.set_floors(floors, n_u);
         let u_max = upper.unwrap_or(f64::INFINITY);
         self.sets.clear();
         self.sets.resize(n_u, Set::Free);
@@ -180,8 +197,9 @@ impl Refiner {
             self.jacobian.resize(m_e * m_e, 0.0);
             for k in 0..n_u {
                 let g = self.g[k];
-                if g > 0.0 && u[k] < u_max {
-                    matrix.add_outer_lower(k, u[k] / ((p - 1.0) * g), &mut self.jacobian);
+                let activity = u[k] + self.floors[k];
+                if u[k] > 0.0 && activity < u_max && g > 0.0 {
+                    matrix.add_outer_lower(k, activity / ((p - 1.0) * g), &mut self.jacobian);
                 }
             }
             mirror_lower(&mut self.jacobian, m_e);
@@ -254,11 +272,15 @@ impl Refiner {
         let mut value: f64 = load.iter().zip(&self.y).map(|(b, y)| b * y).sum();
         for k in 0..n_u {
             let g = self.g[k];
-            let activity = free_activity(g, p).min(u_max);
-            u[k] = activity;
-            if activity > 0.0 {
-                value -= g * activity - activity.powf(p);
-                matrix.add_scaled(k, -activity, &mut self.equation);
+            let floor = self.floors[k];
+            let activity = free_activity(g, p).min(u_max).max(floor);
+            let above = activity - floor;
+            u[k] = above;
+            if above > 0.0 {
+                // psi(g) = max over the interval of g u - ((l + u)^p - l^p).
+                let floor_term = if floor > 0.0 { floor.powf(p) } else { 0.0 };
+                value -= g * above - (activity.powf(p) - floor_term);
+                matrix.add_scaled(k, -above, &mut self.equation);
             }
         }
         let norm = self.equation.iter().map(|e| e * e).sum::<f64>().sqrt();
@@ -279,12 +301,16 @@ impl Refiner {
         self.target.clear();
         self.target.extend_from_slice(load);
         for k in 0..n_u {
+            let floor = self.floors[k];
             self.sets[k] = if u[k] <= 0.0 {
                 Set::Slack
-            } else if u[k] >= u_max {
-                matrix.add_scaled(k, -u_max, &mut self.target);
+            } else if u[k] + floor >= u_max {
+                matrix.add_scaled(k, floor - u_max, &mut self.target);
                 Set::Saturated
             } else {
+                if floor != 0.0 {
+                    matrix.add_scaled(k, floor, &mut self.target);
+                }
                 Set::Free
             };
         }
@@ -294,6 +320,16 @@ impl Refiner {
     /// Forgets the state `warm_start` would start from.
     pub fn invalidate(&mut self) {
         self.warm = false;
+    }
+
+    /// Copies the floors (all 0 when `floors` is empty).
+    fn set_floors(&mut self, floors: &[f64], n_u: usize) {
+        self.floors.clear();
+        if floors.len() == n_u {
+            self.floors.extend_from_slice(floors);
+        } else {
+            self.floors.resize(n_u, 0.0);
+        }
     }
 
     /// The active-set loop from the current sets and multipliers; on
@@ -336,10 +372,11 @@ impl Refiner {
             }
             if self.correct_sets(n_u, u_max, p) {
                 for (k, value) in u.iter_mut().enumerate() {
+                    let floor = self.floors[k];
                     *value = match self.sets[k] {
                         Set::Slack => 0.0,
-                        Set::Free => free_activity(self.g[k], p),
-                        Set::Saturated => u_max,
+                        Set::Free => (free_activity(self.g[k], p) - floor).max(0.0),
+                        Set::Saturated => u_max - floor,
                     };
                 }
                 self.warm = true;
@@ -358,7 +395,7 @@ impl Refiner {
         self.y.clear();
         self.y.resize(m_e, 0.0);
         for k in (0..n_u).filter(|&k| self.sets[k] == Set::Free) {
-            let h = p * u[k].max(0.0).powf(p - 1.0);
+            let h = p * (u[k] + self.floors[k]).max(0.0).powf(p - 1.0);
             matrix.add_scaled(k, h, &mut self.y);
             matrix.add_outer_lower(k, 1.0, &mut self.jacobian);
         }
@@ -383,8 +420,15 @@ impl Refiner {
         let mut worst_under: Option<(usize, f64)> = None;
         for k in 0..n_u {
             let g = self.g[k];
+            let floor = self.floors[k];
+            // The marginal at which a muscle leaves its floor: p l^(p-1).
+            let release = if floor > 0.0 {
+                p * floor.powf(p - 1.0)
+            } else {
+                0.0
+            };
             match self.sets[k] {
-                Set::Free if g <= 0.0 => {
+                Set::Free if g <= release => {
                     self.sets[k] = Set::Slack;
                     holds = false;
                 }
@@ -394,7 +438,7 @@ impl Refiner {
                         worst_over = Some((k, excess));
                     }
                 }
-                Set::Slack if g > KKT_TOLERANCE * scale => {
+                Set::Slack if g > release + KKT_TOLERANCE * scale => {
                     self.sets[k] = Set::Free;
                     holds = false;
                 }
@@ -424,8 +468,13 @@ impl Refiner {
         let m_e = load.len();
         self.target.clear();
         self.target.extend_from_slice(load);
-        for k in (0..n_u).filter(|&k| self.sets[k] == Set::Saturated) {
-            matrix.add_scaled(k, -u_max, &mut self.target);
+        for k in 0..n_u {
+            let floor = self.floors[k];
+            match self.sets[k] {
+                Set::Saturated => matrix.add_scaled(k, floor - u_max, &mut self.target),
+                Set::Free if floor != 0.0 => matrix.add_scaled(k, floor, &mut self.target),
+                _ => {}
+            }
         }
         let mut norm = self.evaluate(matrix, n_u, p);
         for _ in 0..NEWTON_STEPS {
@@ -601,7 +650,7 @@ mod tests {
         let mut u = vec![want[0] * 1.01, want[1] * 0.98];
         let matrix = Columns::from_dense(&matrix, 1, 2);
         let mut refiner = Refiner::default();
-        assert!(refiner.refine(&matrix, &load, &mut u, &[0.0, 0.0], &[], None, 3.0));
+        assert!(refiner.refine(&matrix, &load, &mut u, &[0.0, 0.0], &[], None, &[], 3.0));
         for k in 0..2 {
             assert!((u[k] - want[k]).abs() < 1e-14, "{} vs {}", u[k], want[k]);
         }
@@ -615,6 +664,7 @@ mod tests {
             &[0.0, 0.0],
             &[0.0, 0.0],
             Some(0.74),
+            &[],
             3.0
         ));
         assert!((u[1] - 0.74).abs() < 1e-15);
@@ -632,7 +682,7 @@ mod tests {
         let c = 1.0 / (root * root);
         let mut u = vec![0.0, 0.0];
         let mut refiner = Refiner::default();
-        assert!(refiner.dual_ascent(&matrix, &[1.0], &mut u, None, 3.0));
+        assert!(refiner.dual_ascent(&matrix, &[1.0], &mut u, None, &[], 3.0));
         assert!((u[0] - (0.6 * c).sqrt()).abs() < 1e-12, "{}", u[0]);
         assert!((u[1] - (0.8 * c).sqrt()).abs() < 1e-12, "{}", u[1]);
         // Columns 1e-5, 1 and -0.5 (the antagonist): u_k = sqrt(m_k y / 3)
@@ -640,7 +690,7 @@ mod tests {
         // (1e-5^1.5 + 1).
         let matrix = Columns::from_dense(&[1e-5, 1.0, -0.5], 1, 3);
         let mut u = vec![0.0; 3];
-        assert!(refiner.dual_ascent(&matrix, &[1.0], &mut u, None, 3.0));
+        assert!(refiner.dual_ascent(&matrix, &[1.0], &mut u, None, &[], 3.0));
         let s = 1.0 / (1e-5f64.powf(1.5) + 1.0);
         assert!((u[0] - 1e-5f64.sqrt() * s).abs() < 1e-12, "{u:?}");
         assert!((u[1] - s).abs() < 1e-12, "{u:?}");

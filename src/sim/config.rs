@@ -28,8 +28,18 @@ pub struct SimConfig {
     pub criterion: Criterion,
     /// Enforce f <= N (off in the study: overload is reported instead).
     pub upper_bound: bool,
+    /// Keep every muscle's activity at or above the model's minimum
+    /// activation (`Muscle::min_activation`; changes nothing for a model
+    /// without). On by default, and for set-ups saved before it existed.
+    #[serde(default = "min_activation_default")]
+    pub min_activation: bool,
     pub dt_s: f64,
     pub max_torque: MaxTorque,
+}
+
+/// `SimConfig::min_activation` when a saved set-up does not say.
+fn min_activation_default() -> bool {
+    true
 }
 
 impl SimConfig {
@@ -38,6 +48,7 @@ impl SimConfig {
         RecruitmentOptions {
             criterion: self.criterion,
             upper_bound: self.upper_bound,
+            min_activation: self.min_activation,
             ..RecruitmentOptions::default()
         }
     }
@@ -51,6 +62,7 @@ impl SimConfig {
             fatigue: FatigueModelKind::default(),
             criterion: Criterion::default(),
             upper_bound: false,
+            min_activation: true,
             dt_s: 0.01,
             max_torque: MaxTorque::Computed,
         }

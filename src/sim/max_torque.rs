@@ -50,6 +50,8 @@ pub fn max_external_torque_n_m(
             moment_arms_m: &eq.moment_arms_m,
             required_n_m: &eq.required_n_m,
             strengths_n,
+            // The subject's maximum is the model's strength: no floors.
+            min_activities: &[],
         };
         match recruiter.solve(&problem) {
             Ok(sol) => Ok(Some(sol.activities.iter().cloned().fold(0.0, f64::max))),

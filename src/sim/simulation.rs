@@ -480,6 +480,9 @@ impl Simulation {
             .moment_coordinate
             .and_then(|c| eq.coordinates.iter().position(|&r| r == c));
         let dt = self.config.dt_s;
+        // The recruitment applies them only when `min_activation` is on;
+        // the floor force follows the current strength F_cem.
+        let floors = self.model.min_activations();
         let solve =
             |run: &mut Run, name: &'static str| -> Result<(RunRecord, Vec<f64>), SimError> {
                 let strengths: Vec<f64> = run.states.iter().map(|s| s.f_cem_n).collect();
@@ -489,6 +492,7 @@ impl Simulation {
                     moment_arms_m: &eq.moment_arms_m,
                     required_n_m: &eq.required_n_m,
                     strengths_n: &strengths,
+                    min_activities: &floors,
                 };
                 let sol = match run.last_solved.take() {
                     // The same equilibrium and the same strengths: the same

@@ -61,6 +61,7 @@ pub fn trunk_trial_config(
         fatigue: FatigueModelKind::default(),
         criterion: Criterion::default(),
         upper_bound: false,
+        min_activation: true,
         dt_s,
         max_torque: MaxTorque::Computed,
     }

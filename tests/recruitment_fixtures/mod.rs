@@ -63,6 +63,8 @@ pub struct Case {
     pub moment_arms_m: Vec<f64>,
     pub required_n_m: Vec<f64>,
     pub strengths_n: Vec<f64>,
+    /// Minimum activations (empty for none).
+    pub min_activities: Vec<f64>,
 }
 
 impl Case {
@@ -80,7 +82,14 @@ impl Case {
             moment_arms_m: moment_arms_m.to_vec(),
             required_n_m: required_n_m.to_vec(),
             strengths_n: strengths_n.to_vec(),
+            min_activities: Vec::new(),
         }
+    }
+
+    /// The case with minimum activations `a_min` (one per muscle).
+    pub fn with_min_activities(mut self, a_min: &[f64]) -> Self {
+        self.min_activities = a_min.to_vec();
+        self
     }
 
     /// The borrowed problem.
@@ -91,6 +100,7 @@ impl Case {
             moment_arms_m: &self.moment_arms_m,
             required_n_m: &self.required_n_m,
             strengths_n: &self.strengths_n,
+            min_activities: &self.min_activities,
         }
     }
 }
@@ -293,5 +303,6 @@ pub fn synthetic_case(n_coords: usize, n_muscles: usize, seed: u64) -> Case {
         moment_arms_m: c,
         required_n_m: r,
         strengths_n: strengths,
+        min_activities: Vec::new(),
     }
 }

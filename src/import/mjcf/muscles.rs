@@ -99,6 +99,66 @@ fn actuator_gain(
     Ok((gaintype, gain))
 }
 
+/// A muscle actuator's minimum activation: the lower end of its `ctrlrange`
+/// (the element's, else the nearest class default's) when the control is
+/// limited (`ctrllimited` not "false") and that end is above 0. A muscle's
+/// activation follows its control (`dyntype="muscle"`), so a control that
+/// cannot fall below `c` keeps the activation at or above `c` once settled.
+/// MyoSuite's muscles have `ctrlrange="0 1"`: minimum 0.
+fn ctrl_minimum(
+    files: &XmlFiles,
+    e: &Elem,
+    item: &str,
+    defaults: &Defaults,
+    class: &str,
+) -> Result<f64, ModelError> {
+    let mut range: Option<(String, String)> = None;
+    let mut limited: Option<String> = None;
+    for (_, attrs, cls) in defaults.actuator_chain(class) {
+        for (k, v) in &attrs {
+            match k.as_str() {
+                "ctrlrange" => range = Some((v.clone(), format!(" (default of class '{cls}')"))),
+                "ctrllimited" => limited = Some(v.clone()),
+                _ => {}
+            }
+        }
+    }
+    if let Some(v) = e.attr("ctrlrange") {
+        range = Some((v.to_string(), String::new()));
+    }
+    if let Some(v) = e.attr("ctrllimited") {
+        limited = Some(v.to_string());
+    }
+    let Some((text, from)) = range else {
+        return Ok(0.0);
+    };
+    if limited.as_deref() == Some("false") {
+        return Ok(0.0);
+    }
+    let values = parse_numbers(&text)
+        .filter(|v| v.len() == 2)
+        .ok_or_else(|| {
+            err_at(
+                files,
+                e,
+                item,
+                format!("ctrlrange=\"{text}\"{from} is not two finite numbers"),
+            )
+        })?;
+    let lower = values[0].max(0.0);
+    if lower >= 1.0 {
+        return Err(err_at(
+            files,
+            e,
+            item,
+            format!(
+                "ctrlrange=\"{text}\"{from}: a lower end of {lower} would keep the muscle's activation at or above 1 (a minimum activation must be below 1)"
+            ),
+        ));
+    }
+    Ok(lower)
+}
+
 /// Build muscles from the actuators. Returns, per muscle added, the scale
 /// when its force must come from scale / acc0.
 pub fn build_muscles(
@@ -165,6 +225,7 @@ pub fn build_muscles(
             }
             let class = class_of(a, "main");
             let (gaintype, gain) = actuator_gain(files, a, &item, out.defaults, class)?;
+            let min_activation = ctrl_minimum(files, a, &item, out.defaults, class)?;
             if gaintype != "muscle" {
                 out.report.unsupported(format!(
                     "actuator '{name}': gaintype '{gaintype}' is not a muscle; left out"
@@ -312,6 +373,7 @@ pub fn build_muscles(
                 endurance_joint: None,
                 strength_n: force.max(0.0),
                 fatigue_rate_per_percent: None,
+                min_activation,
                 path,
                 wraps,
             });

@@ -166,6 +166,7 @@ pub fn read_forces(ctx: &mut Ctx, model: &mut Model, m: &Elem) -> Result<(), Mod
                 format!("max_isometric_force {f0} is not positive"),
             ));
         }
+        let min_activation = minimum_activation(ctx, f, &item)?;
         let Some(gp) = f.child("GeometryPath") else {
             ctx.report
                 .unsupported(format!("{item}: path is not a GeometryPath; left out"));
@@ -200,11 +201,70 @@ pub fn read_forces(ctx: &mut Ctx, model: &mut Model, m: &Elem) -> Result<(), Mod
             endurance_joint: None,
             strength_n: f0,
             fatigue_rate_per_percent: None,
+            min_activation,
             path,
             wraps: Vec::new(),
         });
     }
     assign_wraps(ctx, model, wrap_requests)
+}
+
+/// The muscle classes whose OpenSim 4 constructor sets `minimum_activation`
+/// to 0.01 and `min_control` to it (a property left at its default is not
+/// written to the file).
+fn has_default_minimum_activation(tag: &str) -> bool {
+    matches!(
+        tag,
+        "Millard2012EquilibriumMuscle" | "Thelen2003Muscle" | "Millard2012AccelerationMuscle"
+    )
+}
+
+/// A muscle's minimum activation: the larger of `minimum_activation` (the
+/// activation floor of the muscle's activation dynamics: a child of the
+/// muscle in OpenSim 4, of its `MuscleFirstOrderActivationDynamicModel` in
+/// OpenSim 3) and `min_control` (the lower bound OpenSim's static
+/// optimisation gives the muscle's activation), each at its class default
+/// when absent (0.01 for Millard and Thelen muscles, else 0; a negative
+/// `min_control`, the actuator default minus infinity, counts as 0). Must be
+/// below 1.
+fn minimum_activation(ctx: &mut Ctx, f: &Elem, item: &str) -> Result<f64, ModelError> {
+    let default = if has_default_minimum_activation(&f.tag) {
+        0.01
+    } else {
+        0.0
+    };
+    let nested = f
+        .child("MuscleFirstOrderActivationDynamicModel")
+        .or_else(|| {
+            f.child("activation_model")
+                .and_then(|a| a.child("MuscleFirstOrderActivationDynamicModel"))
+        });
+    let floor = match child_numbers(ctx.files, f, item, "minimum_activation", 1)? {
+        Some(v) => v[0],
+        None => match nested {
+            Some(model) => child_numbers(ctx.files, model, item, "minimum_activation", 1)?
+                .map_or(default, |v| v[0]),
+            None => default,
+        },
+    };
+    let control = child_numbers(ctx.files, f, item, "min_control", 1)?.map_or(default, |v| v[0]);
+    let value = floor.max(control.max(0.0));
+    if !(value.is_finite() && (0.0..1.0).contains(&value)) {
+        return Err(err_at(
+            ctx.files,
+            f,
+            item,
+            format!(
+                "minimum activation {value} (minimum_activation {floor}, min_control {control}) must be at least 0 and below 1"
+            ),
+        ));
+    }
+    if floor != control.max(0.0) {
+        ctx.report.note(format!(
+            "{item}: minimum_activation {floor} and min_control {control} differ; the recruitment keeps the activation at or above {value}"
+        ));
+    }
+    Ok(value)
 }
 
 fn path_point(
