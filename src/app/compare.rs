@@ -5,11 +5,11 @@
 
 use std::time::{Duration, Instant};
 
-use egui::Color32;
 use egui_plot::{Legend, Line, Plot, PlotPoints};
 
-use super::plots::{series_color, thin, MAX_PLOT_POINTS};
-use crate::fatigue::{FatigueModelKind, Ma2009Params, StudyParams, ThreeCompartmentParams};
+use super::frame::{Action, FrameCtx, Panel};
+use super::widgets::{error_label, series_color, thin, MAX_PLOT_POINTS};
+use crate::fatigue::FatigueModelKind;
 use crate::sim::{Quantity, RunKind, RunSummary, SimConfig, SimError, Simulation};
 
 /// Muscles with a peak control activity below this are left out of the
@@ -24,9 +24,9 @@ pub struct CompareRun {
     pub sim: Simulation,
 }
 
-/// The comparison in progress or done.
+/// The comparison tab and its runs, in progress or done.
 #[derive(Default)]
-pub struct CompareState {
+pub struct ComparePanel {
     /// One run per model; empty before the first comparison.
     pub runs: Vec<CompareRun>,
     /// Muscle whose strength the plot shows.
@@ -37,23 +37,23 @@ pub struct CompareState {
     pub step_limit: Option<usize>,
 }
 
-/// The models compared: the set-up's own parameters for its model, the
-/// defaults for the others.
+/// The models compared: every model that tires muscles, the set-up's own
+/// parameters for its model, the defaults for the others.
 pub fn models_to_compare(base: &FatigueModelKind) -> Vec<FatigueModelKind> {
-    let mut out = vec![
-        FatigueModelKind::Study(StudyParams::default()),
-        FatigueModelKind::Ma2009(Ma2009Params::default()),
-        FatigueModelKind::ThreeCompartment(ThreeCompartmentParams::default()),
-    ];
-    for m in &mut out {
-        if m.name() == base.name() {
-            *m = base.clone();
-        }
-    }
-    out
+    FatigueModelKind::ALL
+        .into_iter()
+        .filter(|id| id.fatigues())
+        .map(|id| {
+            if id == base.id() {
+                base.clone()
+            } else {
+                id.with_defaults()
+            }
+        })
+        .collect()
 }
 
-impl CompareState {
+impl ComparePanel {
     /// Starts a comparison of every model on `base` (only the fatigue model
     /// differs between the runs).
     pub fn start(&mut self, base: &SimConfig) -> Result<(), SimError> {
@@ -143,28 +143,17 @@ impl CompareState {
     }
 }
 
-fn model_label(kind: &FatigueModelKind) -> &'static str {
-    match kind {
-        FatigueModelKind::Study(_) => "study (EMG-based)",
-        FatigueModelKind::Ma2009(_) => "Ma 2009",
-        FatigueModelKind::ThreeCompartment(_) => "3CC-r",
-        FatigueModelKind::None => "none",
-    }
-}
-
-fn short_label(kind: &FatigueModelKind) -> &'static str {
-    match kind {
-        FatigueModelKind::Study(_) => "study",
-        FatigueModelKind::Ma2009(_) => "Ma",
-        FatigueModelKind::ThreeCompartment(_) => "3CC-r",
-        FatigueModelKind::None => "none",
+impl Panel for ComparePanel {
+    fn ui(&mut self, ctx: &FrameCtx<'_>, ui: &mut egui::Ui) -> Vec<Action> {
+        compare_ui(self, ctx.config, ctx.selected_name(), ui);
+        Vec::new()
     }
 }
 
 /// The comparison tab. `base` is the current set-up, `selected` the
 /// selected muscle's name.
-pub fn compare_ui(
-    state: &mut CompareState,
+fn compare_ui(
+    state: &mut ComparePanel,
     base: &SimConfig,
     selected: Option<&str>,
     ui: &mut egui::Ui,
@@ -189,7 +178,7 @@ pub fn compare_ui(
         }
     });
     if let Some(e) = &state.error {
-        ui.colored_label(Color32::from_rgb(190, 30, 30), e);
+        error_label(ui, e);
     }
     let Some(first) = state.runs.first() else {
         ui.label(
@@ -241,12 +230,9 @@ pub fn compare_ui(
                         Quantity::StrengthFraction,
                     ) {
                         p.line(
-                            Line::new(
-                                model_label(&run.kind),
-                                PlotPoints::new(thin(&s, MAX_PLOT_POINTS)),
-                            )
-                            .color(series_color(k))
-                            .width(2.0),
+                            Line::new(run.kind.label(), PlotPoints::new(thin(&s, MAX_PLOT_POINTS)))
+                                .color(series_color(k))
+                                .width(2.0),
                         );
                     }
                 }
@@ -255,7 +241,7 @@ pub fn compare_ui(
     });
 }
 
-fn comparison_table(ui: &mut egui::Ui, state: &CompareState, summaries: &[Option<RunSummary>]) {
+fn comparison_table(ui: &mut egui::Ui, state: &ComparePanel, summaries: &[Option<RunSummary>]) {
     let Some(Some(reference)) = summaries.first() else {
         return;
     };
@@ -283,7 +269,7 @@ fn comparison_table(ui: &mut egui::Ui, state: &CompareState, summaries: &[Option
                 .show(ui, |ui| {
                     ui.strong("muscle");
                     for run in &state.runs {
-                        ui.strong(format!("{} loss", short_label(&run.kind)));
+                        ui.strong(format!("{} loss", run.kind.id().short_label()));
                         ui.strong("SoF");
                     }
                     ui.end_row();

@@ -9,6 +9,8 @@ use std::path::Path;
 use egui::Color32;
 use egui_plot::{Line, Plot, PlotPoints, Points};
 
+use super::frame::{Action, FrameCtx, Panel};
+use super::widgets::error_label;
 use crate::emg::analysis::{analyze, Analysis, AnalysisInput, AnalysisParams};
 use crate::emg::filter::Notch;
 use crate::emg::fit_rate::{fit_rate, RateFit, RatePoint};
@@ -65,9 +67,9 @@ pub struct TrialRow {
     pub slope_pct_per_s: f64,
 }
 
-/// State of the EMG view.
+/// The EMG view and its state.
 #[derive(Debug)]
-pub struct EmgState {
+pub struct EmgPanel {
     /// Path typed by the user.
     pub path: String,
     /// Sampling rate for text files without a time column [Hz].
@@ -89,7 +91,7 @@ pub struct EmgState {
     pub error: Option<String>,
 }
 
-impl Default for EmgState {
+impl Default for EmgPanel {
     fn default() -> Self {
         Self {
             path: String::new(),
@@ -105,7 +107,7 @@ impl Default for EmgState {
     }
 }
 
-impl EmgState {
+impl EmgPanel {
     /// Opens a recording; on failure the open one stays.
     pub fn open(&mut self, path: &Path) {
         let options = ReadOptions {
@@ -241,7 +243,7 @@ fn fit_line(fit: &LinearFit, t: &[f64]) -> Vec<[f64; 2]> {
     }
 }
 
-fn file_row(state: &mut EmgState, ui: &mut egui::Ui) {
+fn file_row(state: &mut EmgPanel, ui: &mut egui::Ui) {
     ui.horizontal(|ui| {
         ui.label("Recording:");
         ui.add(
@@ -262,11 +264,11 @@ fn file_row(state: &mut EmgState, ui: &mut egui::Ui) {
         }
     });
     if let Some(e) = &state.error {
-        ui.colored_label(Color32::from_rgb(190, 30, 30), e);
+        error_label(ui, e);
     }
 }
 
-fn choices_row(state: &mut EmgState, rec: &Recording, ui: &mut egui::Ui) {
+fn choices_row(state: &mut EmgPanel, rec: &Recording, ui: &mut egui::Ui) {
     let label = |i: usize| {
         rec.channels
             .get(i)
@@ -417,7 +419,7 @@ fn signal_plots(
     });
 }
 
-fn fit_section(state: &mut EmgState, ui: &mut egui::Ui) -> Option<f64> {
+fn fit_section(state: &mut EmgPanel, ui: &mut egui::Ui) -> Option<f64> {
     let mut apply = None;
     ui.horizontal(|ui| {
         ui.strong("Fatigue rate a from trials:");
@@ -499,15 +501,26 @@ fn fit_section(state: &mut EmgState, ui: &mut egui::Ui) -> Option<f64> {
             });
         }
         Some(Err(e)) => {
-            ui.colored_label(Color32::from_rgb(190, 30, 30), e);
+            error_label(ui, e);
         }
         None => {}
     }
     apply
 }
 
+impl Panel for EmgPanel {
+    /// The EMG tab; asks for a fitted rate a to be used when the user
+    /// applies it.
+    fn ui(&mut self, _ctx: &FrameCtx<'_>, ui: &mut egui::Ui) -> Vec<Action> {
+        emg_ui(self, ui)
+            .map(Action::UseFittedRate)
+            .into_iter()
+            .collect()
+    }
+}
+
 /// The EMG tab. Returns a fitted rate a when the user applies it.
-pub fn emg_ui(state: &mut EmgState, ui: &mut egui::Ui) -> Option<f64> {
+fn emg_ui(state: &mut EmgPanel, ui: &mut egui::Ui) -> Option<f64> {
     file_row(state, ui);
     let Some(rec) = state.recording.take() else {
         ui.label(
@@ -542,7 +555,7 @@ pub fn emg_ui(state: &mut EmgState, ui: &mut egui::Ui) -> Option<f64> {
             ));
         }
         Some(Err(e)) => {
-            ui.colored_label(Color32::from_rgb(190, 30, 30), e);
+            error_label(ui, e);
         }
         None => {}
     }

@@ -7,9 +7,10 @@
 use egui::{Event, Modifiers, PointerButton, Pos2, Rect, Vec2};
 use image::RgbaImage;
 
+use super::frame::ScreenshotKind;
 use super::gpu::FramePainter;
 use super::style::apply_style;
-use super::workbench::{ScreenshotKind, Workbench};
+use super::workbench::Workbench;
 use crate::render::{read_texture, GpuContext, RenderError};
 
 /// Format of headless UI frames (gamma-encoded bytes, as PNG stores them).
@@ -93,7 +94,7 @@ impl HeadlessUi {
 
     /// Gives the workbench this painter's pane textures and adapter name.
     pub fn attach(&self, wb: &mut Workbench) {
-        wb.viewport.textures = self.painter.pane_texture_ids();
+        wb.viewport_mut().textures = self.painter.pane_texture_ids();
         wb.set_adapter_name(self.gpu.summary.name.clone());
     }
 
@@ -232,7 +233,7 @@ impl HeadlessUi {
         self.time_s += FRAME_DT_S;
         let output = self.ctx.run_ui(input, |ui| wb.ui(ui));
         self.collect(&output);
-        let requests = wb.viewport.take_requests();
+        let requests = wb.viewport_mut().take_requests();
         self.painter
             .render_panes(&self.gpu.device, &self.gpu.queue, &requests)?;
         let view = self

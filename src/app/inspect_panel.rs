@@ -4,14 +4,32 @@
 
 use egui::{Color32, RichText};
 
-use super::workbench::Workbench;
+use super::frame::{Action, FrameCtx, Panel};
 
-fn selected_ui(wb: &mut Workbench, ui: &mut egui::Ui) {
-    let Some(i) = wb.selected else {
+/// The inspection panel's state: the list's filter and order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InspectPanel {
+    /// Text the muscle list is filtered by (name or region).
+    pub filter: String,
+    /// List the most active muscles first.
+    pub sort_by_activity: bool,
+}
+
+impl Default for InspectPanel {
+    fn default() -> Self {
+        Self {
+            filter: String::new(),
+            sort_by_activity: true,
+        }
+    }
+}
+
+fn selected_ui(ctx: &FrameCtx<'_>, ui: &mut egui::Ui, actions: &mut Vec<Action>) {
+    let Some(i) = ctx.selected else {
         ui.weak("Click a muscle in the 3D view or in the list below.");
         return;
     };
-    let h = wb.history();
+    let h = ctx.history;
     let (Some(name), Some(region), Some(f_max)) = (
         h.muscle_names.get(i).cloned(),
         h.muscle_regions.get(i).cloned(),
@@ -19,7 +37,7 @@ fn selected_ui(wb: &mut Workbench, ui: &mut egui::Ui) {
     ) else {
         return;
     };
-    let Some(rec) = wb.shown_record().cloned() else {
+    let Some(rec) = ctx.shown else {
         return;
     };
     ui.horizontal(|ui| {
@@ -29,7 +47,7 @@ fn selected_ui(wb: &mut Workbench, ui: &mut egui::Ui) {
             .on_hover_text("clear the selection")
             .clicked()
         {
-            wb.select_muscle(None);
+            actions.push(Action::Select(None));
         }
     });
     ui.label(format!("region {region}, F_max {f_max:.0} N"));
@@ -62,90 +80,98 @@ fn selected_ui(wb: &mut Workbench, ui: &mut egui::Ui) {
         });
 }
 
-fn list_ui(wb: &mut Workbench, ui: &mut egui::Ui) {
-    ui.horizontal(|ui| {
-        ui.label("Find");
-        ui.add(
-            egui::TextEdit::singleline(&mut wb.muscle_filter)
-                .hint_text("name or region")
-                .desired_width(f32::INFINITY),
-        );
-    });
-    ui.checkbox(&mut wb.sort_by_activity, "most active first");
-    let filter = wb.muscle_filter.trim().to_lowercase();
-    let mut rows: Vec<(usize, String, String, f64)> = {
-        let h = wb.history();
-        let last = wb.shown_record();
-        h.muscle_names
-            .iter()
-            .zip(&h.muscle_regions)
-            .enumerate()
-            .filter(|(_, (n, r))| {
-                filter.is_empty()
-                    || n.to_lowercase().contains(&filter)
-                    || r.to_lowercase().contains(&filter)
-            })
-            .map(|(i, (n, r))| {
-                let act = last
-                    .and_then(|rec| rec.fatigued.activity.get(i).copied())
-                    .unwrap_or(0.0);
-                (i, n.clone(), r.clone(), act)
-            })
-            .collect()
-    };
-    if wb.sort_by_activity {
-        rows.sort_by(|a, b| b.3.total_cmp(&a.3));
-    }
-    ui.weak("tick: plot · value: activity (fatigued run)");
-    egui::ScrollArea::vertical()
-        .id_salt("muscle_list")
-        .auto_shrink([false, false])
-        .show(ui, |ui| {
-            for (i, name, region, act) in rows {
-                ui.horizontal(|ui| {
-                    let mut plotted = wb.view.plotted_muscles.contains(&name);
-                    if ui
-                        .checkbox(&mut plotted, "")
-                        .on_hover_text("plot this muscle")
-                        .changed()
-                    {
-                        if plotted {
-                            wb.view.plotted_muscles.push(name.clone());
-                        } else {
-                            wb.view.plotted_muscles.retain(|m| *m != name);
-                        }
-                    }
-                    let selected = wb.selected == Some(i);
-                    let text = RichText::new(format!("{name}  ({region})"));
-                    let text = if act > 0.05 {
-                        text.color(Color32::from_rgb(20, 90, 160))
-                    } else {
-                        text
-                    };
-                    // The value first, from the right, so a long name is
-                    // cut short (full name on hover) instead of running into it.
-                    ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
-                        ui.monospace(format!("{act:.2}"));
-                        let r = ui
-                            .with_layout(egui::Layout::left_to_right(egui::Align::Center), |ui| {
-                                ui.add(egui::Button::selectable(selected, text).truncate())
-                            })
-                            .inner
-                            .on_hover_text(format!("{name}  ({region})"));
-                        if r.clicked() {
-                            wb.select_muscle(if selected { None } else { Some(i) });
-                        }
-                    });
-                });
-            }
+impl InspectPanel {
+    fn list_ui(&mut self, ctx: &FrameCtx<'_>, ui: &mut egui::Ui, actions: &mut Vec<Action>) {
+        ui.horizontal(|ui| {
+            ui.label("Find");
+            ui.add(
+                egui::TextEdit::singleline(&mut self.filter)
+                    .hint_text("name or region")
+                    .desired_width(f32::INFINITY),
+            );
         });
+        ui.checkbox(&mut self.sort_by_activity, "most active first");
+        let filter = self.filter.trim().to_lowercase();
+        let mut rows: Vec<(usize, String, String, f64)> = {
+            let h = ctx.history;
+            let last = ctx.shown;
+            h.muscle_names
+                .iter()
+                .zip(&h.muscle_regions)
+                .enumerate()
+                .filter(|(_, (n, r))| {
+                    filter.is_empty()
+                        || n.to_lowercase().contains(&filter)
+                        || r.to_lowercase().contains(&filter)
+                })
+                .map(|(i, (n, r))| {
+                    let act = last
+                        .and_then(|rec| rec.fatigued.activity.get(i).copied())
+                        .unwrap_or(0.0);
+                    (i, n.clone(), r.clone(), act)
+                })
+                .collect()
+        };
+        if self.sort_by_activity {
+            rows.sort_by(|a, b| b.3.total_cmp(&a.3));
+        }
+        ui.weak("tick: plot · value: activity (fatigued run)");
+        egui::ScrollArea::vertical()
+            .id_salt("muscle_list")
+            .auto_shrink([false, false])
+            .show(ui, |ui| {
+                for (i, name, region, act) in rows {
+                    ui.horizontal(|ui| {
+                        let mut plotted = ctx.view.plotted_muscles.contains(&name);
+                        if ui
+                            .checkbox(&mut plotted, "")
+                            .on_hover_text("plot this muscle")
+                            .changed()
+                        {
+                            actions.push(Action::SetPlotted {
+                                muscle: name.clone(),
+                                plotted,
+                            });
+                        }
+                        let selected = ctx.selected == Some(i);
+                        let text = RichText::new(format!("{name}  ({region})"));
+                        let text = if act > 0.05 {
+                            text.color(Color32::from_rgb(20, 90, 160))
+                        } else {
+                            text
+                        };
+                        // The value first, from the right, so a long name is
+                        // cut short (full name on hover) instead of running into it.
+                        ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
+                            ui.monospace(format!("{act:.2}"));
+                            let r = ui
+                                .with_layout(
+                                    egui::Layout::left_to_right(egui::Align::Center),
+                                    |ui| {
+                                        ui.add(egui::Button::selectable(selected, text).truncate())
+                                    },
+                                )
+                                .inner
+                                .on_hover_text(format!("{name}  ({region})"));
+                            if r.clicked() {
+                                actions.push(Action::Select(if selected { None } else { Some(i) }));
+                            }
+                        });
+                    });
+                }
+            });
+    }
 }
 
 /// The right-hand panel.
-pub fn inspect_ui(wb: &mut Workbench, ui: &mut egui::Ui) {
-    ui.heading("Inspect");
-    selected_ui(wb, ui);
-    ui.separator();
-    ui.strong("Muscles");
-    list_ui(wb, ui);
+impl Panel for InspectPanel {
+    fn ui(&mut self, ctx: &FrameCtx<'_>, ui: &mut egui::Ui) -> Vec<Action> {
+        let mut actions = Vec::new();
+        ui.heading("Inspect");
+        selected_ui(ctx, ui, &mut actions);
+        ui.separator();
+        ui.strong("Muscles");
+        self.list_ui(ctx, ui, &mut actions);
+        actions
+    }
 }

@@ -40,8 +40,6 @@ pub struct Playback {
     pub running: bool,
     /// Speed of a running simulation.
     pub speed: Speed,
-    /// N of the "Step x N" button.
-    pub step_n: usize,
     /// Steps asked for by Step / Step x N and not yet taken.
     pub pending_steps: usize,
     /// Wall-clock time a frame may spend stepping.
@@ -55,7 +53,6 @@ impl Default for Playback {
         Self {
             running: false,
             speed: Speed::default(),
-            step_n: 100,
             pending_steps: 0,
             frame_budget: Duration::from_millis(20),
             owed_s: 0.0,

@@ -7,11 +7,9 @@
 use egui::Color32;
 use egui_plot::{FilledArea, Legend, Line, LineStyle, Plot, PlotPoints, VLine};
 
-use super::workbench::Workbench;
+use super::frame::{Action, FrameCtx, Panel};
+use super::widgets::{key_item, series_color, thin, title, MAX_PLOT_POINTS};
 use crate::sim::{History, Quantity, RunKind, RunRecord};
-
-/// Most points per line handed to the plot; longer series are thinned.
-pub const MAX_PLOT_POINTS: usize = 1500;
 
 /// Regions whose peak control force is below this share of the largest
 /// region's are left out of the region plot.
@@ -22,43 +20,6 @@ pub const MIN_PLOT_HEIGHT: f32 = 110.0;
 
 /// Muscles plotted when the user picked none.
 pub const AUTO_PLOTTED: usize = 4;
-
-/// Every `k`-th point of `series` (and always the last), so that at most
-/// about `max_points` remain. The curves are smooth at the step size, so
-/// thinning does not hide detail a plot of this width could show.
-pub fn thin(series: &[(f64, f64)], max_points: usize) -> Vec<[f64; 2]> {
-    let max_points = max_points.max(2);
-    let stride = series.len().div_ceil(max_points).max(1);
-    let mut out: Vec<[f64; 2]> = series
-        .iter()
-        .step_by(stride)
-        .map(|&(t, v)| [t, v])
-        .collect();
-    if let Some(&(t, v)) = series.last() {
-        if out.last().is_some_and(|p| p[0] != t) {
-            out.push([t, v]);
-        }
-    }
-    out
-}
-
-/// A distinct colour per plotted muscle (Tableau 10).
-pub fn series_color(k: usize) -> Color32 {
-    const PALETTE: [(u8, u8, u8); 10] = [
-        (31, 119, 180),
-        (255, 127, 14),
-        (44, 160, 44),
-        (214, 39, 40),
-        (148, 103, 189),
-        (140, 86, 75),
-        (227, 119, 194),
-        (127, 127, 127),
-        (188, 189, 34),
-        (23, 190, 207),
-    ];
-    let (r, g, b) = PALETTE[k % PALETTE.len()];
-    Color32::from_rgb(r, g, b)
-}
 
 fn region_color(k: usize) -> Color32 {
     series_color(k + 4)
@@ -71,24 +32,11 @@ fn ratio_color(k: usize) -> Color32 {
     ][k % 2]
 }
 
-/// A coloured swatch and a name, for the keys above the plots.
-fn key_item(ui: &mut egui::Ui, color: Color32, name: &str, strong: bool) {
-    let (rect, _) = ui.allocate_exact_size(egui::vec2(16.0, 9.0), egui::Sense::hover());
-    ui.painter().rect_filled(rect, 2.0, color);
-    let text = egui::RichText::new(name);
-    ui.label(if strong { text.strong() } else { text });
-}
-
-/// One line of text that is cut, not wrapped, when the column is narrow.
-fn title(ui: &mut egui::Ui, text: &str) {
-    ui.add(egui::Label::new(egui::RichText::new(text).strong()).truncate());
-}
-
 /// Muscles the plots show: the user's choice, else the most active ones of
 /// the control run at the newest step (the selected muscle always).
-pub fn plotted_muscles(wb: &Workbench) -> Vec<usize> {
-    let h = wb.history();
-    let mut out: Vec<usize> = wb
+pub fn plotted_muscles(ctx: &FrameCtx<'_>) -> Vec<usize> {
+    let h = ctx.history;
+    let mut out: Vec<usize> = ctx
         .view
         .plotted_muscles
         .iter()
@@ -105,7 +53,7 @@ pub fn plotted_muscles(wb: &Workbench) -> Vec<usize> {
             out.extend(order.into_iter().take(AUTO_PLOTTED));
         }
     }
-    if let Some(s) = wb.selected {
+    if let Some(s) = ctx.selected {
         if !out.contains(&s) {
             out.push(s);
         }
@@ -154,7 +102,7 @@ fn cursor(t: Option<f64>) -> Option<VLine> {
 
 /// One plot of a per-muscle quantity for the plotted muscles.
 fn muscle_plot(
-    wb: &Workbench,
+    ctx: &FrameCtx<'_>,
     ui: &mut egui::Ui,
     id: &str,
     y_label: &str,
@@ -162,10 +110,10 @@ fn muscle_plot(
     with_control: bool,
     height: f32,
 ) {
-    let h = wb.history();
-    let muscles = plotted_muscles(wb);
-    let t = wb.shown_time_s();
-    let selected = wb.selected;
+    let h = ctx.history;
+    let muscles = plotted_muscles(ctx);
+    let t = ctx.shown_time_s();
+    let selected = ctx.selected;
     let mut plot = base_plot(id, y_label, height);
     if q == Quantity::StrengthFraction {
         plot = plot.include_y(1.0).include_y(0.9);
@@ -239,9 +187,9 @@ fn shown_ratios(h: &History) -> Vec<(&'static str, &'static str, &'static str)> 
 }
 
 /// Region forces normalised to the control run.
-fn region_plot(wb: &Workbench, ui: &mut egui::Ui, height: f32) {
-    let h = wb.history();
-    let t = wb.shown_time_s();
+fn region_plot(ctx: &FrameCtx<'_>, ui: &mut egui::Ui, height: f32) {
+    let h = ctx.history;
+    let t = ctx.shown_time_s();
     let active = shown_regions(h);
     let ratios = shown_ratios(h);
     base_plot("region_plot", "ratio", height)
@@ -289,8 +237,8 @@ fn thinned_indices(n: usize, max_points: usize) -> Vec<usize> {
 /// Who holds the joint: the moment each region's muscles supply about the
 /// history's moment coordinate (r_ij f_i summed by region), stacked, one
 /// run; positive parts above zero, negative (antagonist) parts below.
-fn moment_plot(wb: &Workbench, ui: &mut egui::Ui, id: &str, run: RunKind, height: f32) {
-    let h = wb.history();
+fn moment_plot(ctx: &FrameCtx<'_>, ui: &mut egui::Ui, id: &str, run: RunKind, height: f32) {
+    let h = ctx.history;
     let idx = thinned_indices(h.records.len(), MAX_PLOT_POINTS / 2);
     let record = |i: usize| -> &RunRecord {
         match run {
@@ -299,7 +247,7 @@ fn moment_plot(wb: &Workbench, ui: &mut egui::Ui, id: &str, run: RunKind, height
         }
     };
     let xs: Vec<f64> = idx.iter().map(|&i| h.records[i].t_s).collect();
-    let t = wb.shown_time_s();
+    let t = ctx.shown_time_s();
     base_plot(id, "moment [N m]", height)
         .legend(Legend::default().background_alpha(0.35))
         .show(ui, |p| {
@@ -333,13 +281,13 @@ fn moment_plot(wb: &Workbench, ui: &mut egui::Ui, id: &str, run: RunKind, height
 }
 
 /// The colour keys of the plotted muscles and of the regions.
-fn keys_ui(wb: &Workbench, ui: &mut egui::Ui) {
-    let h = wb.history();
+fn keys_ui(ctx: &FrameCtx<'_>, ui: &mut egui::Ui) {
+    let h = ctx.history;
     ui.horizontal_wrapped(|ui| {
         ui.label("Muscles:");
-        for (k, &m) in plotted_muscles(wb).iter().enumerate() {
+        for (k, &m) in plotted_muscles(ctx).iter().enumerate() {
             if let Some(name) = h.muscle_names.get(m) {
-                key_item(ui, series_color(k), name, wb.selected == Some(m));
+                key_item(ui, series_color(k), name, ctx.selected == Some(m));
             }
         }
         ui.weak("(solid: fatigued, dashed: control)");
@@ -354,20 +302,32 @@ fn keys_ui(wb: &Workbench, ui: &mut egui::Ui) {
     });
 }
 
+/// The plots tab; it keeps no state of its own (what is plotted is part
+/// of the view settings a session keeps).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct PlotsPanel;
+
+impl Panel for PlotsPanel {
+    fn ui(&mut self, ctx: &FrameCtx<'_>, ui: &mut egui::Ui) -> Vec<Action> {
+        plots_ui(ctx, ui);
+        Vec::new()
+    }
+}
+
 /// The plots of the simulation, two by two, and below them the moments
 /// about the history's moment coordinate by region, fatigued beside control.
-pub fn plots_ui(wb: &Workbench, ui: &mut egui::Ui) {
-    if wb.history().is_empty() {
+fn plots_ui(ctx: &FrameCtx<'_>, ui: &mut egui::Ui) {
+    if ctx.history.is_empty() {
         ui.label("Nothing recorded yet.");
         return;
     }
-    keys_ui(wb, ui);
+    keys_ui(ctx, ui);
     // Heights from what is left after the keys, so the panel never grows;
     // in a short panel the plots keep a readable height and scroll.
     let spacing = ui.spacing().item_spacing.y;
     let title_h = ui.text_style_height(&egui::TextStyle::Body);
     // Two rows of plots, three with the moment plots (who holds the joint).
-    let rows = if wb.history().moment_coordinate.is_some() {
+    let rows = if ctx.history.moment_coordinate.is_some() {
         3.0
     } else {
         2.0
@@ -380,7 +340,7 @@ pub fn plots_ui(wb: &Workbench, ui: &mut egui::Ui) {
             ui.columns(2, |cols| {
                 title(&mut cols[0], "Strength F_cem / F_max");
                 muscle_plot(
-                    wb,
+                    ctx,
                     &mut cols[0],
                     "strength_plot",
                     "F_cem/F_max",
@@ -389,10 +349,10 @@ pub fn plots_ui(wb: &Workbench, ui: &mut egui::Ui) {
                     height,
                 );
                 title(&mut cols[0], "Region force, normalised to the control run");
-                region_plot(wb, &mut cols[0], height);
+                region_plot(ctx, &mut cols[0], height);
                 title(&mut cols[1], "Activity f / N");
                 muscle_plot(
-                    wb,
+                    ctx,
                     &mut cols[1],
                     "activity_plot",
                     "f/N",
@@ -402,7 +362,7 @@ pub fn plots_ui(wb: &Workbench, ui: &mut egui::Ui) {
                 );
                 title(&mut cols[1], "State of fatigue");
                 muscle_plot(
-                    wb,
+                    ctx,
                     &mut cols[1],
                     "sof_plot",
                     "SoF [%]",
@@ -410,7 +370,7 @@ pub fn plots_ui(wb: &Workbench, ui: &mut egui::Ui) {
                     false,
                     height,
                 );
-                if let Some(coord) = wb.history().moment_coordinate.as_deref() {
+                if let Some(coord) = ctx.history.moment_coordinate.as_deref() {
                     for (col, run, label) in [
                         (0, RunKind::Fatigued, "fatigued"),
                         (1, RunKind::Control, "control"),
@@ -420,7 +380,7 @@ pub fn plots_ui(wb: &Workbench, ui: &mut egui::Ui) {
                             &format!("Who holds {coord}: moment by region, {label} run"),
                         );
                         moment_plot(
-                            wb,
+                            ctx,
                             &mut cols[col],
                             &format!("moment_plot_{label}"),
                             run,
@@ -430,22 +390,4 @@ pub fn plots_ui(wb: &Workbench, ui: &mut egui::Ui) {
                 }
             });
         });
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// Thinning keeps the first and last point, at most about the asked
-    /// number of points, and leaves short series alone.
-    #[test]
-    fn thinning_keeps_the_ends_and_bounds_the_count() {
-        let series: Vec<(f64, f64)> = (0..10_001).map(|k| (k as f64 * 0.01, k as f64)).collect();
-        let out = thin(&series, 1000);
-        assert!(out.len() <= 1002, "{}", out.len());
-        assert_eq!(out[0], [0.0, 0.0]);
-        assert_eq!(*out.last().expect("points"), [100.0, 10_000.0]);
-        let short = thin(&series[..10], 1000);
-        assert_eq!(short.len(), 10);
-    }
 }

@@ -123,6 +123,17 @@ pub struct ViewSettings {
     pub show_inspect: Option<bool>,
 }
 
+/// Window width [points] from which the inspection panel shows by default.
+pub const INSPECT_AUTO_WIDTH: f32 = 1200.0;
+
+impl ViewSettings {
+    /// Whether the inspection panel shows in a window `width` points wide:
+    /// as the user chose, else when the window is wide enough.
+    pub fn inspect_shown(&self, width: f32) -> bool {
+        self.show_inspect.unwrap_or(width >= INSPECT_AUTO_WIDTH)
+    }
+}
+
 impl Default for ViewSettings {
     fn default() -> Self {
         Self {

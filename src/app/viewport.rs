@@ -4,13 +4,14 @@
 //! right or middle drag (or shift + left) pans, the wheel zooms; hovering a
 //! muscle shows its values, clicking selects it.
 
-use egui::{Color32, Pos2, Rect, Sense, Stroke, Vec2};
+use egui::{Color32, Pos2, Rect, Sense, Vec2};
 use glam::Vec2 as GVec2;
 
+use super::frame::{Action, FrameCtx, Panel};
 use super::picking::{pick_muscle, PICK_RADIUS_PX};
 use super::view::{ColorChoice, RunsShown};
-use super::workbench::Workbench;
-use crate::render::{legend, CameraPreset, OrbitCamera};
+use super::widgets::{colour_legend, LEGEND_STRIP_W};
+use crate::render::{CameraPreset, OrbitCamera};
 use crate::scene::{build_from_record, BuildOptions, Legend, Scene};
 use crate::sim::RunKind;
 
@@ -18,7 +19,7 @@ use crate::sim::RunKind;
 /// `camera` into the pane texture `slot`, `size_px` pixels.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PaneRequest {
-    /// Index into [`ViewportState::textures`].
+    /// Index into [`ViewportPanel::textures`].
     pub slot: usize,
     /// Texture size [px].
     pub size_px: [u32; 2],
@@ -47,8 +48,8 @@ struct SceneKey {
     show_load: bool,
 }
 
-/// Camera, textures and caches of the viewport.
-pub struct ViewportState {
+/// The 3D viewport: camera, textures and caches.
+pub struct ViewportPanel {
     /// The camera shared by the panes.
     pub camera: OrbitCamera,
     /// Fit the camera to the model on the next frame.
@@ -66,7 +67,7 @@ pub struct ViewportState {
     cache: Option<(SceneKey, Vec<(RunKind, Scene)>)>,
 }
 
-impl ViewportState {
+impl ViewportPanel {
     /// A viewport with a saved camera, or one fitted to the model.
     pub fn new(camera: Option<OrbitCamera>) -> Self {
         Self {
@@ -87,6 +88,17 @@ impl ViewportState {
         self.model_name = model_name.to_string();
         self.needs_fit = true;
         self.cache = None;
+    }
+
+    /// Turns the camera to a preset and fits the model on the next frame.
+    pub fn set_preset(&mut self, preset: CameraPreset) {
+        self.preset = preset;
+        self.needs_fit = true;
+    }
+
+    /// The model the camera was last fitted to.
+    pub(crate) fn fitted_model(&self) -> &str {
+        &self.model_name
     }
 
     /// The frames the host must render for this UI frame.
@@ -131,9 +143,6 @@ fn runs_of(runs: RunsShown) -> Vec<RunKind> {
     }
 }
 
-/// Width of the legend strip at the right of the viewport [points].
-pub const LEGEND_STRIP_W: f32 = 112.0;
-
 /// Share of a force arrow the camera fit keeps in view: the body fills the
 /// view and the arrow's tail end may leave it.
 const ARROW_FIT_SHARE: f32 = 0.4;
@@ -151,225 +160,244 @@ fn fit_bounds(scene: &Scene) -> crate::scene::Bounds {
     b
 }
 
-/// Rebuilds the cached scenes if what they show changed.
-fn update_scenes(wb: &mut Workbench) {
-    let highlighted = wb.selected.or(wb.viewport.hovered);
-    let key = SceneKey {
-        generation: wb.generation,
-        history_len: wb.history().len(),
-        time_s: wb.shown_time_s().unwrap_or(-1.0),
-        color: wb.view.color,
-        runs: wb.view.runs,
-        highlighted,
-        show_load: wb.view.show_load,
-    };
-    if wb.viewport.cache.as_ref().is_some_and(|(k, _)| *k == key) {
-        return;
-    }
-    let Some(record) = wb.shown_record() else {
-        wb.viewport.cache = None;
-        return;
-    };
-    let options = BuildOptions {
-        highlighted_muscle: highlighted,
-        legend: false,
-        ..BuildOptions::default()
-    };
-    let load_nodes: &[usize] = if wb.view.show_load {
-        wb.sim.load_nodes()
-    } else {
-        &[]
-    };
-    let mut scenes = Vec::new();
-    let mut errors = Vec::new();
-    for run in runs_of(wb.view.runs) {
-        match build_from_record(
-            wb.sim.model(),
-            wb.history(),
-            record,
-            load_nodes,
-            run,
-            wb.view.color.mode(),
-            &options,
-        ) {
-            Ok(scene) => scenes.push((run, scene)),
-            Err(e) => errors.push(format!("cannot draw the model: {}", crate::error_chain(&e))),
+impl ViewportPanel {
+    /// Rebuilds the cached scenes if what they show changed.
+    fn update_scenes(&mut self, ctx: &FrameCtx<'_>, actions: &mut Vec<Action>) {
+        let highlighted = ctx.selected.or(self.hovered);
+        let key = SceneKey {
+            generation: ctx.generation,
+            history_len: ctx.history.len(),
+            time_s: ctx.shown_time_s().unwrap_or(-1.0),
+            color: ctx.view.color,
+            runs: ctx.view.runs,
+            highlighted,
+            show_load: ctx.view.show_load,
+        };
+        if self.cache.as_ref().is_some_and(|(k, _)| *k == key) {
+            return;
         }
-    }
-    for e in errors {
-        wb.error(e);
-    }
-    wb.viewport.cache = Some((key, scenes));
-}
-
-/// The viewport's toolbar: camera presets, colours and runs.
-fn toolbar_ui(wb: &mut Workbench, ui: &mut egui::Ui) {
-    ui.horizontal_wrapped(|ui| {
-        ui.label("View:");
-        for preset in CameraPreset::ALL {
-            let name = match preset {
-                CameraPreset::Front => "Front",
-                CameraPreset::Side => "Side",
-                CameraPreset::Back => "Back",
-                CameraPreset::Top => "Top",
-            };
-            if ui
-                .selectable_label(wb.viewport.preset == preset, name)
-                .on_hover_text("camera preset; the wheel zooms, drag to orbit, right-drag to pan")
-                .clicked()
-            {
-                wb.viewport.preset = preset;
-                wb.viewport.needs_fit = true;
+        let Some(record) = ctx.shown else {
+            self.cache = None;
+            return;
+        };
+        let options = BuildOptions {
+            highlighted_muscle: highlighted,
+            legend: false,
+            ..BuildOptions::default()
+        };
+        let load_nodes: &[usize] = if ctx.view.show_load {
+            ctx.load_nodes
+        } else {
+            &[]
+        };
+        let mut scenes = Vec::new();
+        for run in runs_of(ctx.view.runs) {
+            match build_from_record(
+                ctx.model,
+                ctx.history,
+                record,
+                load_nodes,
+                run,
+                ctx.view.color.mode(),
+                &options,
+            ) {
+                Ok(scene) => scenes.push((run, scene)),
+                Err(e) => actions.push(Action::Error(format!(
+                    "cannot draw the model: {}",
+                    crate::error_chain(&e)
+                ))),
             }
         }
-        ui.separator();
-        ui.label("Colour:");
-        ui.selectable_value(&mut wb.view.color, ColorChoice::Activity, "Activity");
-        ui.selectable_value(&mut wb.view.color, ColorChoice::Strength, "F_cem/F_max");
-        ui.separator();
-        ui.selectable_value(&mut wb.view.runs, RunsShown::Fatigued, "Fatigued");
-        ui.selectable_value(&mut wb.view.runs, RunsShown::Control, "Control");
-        ui.selectable_value(&mut wb.view.runs, RunsShown::SideBySide, "Side by side");
-        ui.separator();
-        ui.checkbox(&mut wb.view.show_load, "Load");
-    });
+        self.cache = Some((key, scenes));
+    }
+
+    /// The viewport's toolbar: camera presets, colours and runs.
+    fn toolbar_ui(&mut self, ctx: &FrameCtx<'_>, ui: &mut egui::Ui, actions: &mut Vec<Action>) {
+        ui.horizontal_wrapped(|ui| {
+            ui.label("View:");
+            for preset in CameraPreset::ALL {
+                let name = match preset {
+                    CameraPreset::Front => "Front",
+                    CameraPreset::Side => "Side",
+                    CameraPreset::Back => "Back",
+                    CameraPreset::Top => "Top",
+                };
+                if ui
+                    .selectable_label(self.preset == preset, name)
+                    .on_hover_text(
+                        "camera preset; the wheel zooms, drag to orbit, right-drag to pan",
+                    )
+                    .clicked()
+                {
+                    self.set_preset(preset);
+                }
+            }
+            ui.separator();
+            ui.label("Colour:");
+            let mut color = ctx.view.color;
+            ui.selectable_value(&mut color, ColorChoice::Activity, "Activity");
+            ui.selectable_value(&mut color, ColorChoice::Strength, "F_cem/F_max");
+            if color != ctx.view.color {
+                actions.push(Action::SetColor(color));
+            }
+            ui.separator();
+            let mut runs = ctx.view.runs;
+            ui.selectable_value(&mut runs, RunsShown::Fatigued, "Fatigued");
+            ui.selectable_value(&mut runs, RunsShown::Control, "Control");
+            ui.selectable_value(&mut runs, RunsShown::SideBySide, "Side by side");
+            if runs != ctx.view.runs {
+                actions.push(Action::SetRuns(runs));
+            }
+            ui.separator();
+            let mut show_load = ctx.view.show_load;
+            if ui.checkbox(&mut show_load, "Load").changed() {
+                actions.push(Action::SetShowLoad(show_load));
+            }
+        });
+    }
 }
 
-/// Draws the viewport into the rest of `ui`.
-pub fn viewport_ui(wb: &mut Workbench, ui: &mut egui::Ui) {
-    toolbar_ui(wb, ui);
-    update_scenes(wb);
-    let rect = ui.available_rect_before_wrap();
-    let response = ui.allocate_rect(rect, Sense::click_and_drag());
-    let ppp = ui.ctx().pixels_per_point();
-    let scenes: Vec<(RunKind, Scene)> = wb
-        .viewport
-        .cache
-        .as_ref()
-        .map(|(_, s)| s.clone())
-        .unwrap_or_default();
-    ui.painter()
-        .rect_filled(rect, 0.0, Color32::from_rgb(226, 230, 236));
-    if scenes.is_empty() || rect.width() < 8.0 || rect.height() < 8.0 {
-        ui.painter().text(
-            rect.center(),
-            egui::Align2::CENTER_CENTER,
-            "nothing recorded yet: press Step or Run",
-            egui::FontId::proportional(16.0),
-            Color32::DARK_GRAY,
-        );
-        return;
-    }
-    let n = scenes.len();
-    let gap = if n > 1 { 4.0 } else { 0.0 };
-    // The legend gets a strip of its own where there is room, so it never
-    // hides the model.
-    let strip = if rect.width() > 2.5 * LEGEND_STRIP_W {
-        LEGEND_STRIP_W
-    } else {
-        0.0
-    };
-    let pane_w = (rect.width() - strip - gap * (n as f32 - 1.0)) / n as f32;
-    let pane_rects: Vec<Rect> = (0..n)
-        .map(|k| {
-            Rect::from_min_size(
-                rect.min + Vec2::new(k as f32 * (pane_w + gap), 0.0),
-                Vec2::new(pane_w, rect.height()),
-            )
-        })
-        .collect();
-    let aspect = pane_w / rect.height();
-    if wb.viewport.needs_fit {
-        let mut bounds = crate::scene::Bounds::EMPTY;
-        for (_, s) in &scenes {
-            let b = fit_bounds(s);
-            bounds.include(b.min);
-            bounds.include(b.max);
-        }
-        wb.viewport.camera = OrbitCamera::from_preset(wb.viewport.preset, &bounds, aspect);
-        wb.viewport.needs_fit = false;
-        wb.viewport.model_name = wb.config.model.clone();
-    }
-    handle_camera_input(wb, ui, &response, rect);
-
-    // Picking against the pane under the cursor.
-    let mut hovered = None;
-    if let Some(pos) = response.hover_pos() {
-        for (k, pr) in pane_rects.iter().enumerate() {
-            if pr.contains(pos) {
-                let size = GVec2::new(pr.width(), pr.height());
-                let vp = wb.viewport.camera.view_proj(aspect);
-                let local = GVec2::new(pos.x - pr.min.x, pos.y - pr.min.y);
-                hovered = pick_muscle(&scenes[k].1, &vp, size, local, PICK_RADIUS_PX)
-                    .map(|p| (p.muscle, scenes[k].0));
-            }
-        }
-    }
-    wb.viewport.hovered = hovered.map(|(m, _)| m);
-    if response.clicked() {
-        wb.select_muscle(hovered.map(|(m, _)| m));
-    }
-
-    wb.viewport.panes.clear();
-    wb.viewport.requests.clear();
-    for (k, pr) in pane_rects.iter().enumerate() {
-        let size_px = [
-            (pr.width() * ppp).round().max(1.0) as u32,
-            (pr.height() * ppp).round().max(1.0) as u32,
-        ];
-        wb.viewport.requests.push(PaneRequest {
-            slot: k,
-            size_px,
-            scene: scenes[k].1.clone(),
-            camera: wb.viewport.camera,
-        });
-        wb.viewport.panes.push(PaneView {
-            rect: *pr,
-            scene_index: k,
-        });
-        let texture = wb
-            .viewport
-            .textures
-            .get(k)
-            .copied()
-            .unwrap_or(egui::TextureId::Managed(0));
-        ui.painter().image(
-            texture,
-            *pr,
-            Rect::from_min_max(Pos2::ZERO, Pos2::new(1.0, 1.0)),
-            Color32::WHITE,
-        );
-        if n > 1 {
-            let title = match scenes[k].0 {
-                RunKind::Fatigued => "Fatigued run",
-                RunKind::Control => "Control run (no fatigue)",
-            };
+impl Panel for ViewportPanel {
+    /// Draws the viewport into the rest of `ui`.
+    fn ui(&mut self, ctx: &FrameCtx<'_>, ui: &mut egui::Ui) -> Vec<Action> {
+        let mut actions = Vec::new();
+        self.toolbar_ui(ctx, ui, &mut actions);
+        self.update_scenes(ctx, &mut actions);
+        let rect = ui.available_rect_before_wrap();
+        let response = ui.allocate_rect(rect, Sense::click_and_drag());
+        let ppp = ui.ctx().pixels_per_point();
+        let scenes: Vec<(RunKind, Scene)> = self
+            .cache
+            .as_ref()
+            .map(|(_, s)| s.clone())
+            .unwrap_or_default();
+        ui.painter()
+            .rect_filled(rect, 0.0, Color32::from_rgb(226, 230, 236));
+        if scenes.is_empty() || rect.width() < 8.0 || rect.height() < 8.0 {
             ui.painter().text(
-                pr.left_top() + Vec2::new(8.0, 6.0),
-                egui::Align2::LEFT_TOP,
-                title,
-                egui::FontId::proportional(14.0),
+                rect.center(),
+                egui::Align2::CENTER_CENTER,
+                "nothing recorded yet: press Step or Run",
+                egui::FontId::proportional(16.0),
+                Color32::DARK_GRAY,
+            );
+            return actions;
+        }
+        let n = scenes.len();
+        let gap = if n > 1 { 4.0 } else { 0.0 };
+        // The legend gets a strip of its own where there is room, so it never
+        // hides the model.
+        let strip = if rect.width() > 2.5 * LEGEND_STRIP_W {
+            LEGEND_STRIP_W
+        } else {
+            0.0
+        };
+        let pane_w = (rect.width() - strip - gap * (n as f32 - 1.0)) / n as f32;
+        let pane_rects: Vec<Rect> = (0..n)
+            .map(|k| {
+                Rect::from_min_size(
+                    rect.min + Vec2::new(k as f32 * (pane_w + gap), 0.0),
+                    Vec2::new(pane_w, rect.height()),
+                )
+            })
+            .collect();
+        let aspect = pane_w / rect.height();
+        if self.needs_fit {
+            let mut bounds = crate::scene::Bounds::EMPTY;
+            for (_, s) in &scenes {
+                let b = fit_bounds(s);
+                bounds.include(b.min);
+                bounds.include(b.max);
+            }
+            self.camera = OrbitCamera::from_preset(self.preset, &bounds, aspect);
+            self.needs_fit = false;
+            self.model_name = ctx.config.model.clone();
+        }
+        handle_camera_input(&mut self.camera, ui, &response, rect);
+
+        // Picking against the pane under the cursor.
+        let mut hovered = None;
+        if let Some(pos) = response.hover_pos() {
+            for (k, pr) in pane_rects.iter().enumerate() {
+                if pr.contains(pos) {
+                    let size = GVec2::new(pr.width(), pr.height());
+                    let vp = self.camera.view_proj(aspect);
+                    let local = GVec2::new(pos.x - pr.min.x, pos.y - pr.min.y);
+                    hovered = pick_muscle(&scenes[k].1, &vp, size, local, PICK_RADIUS_PX)
+                        .map(|p| (p.muscle, scenes[k].0));
+                }
+            }
+        }
+        self.hovered = hovered.map(|(m, _)| m);
+        if response.clicked() {
+            actions.push(Action::Select(hovered.map(|(m, _)| m)));
+        }
+
+        self.panes.clear();
+        self.requests.clear();
+        for (k, pr) in pane_rects.iter().enumerate() {
+            let size_px = [
+                (pr.width() * ppp).round().max(1.0) as u32,
+                (pr.height() * ppp).round().max(1.0) as u32,
+            ];
+            self.requests.push(PaneRequest {
+                slot: k,
+                size_px,
+                scene: scenes[k].1.clone(),
+                camera: self.camera,
+            });
+            self.panes.push(PaneView {
+                rect: *pr,
+                scene_index: k,
+            });
+            let texture = self
+                .textures
+                .get(k)
+                .copied()
+                .unwrap_or(egui::TextureId::Managed(0));
+            ui.painter().image(
+                texture,
+                *pr,
+                Rect::from_min_max(Pos2::ZERO, Pos2::new(1.0, 1.0)),
+                Color32::WHITE,
+            );
+            if n > 1 {
+                let title = match scenes[k].0 {
+                    RunKind::Fatigued => "Fatigued run",
+                    RunKind::Control => "Control run (no fatigue)",
+                };
+                ui.painter().text(
+                    pr.left_top() + Vec2::new(8.0, 6.0),
+                    egui::Align2::LEFT_TOP,
+                    title,
+                    egui::FontId::proportional(14.0),
+                    Color32::from_rgb(40, 46, 56),
+                );
+            }
+        }
+        if let Some(t) = ctx.shown_time_s() {
+            ui.painter().text(
+                rect.left_bottom() + Vec2::new(8.0, -6.0),
+                egui::Align2::LEFT_BOTTOM,
+                format!("t = {t:.2} s"),
+                egui::FontId::monospace(13.0),
                 Color32::from_rgb(40, 46, 56),
             );
         }
-    }
-    if let Some(t) = wb.shown_time_s() {
-        ui.painter().text(
-            rect.left_bottom() + Vec2::new(8.0, -6.0),
-            egui::Align2::LEFT_BOTTOM,
-            format!("t = {t:.2} s"),
-            egui::FontId::monospace(13.0),
-            Color32::from_rgb(40, 46, 56),
-        );
-    }
-    legend_ui(ui, rect, &Legend::for_mode(wb.view.color.mode()));
-    if let (Some((muscle, run)), Some(pos)) = (hovered, response.hover_pos()) {
-        tooltip_ui(wb, ui, pos, muscle, run);
+        colour_legend(ui, rect, &Legend::for_mode(ctx.view.color.mode()));
+        if let (Some((muscle, run)), Some(pos)) = (hovered, response.hover_pos()) {
+            tooltip_ui(ctx, ui, pos, muscle, run);
+        }
+        actions
     }
 }
 
-fn handle_camera_input(wb: &mut Workbench, ui: &egui::Ui, response: &egui::Response, rect: Rect) {
-    let cam = &mut wb.viewport.camera;
+fn handle_camera_input(
+    cam: &mut OrbitCamera,
+    ui: &egui::Ui,
+    response: &egui::Response,
+    rect: Rect,
+) {
     let delta = response.drag_delta();
     let shift = ui.input(|i| i.modifiers.shift);
     let pan = response.dragged_by(egui::PointerButton::Secondary)
@@ -393,106 +421,10 @@ fn handle_camera_input(wb: &mut Workbench, ui: &egui::Ui, response: &egui::Respo
     }
 }
 
-/// The colour bar of the current mode, top right of the viewport.
-fn legend_ui(ui: &egui::Ui, viewport: Rect, legend: &Legend) {
-    let bar = Vec2::new(16.0, (viewport.height() - 90.0).clamp(40.0, 150.0));
-    let panel = Rect::from_min_size(
-        Pos2::new(
-            viewport.right() - LEGEND_STRIP_W + 8.0,
-            viewport.top() + 10.0,
-        ),
-        Vec2::new(LEGEND_STRIP_W - 14.0, bar.y + 58.0),
-    );
-    if panel.left() < viewport.left() + 10.0 {
-        return;
-    }
-    let painter = ui.painter();
-    painter.rect(
-        panel,
-        4.0,
-        Color32::from_white_alpha(215),
-        Stroke::new(1.0, Color32::from_gray(150)),
-        egui::StrokeKind::Inside,
-    );
-    let text = Color32::from_rgb(34, 40, 49);
-    painter.text(
-        panel.left_top() + Vec2::new(8.0, 6.0),
-        egui::Align2::LEFT_TOP,
-        &legend.title,
-        egui::FontId::proportional(12.0),
-        text,
-    );
-    let mut bar_top = panel.top() + 26.0;
-    if let Some(c) = legend.overload_color {
-        let sw = Rect::from_min_size(
-            Pos2::new(panel.left() + 10.0, bar_top),
-            Vec2::new(bar.x, 10.0),
-        );
-        painter.rect_filled(sw, 0.0, to_color32(c));
-        painter.text(
-            sw.right_center() + Vec2::new(6.0, 0.0),
-            egui::Align2::LEFT_CENTER,
-            format!("> {:.2}", legend.max),
-            egui::FontId::proportional(11.0),
-            text,
-        );
-        bar_top += 16.0;
-    }
-    let bar_rect = Rect::from_min_size(
-        Pos2::new(panel.left() + 10.0, bar_top),
-        Vec2::new(bar.x, panel.bottom() - 10.0 - bar_top),
-    );
-    let mut mesh = egui::Mesh::default();
-    let steps = 32;
-    for k in 0..=steps {
-        let t = k as f32 / steps as f32;
-        let y = bar_rect.bottom() - t * bar_rect.height();
-        let c = to_color32(legend.colormap.sample(t));
-        mesh.colored_vertex(Pos2::new(bar_rect.left(), y), c);
-        mesh.colored_vertex(Pos2::new(bar_rect.right(), y), c);
-        if k > 0 {
-            let i = 2 * k as u32;
-            mesh.add_triangle(i - 2, i - 1, i);
-            mesh.add_triangle(i - 1, i + 1, i);
-        }
-    }
-    painter.add(egui::Shape::mesh(mesh));
-    painter.rect_stroke(
-        bar_rect,
-        0.0,
-        Stroke::new(1.0, Color32::from_gray(120)),
-        egui::StrokeKind::Outside,
-    );
-    let (ticks, decimals) = legend::ticks(legend.min, legend.max);
-    for v in ticks {
-        let t = (v - legend.min) / (legend.max - legend.min);
-        let y = bar_rect.bottom() - t * bar_rect.height();
-        painter.line_segment(
-            [
-                Pos2::new(bar_rect.right(), y),
-                Pos2::new(bar_rect.right() + 4.0, y),
-            ],
-            Stroke::new(1.0, text),
-        );
-        painter.text(
-            Pos2::new(bar_rect.right() + 7.0, y),
-            egui::Align2::LEFT_CENTER,
-            format!("{v:.decimals$}"),
-            egui::FontId::proportional(11.0),
-            text,
-        );
-    }
-}
-
-pub(crate) fn to_color32(c: [f32; 4]) -> Color32 {
-    let b = |x: f32| (x.clamp(0.0, 1.0) * 255.0).round() as u8;
-    Color32::from_rgba_unmultiplied(b(c[0]), b(c[1]), b(c[2]), b(c[3]))
-}
-
 /// Name, region and values of the muscle under the cursor.
-fn tooltip_ui(wb: &Workbench, ui: &egui::Ui, pos: Pos2, muscle: usize, run: RunKind) {
-    let h = wb.history();
-    let Some(rec) = wb.shown_record() else {
+fn tooltip_ui(ctx: &FrameCtx<'_>, ui: &egui::Ui, pos: Pos2, muscle: usize, run: RunKind) {
+    let h = ctx.history;
+    let Some(rec) = ctx.shown else {
         return;
     };
     let r = match run {

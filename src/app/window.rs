@@ -15,9 +15,10 @@ use winit::event::WindowEvent;
 use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
 use winit::window::{Window, WindowId};
 
+use super::frame::{Action, ScreenshotKind, ScreenshotRequest};
 use super::gpu::FramePainter;
 use super::style::apply_style;
-use super::workbench::{ScreenshotKind, ScreenshotRequest, Workbench};
+use super::workbench::Workbench;
 use crate::render::{read_texture, write_png_atomic, GpuContext, RenderError};
 use crate::sim::{SimConfig, SimError};
 
@@ -175,7 +176,7 @@ impl App {
         surface.configure(&gpu.device, &surface_config);
         let samples = gpu.sample_count(super::gpu::PANE_FORMAT, 4);
         let painter = FramePainter::new(&gpu.device, format, samples);
-        self.wb.viewport.textures = painter.pane_texture_ids();
+        self.wb.viewport_mut().textures = painter.pane_texture_ids();
         self.wb.set_adapter_name(gpu.summary.name.clone());
         eprintln!("myofatigue: graphics adapter {}", gpu.summary);
         let ctx = egui::Context::default();
@@ -190,7 +191,7 @@ impl App {
             Some(max_side),
         );
         if let Some(smoke) = &self.options.smoke_test {
-            self.wb.playback.pending_steps = smoke.steps;
+            self.wb.apply(Action::Step(smoke.steps));
         }
         window.request_redraw();
         Ok(Running {
@@ -213,7 +214,7 @@ impl App {
         let output = ctx.run_ui(input, |ui| wb.ui(ui));
         r.egui
             .handle_platform_output(&r.window, output.platform_output.clone());
-        let requests = self.wb.viewport.take_requests();
+        let requests = self.wb.viewport_mut().take_requests();
         // A failed 3D view is reported and the rest of the window goes on,
         // so the session can still be saved.
         if let Err(e) = r
@@ -227,9 +228,7 @@ impl App {
         // The smoke test's screenshot: once the steps are done and the
         // layout has settled for a few frames.
         let smoke_shot = match &self.options.smoke_test {
-            Some(s)
-                if !self.smoke_done && self.wb.playback.pending_steps == 0 && self.frames > 4 =>
-            {
+            Some(s) if !self.smoke_done && self.wb.pending_steps() == 0 && self.frames > 4 => {
                 Some(ScreenshotRequest {
                     kind: ScreenshotKind::WholeUi,
                     path: s.out.clone(),

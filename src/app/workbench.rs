@@ -1,93 +1,34 @@
 //! The workbench's state and the actions the UI (and tests) perform on it.
 //! The numerics are the `sim` layer's; this file only decides when to call
-//! it and what to keep.
+//! it and what to keep. Panels ask for changes with [`Action`]s;
+//! [`Workbench::apply`] is the one place they are carried out.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use super::compare::CompareState;
-use super::emg_view::EmgState;
+use super::compare::ComparePanel;
+use super::emg_view::EmgPanel;
+use super::frame::{
+    Action, CloseRequest, FrameCtx, Notice, NoticeKind, ScreenshotKind, ScreenshotRequest,
+};
+use super::inspect_panel::InspectPanel;
 use super::playback::Playback;
+use super::plots::PlotsPanel;
 use super::session::{Session, SessionError};
-use super::setup_panel::SetupFields;
+use super::setup::SetupPanel;
+use super::toolbar::ToolbarPanel;
 use super::view::ViewSettings;
-use super::viewport::ViewportState;
+use super::viewport::ViewportPanel;
+use crate::fatigue::{FatigueModelKind, StudyParams};
 use crate::sim::{write_csv, write_json, History, SimConfig, SimError, Simulation, StepRecord};
 
-/// How a message in the status line looks.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum NoticeKind {
-    /// Something done.
-    Info,
-    /// Something refused or failed; the current session is unchanged.
-    Error,
-}
-
-/// A message for the user.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Notice {
-    /// Info or error.
-    pub kind: NoticeKind,
-    /// One line of text.
-    pub text: String,
-}
-
-/// What a screenshot shows.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ScreenshotKind {
-    /// The whole window.
-    WholeUi,
-    /// The 3D viewport only.
-    Viewport,
-}
-
-/// A screenshot the host (window or headless) should take after the frame.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ScreenshotRequest {
-    /// What to capture.
-    pub kind: ScreenshotKind,
-    /// PNG file to write.
-    pub path: PathBuf,
-}
-
-/// File names in the File menu.
-#[derive(Debug, Clone, PartialEq)]
-pub struct FilePaths {
-    /// Session file for save and load.
-    pub session: String,
-    /// CSV export.
-    pub csv: String,
-    /// JSON export.
-    pub json: String,
-    /// Screenshot PNG.
-    pub screenshot: String,
-}
-
-impl Default for FilePaths {
-    fn default() -> Self {
-        Self {
-            session: "session.json".into(),
-            csv: "history.csv".into(),
-            json: "history.json".into(),
-            screenshot: "workbench.png".into(),
-        }
-    }
-}
-
-/// The interactive workbench: a simulation with its control run, what is
-/// shown of it and the tools around it.
-pub struct Workbench {
+/// What the frame context is made of: the simulation, what is shown of it
+/// and the messages for the user.
+pub(crate) struct Core {
     /// The set-up the simulation was built from.
     pub(crate) config: SimConfig,
-    /// The set-up being edited; differs from `config` until it is applied.
-    pub(crate) draft: SimConfig,
-    /// Why the draft could not be applied, if it could not.
-    pub(crate) setup_error: Option<String>,
-    /// The draft that failed, so it is not retried every frame.
-    pub(crate) failed_draft: Option<SimConfig>,
     /// Wall-clock time of the last rebuild [s].
     pub(crate) last_rebuild_s: f64,
-    pub(crate) setup_fields: SetupFields,
     pub(crate) sim: Simulation,
     /// A restored session's history, shown until the simulation has been
     /// stepped up to its end again.
@@ -96,39 +37,65 @@ pub struct Workbench {
     pub(crate) view: ViewSettings,
     /// Index of the selected muscle.
     pub(crate) selected: Option<usize>,
-    pub(crate) viewport: ViewportState,
-    pub(crate) compare: CompareState,
-    pub(crate) emg: EmgState,
-    pub(crate) files: FilePaths,
-    pub(crate) muscle_filter: String,
-    /// List the most active muscles first.
-    pub(crate) sort_by_activity: bool,
     pub(crate) notice: Option<Notice>,
-    pub(crate) screenshot: Option<ScreenshotRequest>,
-    /// Name of the graphics adapter, for the status line.
-    pub(crate) adapter: String,
-    /// Wall-clock time of the previous frame, for running at a speed.
-    pub(crate) last_frame: Option<Instant>,
     /// Bumped whenever the simulation is rebuilt, so caches start over.
     pub(crate) generation: u64,
-    /// (generation, history length) when the session was last saved or
-    /// loaded: later steps or a new set-up are unsaved work.
-    pub(crate) saved_at: Option<(u64, usize)>,
-    /// Closing the window waits for the user's answer (unsaved work).
-    pub(crate) close: CloseRequest,
+    /// Name of the graphics adapter, for the status line.
+    pub(crate) adapter: String,
 }
 
-/// Where a request to close the window stands.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum CloseRequest {
-    /// Nobody asked to close.
-    #[default]
-    None,
-    /// The window was asked to close while work was unsaved: the workbench
-    /// asks whether to save, quit or stay.
-    Asking,
-    /// The user chose to quit (after saving, or without).
-    Confirmed,
+impl Core {
+    fn history(&self) -> &History {
+        self.replay.as_ref().unwrap_or_else(|| self.sim.history())
+    }
+
+    fn shown_record(&self) -> Option<&StepRecord> {
+        let h = self.history();
+        match self.view.scrub_time_s {
+            Some(t) => h.at_time(t),
+            None => h.last(),
+        }
+    }
+
+    /// The read-only view of this frame that every panel gets.
+    pub(crate) fn frame(&self) -> FrameCtx<'_> {
+        FrameCtx {
+            history: self.history(),
+            model: self.sim.model(),
+            config: &self.config,
+            load_nodes: self.sim.load_nodes(),
+            shown: self.shown_record(),
+            selected: self.selected,
+            view: &self.view,
+            playback: &self.playback,
+            generation: self.generation,
+            last_rebuild_s: self.last_rebuild_s,
+            notice: self.notice.as_ref(),
+            restoring: self.replay.is_some(),
+            adapter: &self.adapter,
+        }
+    }
+}
+
+/// The interactive workbench: a simulation with its control run, what is
+/// shown of it, the panels around it and the host's requests.
+pub struct Workbench {
+    pub(crate) core: Core,
+    pub(crate) toolbar: ToolbarPanel,
+    pub(crate) setup: SetupPanel,
+    pub(crate) inspect: InspectPanel,
+    pub(crate) viewport: ViewportPanel,
+    pub(crate) plots: PlotsPanel,
+    pub(crate) compare: ComparePanel,
+    pub(crate) emg: EmgPanel,
+    screenshot: Option<ScreenshotRequest>,
+    /// Wall-clock time of the previous frame, for running at a speed.
+    last_frame: Option<Instant>,
+    /// (generation, history length) when the session was last saved or
+    /// loaded: later steps or a new set-up are unsaved work.
+    saved_at: Option<(u64, usize)>,
+    /// Closing the window waits for the user's answer (unsaved work).
+    close: CloseRequest,
 }
 
 impl Workbench {
@@ -148,7 +115,7 @@ impl Workbench {
             .and_then(|n| sim.history().muscle_index(n));
         let mut playback = Playback::default();
         playback.speed = view.speed;
-        let viewport = ViewportState::new(view.camera.map(|c| c.camera()));
+        let viewport = ViewportPanel::new(view.camera.map(|c| c.camera()));
         // What the set-up should say that is not an error (angles beyond a
         // coordinate's range) greets the user.
         let notice = (!sim.notes().is_empty()).then(|| Notice {
@@ -156,28 +123,27 @@ impl Workbench {
             text: sim.notes().join("; "),
         });
         Self {
-            draft: config.clone(),
-            config,
-            setup_error: None,
-            failed_draft: None,
-            last_rebuild_s: 0.0,
-            setup_fields: SetupFields::default(),
-            sim,
-            replay: None,
-            playback,
-            view,
-            selected,
+            setup: SetupPanel::new(config.clone()),
+            core: Core {
+                config,
+                last_rebuild_s: 0.0,
+                sim,
+                replay: None,
+                playback,
+                view,
+                selected,
+                notice,
+                generation: 0,
+                adapter: String::new(),
+            },
+            toolbar: ToolbarPanel::default(),
+            inspect: InspectPanel::default(),
             viewport,
-            compare: CompareState::default(),
-            emg: EmgState::default(),
-            files: FilePaths::default(),
-            muscle_filter: String::new(),
-            sort_by_activity: true,
-            notice,
+            plots: PlotsPanel,
+            compare: ComparePanel::default(),
+            emg: EmgPanel::default(),
             screenshot: None,
-            adapter: String::new(),
             last_frame: None,
-            generation: 0,
             saved_at: None,
             close: CloseRequest::None,
         }
@@ -192,71 +158,150 @@ impl Workbench {
 
     fn restore_history(&mut self, history: History) {
         if history.is_empty() {
-            self.replay = None;
-            if let Err(e) = self.sim.step() {
+            self.core.replay = None;
+            if let Err(e) = self.core.sim.step() {
                 self.error(format!("step failed: {}", crate::error_chain(&e)));
             }
         } else {
-            self.playback.pending_steps = history.len();
-            self.replay = Some(history);
+            self.core.playback.pending_steps = history.len();
+            self.core.replay = Some(history);
+        }
+    }
+
+    /// Carries out what a panel (or a shortcut) asked for.
+    pub fn apply(&mut self, action: Action) {
+        match action {
+            Action::Step(n) => {
+                self.core.playback.pending_steps += n;
+                self.core.view.scrub_time_s = None;
+            }
+            Action::SetRunning(running) => self.set_running(running),
+            Action::SetSpeed(speed) => self.core.playback.speed = speed,
+            Action::Reset => self.reset(),
+            Action::Scrub(t) => {
+                self.core.view.scrub_time_s = t;
+                if t.is_some() {
+                    self.core.playback.running = false;
+                }
+            }
+            Action::Select(muscle) => self.select_muscle(muscle),
+            Action::SetPlotted { muscle, plotted } => {
+                let list = &mut self.core.view.plotted_muscles;
+                if !plotted {
+                    list.retain(|m| *m != muscle);
+                } else if !list.contains(&muscle) {
+                    list.push(muscle);
+                }
+            }
+            Action::SetColor(color) => self.core.view.color = color,
+            Action::SetRuns(runs) => self.core.view.runs = runs,
+            Action::SetShowLoad(show) => self.core.view.show_load = show,
+            Action::SetTab(tab) => self.core.view.tab = tab,
+            Action::ShowSetup(show) => self.core.view.show_setup = show,
+            Action::ShowInspect(show) => self.core.view.show_inspect = Some(show),
+            Action::ApplySetup(config) => {
+                if let Err(e) = self.apply_config(config.clone()) {
+                    self.setup.refused(config, crate::error_chain(&e));
+                }
+            }
+            Action::UseFittedRate(a) => self.use_fitted_rate(a),
+            Action::SaveSession(path) => {
+                let _ = self.save_session(&path);
+            }
+            Action::LoadSession(path) => {
+                let _ = self.load_session(&path);
+            }
+            Action::ExportHistory(path) => {
+                let _ = self.export_history(&path);
+            }
+            Action::Screenshot(kind, path) => self.request_screenshot(kind, path),
+            Action::Error(text) => self.error(text),
+            Action::DismissNotice => self.core.notice = None,
+            Action::SaveAndQuit(path) => {
+                if self.save_session(&path).is_ok() {
+                    self.close = CloseRequest::Confirmed;
+                }
+            }
+            Action::SetClose(close) => self.close = close,
+        }
+    }
+
+    /// The study model with the fitted rate a for every muscle (another
+    /// model is replaced by the study model), applied at once (reset).
+    fn use_fitted_rate(&mut self, a: f64) {
+        let mut config = self.core.config.clone();
+        match &mut config.fatigue {
+            FatigueModelKind::Study(p) => p.rate_override = Some(a),
+            other => {
+                *other = FatigueModelKind::Study(StudyParams {
+                    rate_override: Some(a),
+                    ..StudyParams::default()
+                })
+            }
+        }
+        match self.apply_config(config) {
+            Ok(()) => self.info(format!(
+                "the study model now uses a = {a:.6} for every muscle (reset)"
+            )),
+            Err(e) => self.error(format!("cannot apply a = {a}: {}", crate::error_chain(&e))),
         }
     }
 
     /// The set-up of the current simulation.
     pub fn config(&self) -> &SimConfig {
-        &self.config
+        &self.core.config
     }
 
     /// The simulation (at the newest step it has taken).
     pub fn simulation(&self) -> &Simulation {
-        &self.sim
+        &self.core.sim
     }
 
     /// The history shown: a restored session's until the simulation has
     /// caught up with it, else the simulation's.
     pub fn history(&self) -> &History {
-        self.replay.as_ref().unwrap_or_else(|| self.sim.history())
+        self.core.history()
     }
 
     /// View settings (colours, runs, selection, scrubber...).
     pub fn view(&self) -> &ViewSettings {
-        &self.view
+        &self.core.view
     }
 
     /// Mutable view settings.
     pub fn view_mut(&mut self) -> &mut ViewSettings {
-        &mut self.view
+        &mut self.core.view
     }
 
     /// The newest message for the user.
     pub fn notice(&self) -> Option<&Notice> {
-        self.notice.as_ref()
+        self.core.notice.as_ref()
     }
 
     /// Why the edited set-up was not applied, if it was not.
     pub fn setup_error(&self) -> Option<&str> {
-        self.setup_error.as_deref()
+        self.setup.error.as_deref()
     }
 
     /// Index of the selected muscle.
     pub fn selected_muscle(&self) -> Option<usize> {
-        self.selected
+        self.core.selected
     }
 
     /// Name of the graphics adapter shown in the status line.
     pub fn set_adapter_name(&mut self, name: impl Into<String>) {
-        self.adapter = name.into();
+        self.core.adapter = name.into();
     }
 
     pub(crate) fn info(&mut self, text: impl Into<String>) {
-        self.notice = Some(Notice {
+        self.core.notice = Some(Notice {
             kind: NoticeKind::Info,
             text: text.into(),
         });
     }
 
     pub(crate) fn error(&mut self, text: impl Into<String>) {
-        self.notice = Some(Notice {
+        self.core.notice = Some(Notice {
             kind: NoticeKind::Error,
             text: text.into(),
         });
@@ -265,11 +310,7 @@ impl Workbench {
     /// The record the viewport and the plots' cursor show: the scrubber's
     /// instant, else the newest.
     pub fn shown_record(&self) -> Option<&StepRecord> {
-        let h = self.history();
-        match self.view.scrub_time_s {
-            Some(t) => h.at_time(t),
-            None => h.last(),
-        }
+        self.core.shown_record()
     }
 
     /// Time of [`Workbench::shown_record`].
@@ -280,10 +321,11 @@ impl Workbench {
     /// Selects a muscle by index (or none); the viewport highlights it and
     /// the plots draw it bold.
     pub fn select_muscle(&mut self, muscle: Option<usize>) {
-        let names = &self.history().muscle_names;
+        let names = &self.core.history().muscle_names;
         let muscle = muscle.filter(|&i| i < names.len());
-        self.view.selected_muscle = muscle.and_then(|i| names.get(i).cloned());
-        self.selected = muscle;
+        let name = muscle.and_then(|i| names.get(i).cloned());
+        self.core.view.selected_muscle = name;
+        self.core.selected = muscle;
     }
 
     /// Selects a muscle by name; false when the model has none of that name.
@@ -301,17 +343,17 @@ impl Workbench {
     /// restored session. Returns the steps taken by the new request.
     pub fn step_now(&mut self, n: usize) -> Result<usize, SimError> {
         self.catch_up_now()?;
-        self.view.scrub_time_s = None;
-        self.sim.step_n(n)
+        self.core.view.scrub_time_s = None;
+        self.core.sim.step_n(n)
     }
 
     /// Steps a restored session's simulation up to the saved history's end,
     /// then shows the simulation's own history.
     pub fn catch_up_now(&mut self) -> Result<(), SimError> {
-        if let Some(target) = self.replay.as_ref().map(History::len) {
-            let missing = target.saturating_sub(self.sim.history().len());
-            self.sim.step_n(missing)?;
-            self.playback.pending_steps = 0;
+        if let Some(target) = self.core.replay.as_ref().map(History::len) {
+            let missing = target.saturating_sub(self.core.sim.history().len());
+            self.core.sim.step_n(missing)?;
+            self.core.playback.pending_steps = 0;
             self.finish_catch_up();
         }
         Ok(())
@@ -319,15 +361,15 @@ impl Workbench {
 
     /// Drops the restored history once the simulation has re-recorded it;
     /// says so if the two differ (a model file changed since saving).
-    pub(crate) fn finish_catch_up(&mut self) {
-        let Some(replay) = &self.replay else {
+    fn finish_catch_up(&mut self) {
+        let Some(replay) = &self.core.replay else {
             return;
         };
-        if self.sim.history().len() < replay.len() {
+        if self.core.sim.history().len() < replay.len() {
             return;
         }
-        let same = replay.records == self.sim.history().records;
-        self.replay = None;
+        let same = replay.records == self.core.sim.history().records;
+        self.core.replay = None;
         if !same {
             self.error(
                 "the re-simulated history differs from the saved one (did a model file change?); \
@@ -338,27 +380,32 @@ impl Workbench {
 
     /// Back to t = 0 with fresh muscles (same set-up), t = 0 recorded.
     pub fn reset(&mut self) {
-        self.sim.reset();
-        if let Err(e) = self.sim.step() {
+        self.core.sim.reset();
+        if let Err(e) = self.core.sim.step() {
             self.error(format!("step failed: {}", crate::error_chain(&e)));
         }
-        self.replay = None;
-        self.playback.running = false;
-        self.playback.pending_steps = 0;
-        self.view.scrub_time_s = None;
+        self.core.replay = None;
+        self.core.playback.running = false;
+        self.core.playback.pending_steps = 0;
+        self.core.view.scrub_time_s = None;
     }
 
     /// Run or pause.
     pub fn set_running(&mut self, running: bool) {
-        self.playback.running = running && !self.sim.is_finished();
+        self.core.playback.running = running && !self.core.sim.is_finished();
         if running {
-            self.view.scrub_time_s = None;
+            self.core.view.scrub_time_s = None;
         }
     }
 
     /// Whether the simulation is running.
     pub fn is_running(&self) -> bool {
-        self.playback.running
+        self.core.playback.running
+    }
+
+    /// Steps asked for (Step, a restored session) and not yet taken.
+    pub fn pending_steps(&self) -> usize {
+        self.core.playback.pending_steps
     }
 
     /// Builds a new simulation from `config` and makes it current (reset);
@@ -367,73 +414,57 @@ impl Workbench {
         let started = Instant::now();
         let mut sim = Simulation::new(config.clone())?;
         sim.step()?;
-        self.last_rebuild_s = started.elapsed().as_secs_f64();
+        self.core.last_rebuild_s = started.elapsed().as_secs_f64();
         if !sim.notes().is_empty() {
             self.info(sim.notes().join("; "));
         }
-        self.sim = sim;
-        self.config = config.clone();
-        self.draft = config;
-        self.setup_error = None;
-        self.failed_draft = None;
-        self.replay = None;
-        self.playback.running = false;
-        self.playback.pending_steps = 0;
-        self.view.scrub_time_s = None;
-        self.generation += 1;
+        self.core.sim = sim;
+        self.setup.applied(&config);
+        self.core.config = config;
+        self.core.replay = None;
+        self.core.playback.running = false;
+        self.core.playback.pending_steps = 0;
+        self.core.view.scrub_time_s = None;
+        self.core.generation += 1;
         // A comparison of the old set-up would go on showing (and stepping)
         // runs of a task that is no longer the one on screen.
         if !self.compare.runs.is_empty() {
-            self.compare = CompareState {
+            self.compare = ComparePanel {
                 muscle: self.compare.muscle.take(),
-                ..CompareState::default()
+                ..ComparePanel::default()
             };
         }
-        let names = &self.sim.history().muscle_names;
-        self.selected = self
+        let core = &mut self.core;
+        let names = &core.sim.history().muscle_names;
+        core.selected = core
             .view
             .selected_muscle
             .as_deref()
             .and_then(|n| names.iter().position(|m| m == n));
-        self.view
+        core.view
             .plotted_muscles
             .retain(|m| names.iter().any(|n| n == m));
-        if self.config.model != self.viewport.model_name {
-            self.viewport.refit(&self.config.model);
+        if core.config.model != self.viewport.fitted_model() {
+            self.viewport.refit(&core.config.model);
         }
         Ok(())
     }
 
-    /// Applies the edited set-up if it differs from the current one.
-    pub(crate) fn apply_draft(&mut self) {
-        if self.draft == self.config {
-            self.setup_error = None;
-            self.failed_draft = None;
-            return;
-        }
-        if self.failed_draft.as_ref() == Some(&self.draft) {
-            return;
-        }
-        let draft = self.draft.clone();
-        if let Err(e) = self.apply_config(draft.clone()) {
-            self.setup_error = Some(crate::error_chain(&e));
-            self.failed_draft = Some(draft);
-        }
-    }
-
     /// The session as it is now (settings and the shown history).
     pub fn session(&self) -> Session {
-        let mut view = self.view.clone();
+        let mut view = self.core.view.clone();
         view.camera = Some((&self.viewport.camera).into());
-        view.speed = self.playback.speed;
-        Session::new(self.config.clone(), view, self.history().clone())
+        view.speed = self.core.playback.speed;
+        Session::new(self.core.config.clone(), view, self.history().clone())
     }
 
     /// Whether steps or a set-up exist that no saved or loaded session
     /// holds: more than the first instant recorded since the last save.
     pub fn has_unsaved_work(&self) -> bool {
         match self.saved_at {
-            Some((generation, len)) => generation != self.generation || len != self.history().len(),
+            Some((generation, len)) => {
+                generation != self.core.generation || len != self.history().len()
+            }
             None => self.history().len() > 1,
         }
     }
@@ -465,7 +496,7 @@ impl Workbench {
         let result = self.session().save(path);
         match &result {
             Ok(()) => {
-                self.saved_at = Some((self.generation, self.history().len()));
+                self.saved_at = Some((self.core.generation, self.history().len()));
                 self.info(format!("saved session to {}", path.display()));
             }
             Err(e) => self.error(crate::error_chain(&e)),
@@ -478,19 +509,19 @@ impl Workbench {
     pub fn load_session(&mut self, path: &Path) -> Result<(), SessionError> {
         match Session::load(path) {
             Ok((session, sim)) => {
-                let adapter = std::mem::take(&mut self.adapter);
-                let files = std::mem::take(&mut self.files);
-                let generation = self.generation + 1;
+                let adapter = std::mem::take(&mut self.core.adapter);
+                let toolbar = std::mem::take(&mut self.toolbar);
+                let generation = self.core.generation + 1;
                 let textures = self.viewport.textures;
                 // The EMG view is not part of a session: keep what is open.
                 let emg = std::mem::take(&mut self.emg);
                 *self = Workbench::from_session(session, sim);
                 self.emg = emg;
-                self.adapter = adapter;
-                self.files = files;
-                self.generation = generation;
+                self.core.adapter = adapter;
+                self.toolbar = toolbar;
+                self.core.generation = generation;
                 self.viewport.textures = textures;
-                self.saved_at = Some((self.generation, self.history().len()));
+                self.saved_at = Some((self.core.generation, self.history().len()));
                 self.info(format!("loaded session {}", path.display()));
                 Ok(())
             }
@@ -524,14 +555,13 @@ impl Workbench {
 
     /// Turns the camera to a preset and fits the model on the next frame.
     pub fn set_camera_preset(&mut self, preset: crate::render::CameraPreset) {
-        self.viewport.preset = preset;
-        self.viewport.needs_fit = true;
+        self.viewport.set_preset(preset);
     }
 
     /// Compares the fatigue models on the current set-up for `steps` steps
     /// each, now (the comparison tab shows the result).
     pub fn compare_now(&mut self, steps: usize) -> Result<(), SimError> {
-        self.compare.start(&self.config)?;
+        self.compare.start(&self.core.config)?;
         self.compare.run_steps(steps)
     }
 
@@ -546,27 +576,32 @@ impl Workbench {
     /// The set-up being edited; a changed draft is applied on the next
     /// frame (a new simulation, reset), as the set-up panel does.
     pub fn draft_mut(&mut self) -> &mut SimConfig {
-        &mut self.draft
+        &mut self.setup.draft
     }
 
     /// The session file named in the File menu.
     pub fn set_session_path(&mut self, path: impl Into<String>) {
-        self.files.session = path.into();
+        self.toolbar.files.session = path.into();
     }
 
     /// The EMG view's state.
-    pub fn emg_state(&mut self) -> &mut EmgState {
+    pub fn emg_state(&mut self) -> &mut EmgPanel {
         &mut self.emg
     }
 
     /// The model comparison's state.
-    pub fn compare_state(&self) -> &CompareState {
+    pub fn compare_state(&self) -> &ComparePanel {
         &self.compare
     }
 
     /// The viewport's state (camera, hovered muscle, scenes).
-    pub fn viewport(&self) -> &ViewportState {
+    pub fn viewport(&self) -> &ViewportPanel {
         &self.viewport
+    }
+
+    /// The viewport's state, for the host (textures, frames to render).
+    pub(crate) fn viewport_mut(&mut self) -> &mut ViewportPanel {
+        &mut self.viewport
     }
 
     /// Asks the host for a screenshot after this frame.
@@ -587,24 +622,29 @@ impl Workbench {
             .last_frame
             .map_or(0.0, |t| now.duration_since(t).as_secs_f64());
         self.last_frame = Some(now);
-        if self.playback.running || self.playback.pending_steps > 0 {
-            match self.playback.advance(&mut self.sim, wall_dt) {
+        let core = &mut self.core;
+        if core.playback.running || core.playback.pending_steps > 0 {
+            match core.playback.advance(&mut core.sim, wall_dt) {
                 Ok(adv) => {
-                    if adv.finished && self.replay.is_none() {
-                        self.info(format!(
-                            "end of the protocol at t = {:.2} s",
-                            self.sim.history().last().map_or(0.0, |r| r.t_s)
-                        ));
+                    if adv.finished && core.replay.is_none() {
+                        let t = core.sim.history().last().map_or(0.0, |r| r.t_s);
+                        self.info(format!("end of the protocol at t = {t:.2} s"));
                     }
                 }
                 Err(e) => {
-                    self.playback.running = false;
-                    self.playback.pending_steps = 0;
+                    core.playback.running = false;
+                    core.playback.pending_steps = 0;
                     self.error(format!("step failed: {}", crate::error_chain(&e)));
                 }
             }
             self.finish_catch_up();
         }
-        self.compare.advance(self.playback.frame_budget);
+        self.compare.advance(self.core.playback.frame_budget);
+    }
+
+    /// Whether frames should follow each other without waiting for input.
+    pub(crate) fn is_busy(&self) -> bool {
+        let p = &self.core.playback;
+        p.running || p.pending_steps > 0 || self.compare.is_working()
     }
 }

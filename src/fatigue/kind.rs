@@ -39,18 +39,103 @@ impl Default for FatigueModelKind {
     }
 }
 
+/// Which fatigue model, without its parameters: the one list of models
+/// that menus, comparisons and the name parser go through.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum FatigueModelId {
+    /// The study's EMG-based model.
+    Study,
+    /// Ma et al. 2009.
+    Ma2009,
+    /// Three compartments with rest recovery.
+    ThreeCompartment,
+    /// No fatigue.
+    None,
+}
+
+impl FatigueModelId {
+    /// Every model, in the order menus list them.
+    pub const ALL: [FatigueModelId; 4] = [
+        FatigueModelId::Study,
+        FatigueModelId::Ma2009,
+        FatigueModelId::ThreeCompartment,
+        FatigueModelId::None,
+    ];
+
+    /// The name on the command line, in files and in the set-up panel.
+    pub fn name(self) -> &'static str {
+        match self {
+            FatigueModelId::Study => "study",
+            FatigueModelId::Ma2009 => "ma2009",
+            FatigueModelId::ThreeCompartment => "3cc-r",
+            FatigueModelId::None => "none",
+        }
+    }
+
+    /// The name for people: legends and headings.
+    pub fn label(self) -> &'static str {
+        match self {
+            FatigueModelId::Study => "study (EMG-based)",
+            FatigueModelId::Ma2009 => "Ma 2009",
+            FatigueModelId::ThreeCompartment => "3CC-r",
+            FatigueModelId::None => "none",
+        }
+    }
+
+    /// A short label for narrow places (table columns).
+    pub fn short_label(self) -> &'static str {
+        match self {
+            FatigueModelId::Study => "study",
+            FatigueModelId::Ma2009 => "Ma",
+            FatigueModelId::ThreeCompartment => "3CC-r",
+            FatigueModelId::None => "none",
+        }
+    }
+
+    /// Whether the model tires muscles (every one but `None`).
+    pub fn fatigues(self) -> bool {
+        self != FatigueModelId::None
+    }
+
+    /// The model with its default parameters.
+    pub fn with_defaults(self) -> FatigueModelKind {
+        match self {
+            FatigueModelId::Study => FatigueModelKind::Study(StudyParams::default()),
+            FatigueModelId::Ma2009 => FatigueModelKind::Ma2009(Ma2009Params::default()),
+            FatigueModelId::ThreeCompartment => {
+                FatigueModelKind::ThreeCompartment(ThreeCompartmentParams::default())
+            }
+            FatigueModelId::None => FatigueModelKind::None,
+        }
+    }
+}
+
 impl FatigueModelKind {
+    /// Every model (see [`FatigueModelId::with_defaults`] for its default
+    /// parameters).
+    pub const ALL: [FatigueModelId; 4] = FatigueModelId::ALL;
+
     /// The names `FromStr` accepts.
     pub const NAMES: [&'static str; 4] = ["study", "ma2009", "3cc-r", "none"];
 
+    /// Which model this is.
+    pub fn id(&self) -> FatigueModelId {
+        match self {
+            FatigueModelKind::Study(_) => FatigueModelId::Study,
+            FatigueModelKind::Ma2009(_) => FatigueModelId::Ma2009,
+            FatigueModelKind::ThreeCompartment(_) => FatigueModelId::ThreeCompartment,
+            FatigueModelKind::None => FatigueModelId::None,
+        }
+    }
+
     /// The model's name.
     pub fn name(&self) -> &'static str {
-        match self {
-            FatigueModelKind::Study(_) => "study",
-            FatigueModelKind::Ma2009(_) => "ma2009",
-            FatigueModelKind::ThreeCompartment(_) => "3cc-r",
-            FatigueModelKind::None => "none",
-        }
+        self.id().name()
+    }
+
+    /// The model's name for people (see [`FatigueModelId::label`]).
+    pub fn label(&self) -> &'static str {
+        self.id().label()
     }
 
     /// The model as a trait object.
@@ -135,15 +220,12 @@ impl FromStr for FatigueModelKind {
     /// Parses `study`, `ma2009`, `3cc-r` or `none` (case-insensitive) into
     /// the model with its default parameters.
     fn from_str(s: &str) -> Result<Self, Self::Err> {
-        match s.trim().to_ascii_lowercase().as_str() {
-            "study" => Ok(FatigueModelKind::Study(StudyParams::default())),
-            "ma2009" => Ok(FatigueModelKind::Ma2009(Ma2009Params::default())),
-            "3cc-r" => Ok(FatigueModelKind::ThreeCompartment(
-                ThreeCompartmentParams::default(),
-            )),
-            "none" => Ok(FatigueModelKind::None),
-            _ => Err(FatigueError::UnknownModel(s.to_string())),
-        }
+        let wanted = s.trim().to_ascii_lowercase();
+        FatigueModelId::ALL
+            .into_iter()
+            .find(|id| id.name() == wanted)
+            .map(FatigueModelId::with_defaults)
+            .ok_or_else(|| FatigueError::UnknownModel(s.to_string()))
     }
 }
 
@@ -184,5 +266,31 @@ impl FatigueModel for FatigueModelKind {
             FatigueModelKind::ThreeCompartment(p) => p.validate_muscle(m),
             FatigueModelKind::None => NoFatigue::default().validate_muscle(m),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every model of the list parses from its name into itself with its
+    /// default parameters, the names `NAMES` lists are the list's, and
+    /// labels are distinct.
+    #[test]
+    fn the_list_of_models_names_parses_and_labels_each_once() {
+        let names: Vec<&str> = FatigueModelKind::ALL.iter().map(|id| id.name()).collect();
+        assert_eq!(names, FatigueModelKind::NAMES);
+        for id in FatigueModelKind::ALL {
+            let kind: FatigueModelKind = id.name().parse().expect("parses");
+            assert_eq!(kind.id(), id);
+            assert_eq!(kind, id.with_defaults());
+            assert_eq!(kind.label(), id.label());
+        }
+        let mut labels: Vec<&str> = FatigueModelKind::ALL.iter().map(|id| id.label()).collect();
+        labels.sort_unstable();
+        labels.dedup();
+        assert_eq!(labels.len(), FatigueModelKind::ALL.len());
+        assert!("MA2009 ".parse::<FatigueModelKind>().is_ok());
+        assert!("ma".parse::<FatigueModelKind>().is_err());
     }
 }

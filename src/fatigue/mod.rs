@@ -47,7 +47,7 @@ pub use drive::{drive_constant_target, ConstantTargetRun, ConstantTargetSample, 
 pub use endurance::{max_endurance_time_s, state_of_fatigue_increment_percent};
 pub use error::FatigueError;
 pub use joint::{EndurancePowerModel, JointClass, ThreeCompartmentRates};
-pub use kind::FatigueModelKind;
+pub use kind::{FatigueModelId, FatigueModelKind};
 pub use ma2009::Ma2009Params;
 pub use none::NoFatigue;
 pub use params::{parse_param_list, SofReference};

@@ -24,43 +24,6 @@ pub fn margin_px(frame_height_px: u32) -> u32 {
     (12.0 * ui_scale(frame_height_px)).round() as u32
 }
 
-/// Tick values between `min` and `max` at a "nice" step (1, 2, 2.5 or 5
-/// times a power of ten) giving about five ticks, and the number of
-/// decimals that step needs.
-pub fn ticks(min: f32, max: f32) -> (Vec<f32>, usize) {
-    let range = max - min;
-    if !(range.is_finite() && range > 0.0) {
-        return (vec![min], 2);
-    }
-    let raw = range / 4.0;
-    let pow = 10f32.powf(raw.log10().floor());
-    let candidates = [1.0, 2.0, 2.5, 5.0, 10.0];
-    let mut best = (f32::MAX, pow);
-    for c in candidates {
-        let step = c * pow;
-        let count = (range / step).floor() + 1.0;
-        let score = (count - 5.0).abs();
-        if score < best.0 {
-            best = (score, step);
-        }
-    }
-    let step = best.1;
-    let first = (min / step - 1e-4).ceil() * step;
-    let mut out = Vec::new();
-    let mut k = 0;
-    loop {
-        let v = first + step * k as f32;
-        if v > max + 1e-4 * range || k > 50 {
-            break;
-        }
-        out.push(if v.abs() < 1e-6 * range { 0.0 } else { v });
-        k += 1;
-    }
-    let decimals = (-(step.log10() + 1e-4).floor()).max(0.0) as usize
-        + usize::from((step / pow - 2.5).abs() < 1e-3);
-    (out, decimals)
-}
-
 /// Draws the legend for a frame of the given height.
 pub fn rasterize(legend: &Legend, frame_height_px: u32) -> RgbaImage {
     let s = ui_scale(frame_height_px);
@@ -74,22 +37,19 @@ pub fn rasterize(legend: &Legend, frame_height_px: u32) -> RgbaImage {
     let bar_h = (0.4 * frame_height_px as f32).max(60.0);
     let tick_len = 5.0 * s;
     let gap = 4.0 * s;
-    let (tick_values, decimals) = ticks(legend.min, legend.max);
-    let labels: Vec<String> = tick_values
+    let ticks = legend.ticks();
+    let over_label = legend.overload_label();
+    let label_w = ticks
         .iter()
-        .map(|v| format!("{v:.decimals$}"))
-        .collect();
-    let over_label = format!("> {:.decimals$}", legend.max);
-    let label_w = labels
-        .iter()
-        .chain(legend.overload_color.iter().map(|_| &over_label))
+        .map(|t| &t.label)
+        .chain(over_label.iter())
         .map(|l| text::text_width(&font, label_px, l))
         .fold(0.0, f32::max);
     let title_w = text::text_width(&font, title_px, &legend.title);
     let content_w = title_w.max(bar_w + tick_len + gap + label_w);
     let width = (pad * 2.0 + content_w).ceil();
     let title_h = text::ascent(&font, title_px) + 8.0 * s;
-    let swatch_h = if legend.overload_color.is_some() {
+    let swatch_h = if over_label.is_some() {
         14.0 * s + 8.0 * s
     } else {
         0.0
@@ -103,7 +63,7 @@ pub fn rasterize(legend: &Legend, frame_height_px: u32) -> RgbaImage {
     text::draw_text(&mut img, &font, title_px, pad, y, &legend.title, TEXT);
     y += 8.0 * s;
     let bar_x = pad;
-    if let Some(over) = legend.overload_color {
+    if let (Some(over), Some(over_label)) = (legend.overload_color, &over_label) {
         let sw_h = 14.0 * s;
         fill_rect(&mut img, bar_x, y + label_half, bar_w, sw_h, to_u8(over));
         outline_rect(&mut img, bar_x, y + label_half, bar_w, sw_h);
@@ -114,7 +74,7 @@ pub fn rasterize(legend: &Legend, frame_height_px: u32) -> RgbaImage {
             label_px,
             bar_x + bar_w + tick_len + gap,
             baseline,
-            &over_label,
+            over_label,
             TEXT,
         );
         y += swatch_h;
@@ -135,14 +95,8 @@ pub fn rasterize(legend: &Legend, frame_height_px: u32) -> RgbaImage {
         }
     }
     outline_rect(&mut img, bar_x, bar_top, bar_w, bar_h);
-    let range = legend.max - legend.min;
-    for (v, label) in tick_values.iter().zip(&labels) {
-        let frac = if range > 0.0 {
-            (v - legend.min) / range
-        } else {
-            0.0
-        };
-        let ty = bar_top + bar_h * (1.0 - frac);
+    for tick in &ticks {
+        let ty = bar_top + bar_h * (1.0 - tick.fraction);
         fill_rect(
             &mut img,
             bar_x + bar_w,
@@ -157,7 +111,7 @@ pub fn rasterize(legend: &Legend, frame_height_px: u32) -> RgbaImage {
             label_px,
             bar_x + bar_w + tick_len + gap,
             ty + label_half,
-            label,
+            &tick.label,
             TEXT,
         );
     }
@@ -218,25 +172,6 @@ fn rounded_panel(img: &mut RgbaImage, radius: f32) {
 mod tests {
     use super::*;
     use crate::scene::ColorMode;
-
-    /// Activity 0..1 gets ticks 0, 0.25, .., 1 with two decimals; strength
-    /// 0.7..1 gets 0.7, 0.8, 0.9, 1.0 with one.
-    #[test]
-    fn ticks_fall_on_nice_steps() {
-        let (t, d) = ticks(0.0, 1.0);
-        assert_eq!(t, vec![0.0, 0.25, 0.5, 0.75, 1.0]);
-        assert_eq!(d, 2);
-        let (t, d) = ticks(0.7, 1.0);
-        assert_eq!(t.len(), 4);
-        assert!(
-            (t[0] - 0.7).abs() < 1e-5 && (t[3] - 1.0).abs() < 1e-5,
-            "{t:?}"
-        );
-        assert_eq!(d, 1);
-        let (t, d) = ticks(0.0, 200.0);
-        assert_eq!(t, vec![0.0, 50.0, 100.0, 150.0, 200.0]);
-        assert_eq!(d, 0);
-    }
 
     /// The legend image shows the colour map's ends at the bar's ends (within
     /// 8 of 255 per channel: the bar's end rows sit half a row inside) and

@@ -13,6 +13,7 @@ pub mod build;
 pub mod colormap;
 pub mod demo;
 pub mod from_sim;
+pub mod legend;
 pub mod mesh;
 pub mod mesh_file;
 pub mod shapes;
@@ -20,6 +21,7 @@ pub mod shapes;
 pub use build::{build, BuildOptions, SceneError};
 pub use colormap::{ColorMode, Colormap, LegendSpec};
 pub use from_sim::{build_from_record, record_values, recorded_loads};
+pub use legend::LegendTick;
 pub use mesh::Mesh;
 
 use glam::{Mat4, Vec3};

@@ -1,12 +1,15 @@
 //! The set-up panel: model, subject, protocol, fatigue model, recruitment
-//! and time step. It edits the workbench's draft [`SimConfig`]; the
-//! workbench applies a changed draft (a new simulation, reset) as soon as no
-//! value is being dragged, and shows why when it cannot.
+//! and time step. It edits its own draft [`SimConfig`] and asks for a
+//! changed draft to be applied (a new simulation, reset) as soon as no value
+//! is being dragged; when that fails it shows why.
+
+mod fatigue;
 
 use egui::{DragValue, Ui};
 
-use super::setup_fatigue::{fatigue_ui, recruitment_ui};
-use super::workbench::Workbench;
+use self::fatigue::{fatigue_ui, recruitment_ui};
+use super::frame::{Action, FrameCtx, Panel};
+use super::widgets::{error_label, row};
 use crate::model::{builtin_names, Sex};
 use crate::protocol::{LoadedPhase, MeasuredBoundary, ProtocolKind, ResistDirection, TrunkPad};
 use crate::sim::trials::StudyTrial;
@@ -48,14 +51,6 @@ fn committed_text(ui: &mut Ui, buffer: &mut Option<String>, value: &mut String, 
     } else if !r.has_focus() {
         *buffer = None;
     }
-}
-
-/// Labelled row of a two-column grid (every widget added directly to a
-/// grid would take a column of its own, so the value side is one cell).
-pub(crate) fn row(ui: &mut Ui, label: &str, add: impl FnOnce(&mut Ui)) {
-    ui.label(label);
-    ui.horizontal(add);
-    ui.end_row();
 }
 
 /// An optional length: checkbox "measured" and the value in metres.
@@ -494,58 +489,107 @@ fn protocol_ui(ui: &mut Ui, config: &mut SimConfig, fields: &mut SetupFields) ->
     error
 }
 
-/// The set-up panel.
-pub fn setup_ui(wb: &mut Workbench, ui: &mut Ui) {
-    ui.heading("Set-up");
-    if let Some(e) = &wb.setup_error {
-        ui.colored_label(
-            egui::Color32::from_rgb(190, 30, 30),
-            format!("Not applied: {e}"),
-        );
-        if ui.button("Revert to the running set-up").clicked() {
-            wb.draft = wb.config.clone();
-            wb.setup_error = None;
+/// The set-up panel's state: the set-up being edited and its text fields.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SetupPanel {
+    /// The set-up being edited; differs from the running one until it is
+    /// applied.
+    pub draft: SimConfig,
+    /// Text fields that are not part of the set-up.
+    pub fields: SetupFields,
+    /// Why the draft could not be applied, if it could not.
+    pub error: Option<String>,
+    /// The draft that failed, so it is not retried every frame.
+    pub failed: Option<SimConfig>,
+}
+
+impl SetupPanel {
+    /// A panel editing `config`.
+    pub fn new(config: SimConfig) -> Self {
+        Self {
+            draft: config,
+            fields: SetupFields::default(),
+            error: None,
+            failed: None,
         }
     }
-    let mut fields = std::mem::take(&mut wb.setup_fields);
-    let mut draft = wb.draft.clone();
-    let mut file_error = None;
-    let mut subject_error = None;
-    egui::CollapsingHeader::new("Model")
-        .default_open(true)
-        .show(ui, |ui| {
-            model_ui(ui, &mut draft, &mut fields);
-        });
-    egui::CollapsingHeader::new("Subject")
-        .default_open(true)
-        .show(ui, |ui| {
-            subject_error = subject_ui(ui, &mut draft, &mut fields);
-        });
-    egui::CollapsingHeader::new("Protocol")
-        .default_open(true)
-        .show(ui, |ui| {
-            file_error = protocol_ui(ui, &mut draft, &mut fields);
-        });
-    egui::CollapsingHeader::new("Fatigue model")
-        .default_open(true)
-        .show(ui, |ui| {
-            fatigue_ui(ui, &mut draft.fatigue);
-        });
-    egui::CollapsingHeader::new("Recruitment")
-        .default_open(false)
-        .show(ui, |ui| {
-            recruitment_ui(ui, &mut draft);
-        });
-    wb.setup_fields = fields;
-    wb.draft = draft;
-    if let Some(e) = subject_error.or(file_error) {
-        wb.error(e);
+
+    /// The running set-up is now `config`: edit it from here on.
+    pub fn applied(&mut self, config: &SimConfig) {
+        self.draft = config.clone();
+        self.error = None;
+        self.failed = None;
     }
-    // While a value is dragged, rebuild live only if rebuilding is quick;
-    // otherwise once the drag ends.
-    let dragging = ui.ctx().egui_is_using_pointer();
-    if !dragging || wb.last_rebuild_s < LIVE_REBUILD_S {
-        wb.apply_draft();
+
+    /// Applying `draft` failed for `reason`.
+    pub fn refused(&mut self, draft: SimConfig, reason: String) {
+        self.error = Some(reason);
+        self.failed = Some(draft);
+    }
+
+    /// The draft to apply, if it differs from the running set-up and has
+    /// not failed already.
+    fn to_apply(&mut self, running: &SimConfig) -> Option<SimConfig> {
+        if self.draft == *running {
+            self.error = None;
+            self.failed = None;
+            return None;
+        }
+        (self.failed.as_ref() != Some(&self.draft)).then(|| self.draft.clone())
+    }
+}
+
+impl Panel for SetupPanel {
+    fn ui(&mut self, ctx: &FrameCtx<'_>, ui: &mut Ui) -> Vec<Action> {
+        let mut actions = Vec::new();
+        ui.heading("Set-up");
+        if let Some(e) = &self.error {
+            error_label(ui, format!("Not applied: {e}"));
+            if ui.button("Revert to the running set-up").clicked() {
+                self.draft = ctx.config.clone();
+                self.error = None;
+            }
+        }
+        let (draft, fields) = (&mut self.draft, &mut self.fields);
+        let mut file_error = None;
+        let mut subject_error = None;
+        egui::CollapsingHeader::new("Model")
+            .default_open(true)
+            .show(ui, |ui| {
+                model_ui(ui, draft, fields);
+            });
+        egui::CollapsingHeader::new("Subject")
+            .default_open(true)
+            .show(ui, |ui| {
+                subject_error = subject_ui(ui, draft, fields);
+            });
+        egui::CollapsingHeader::new("Protocol")
+            .default_open(true)
+            .show(ui, |ui| {
+                file_error = protocol_ui(ui, draft, fields);
+            });
+        egui::CollapsingHeader::new("Fatigue model")
+            .default_open(true)
+            .show(ui, |ui| {
+                fatigue_ui(ui, &mut draft.fatigue);
+            });
+        egui::CollapsingHeader::new("Recruitment")
+            .default_open(false)
+            .show(ui, |ui| {
+                recruitment_ui(ui, draft);
+            });
+        if let Some(e) = subject_error.or(file_error) {
+            actions.push(Action::Error(e));
+        }
+        // While a value is dragged, rebuild live only if rebuilding is quick;
+        // otherwise once the drag ends.
+        let dragging = ui.ctx().egui_is_using_pointer();
+        if !dragging || ctx.last_rebuild_s < LIVE_REBUILD_S {
+            if let Some(config) = self.to_apply(ctx.config) {
+                actions.push(Action::ApplySetup(config));
+            }
+        }
+        actions
     }
 }
 

@@ -2,11 +2,8 @@
 
 use egui::{DragValue, Ui};
 
-use super::setup_panel::row;
-use crate::fatigue::{
-    FatigueModelKind, Ma2009Params, RestRecoveryVariant, SofReference, StudyParams,
-    ThreeCompartmentParams,
-};
+use crate::app::widgets::row;
+use crate::fatigue::{FatigueModelKind, RestRecoveryVariant, SofReference};
 use crate::recruitment::Criterion;
 use crate::sim::SimConfig;
 
@@ -15,16 +12,10 @@ pub(crate) fn fatigue_ui(ui: &mut Ui, kind: &mut FatigueModelKind) {
     egui::ComboBox::from_id_salt("fatigue_model")
         .selected_text(kind.name())
         .show_ui(ui, |ui| {
-            for name in FatigueModelKind::NAMES {
-                if ui.selectable_label(kind.name() == name, name).clicked() && kind.name() != name {
-                    *kind = match name {
-                        "ma2009" => FatigueModelKind::Ma2009(Ma2009Params::default()),
-                        "3cc-r" => {
-                            FatigueModelKind::ThreeCompartment(ThreeCompartmentParams::default())
-                        }
-                        "none" => FatigueModelKind::None,
-                        _ => FatigueModelKind::Study(StudyParams::default()),
-                    };
+            for id in FatigueModelKind::ALL {
+                let current = kind.id() == id;
+                if ui.selectable_label(current, id.name()).clicked() && !current {
+                    *kind = id.with_defaults();
                 }
             }
         });
@@ -181,6 +172,8 @@ pub(crate) fn recruitment_ui(ui: &mut Ui, config: &mut SimConfig) {
             row(ui, "upper bound f ≤ N", |ui| {
                 ui.checkbox(&mut config.upper_bound, "");
             });
+            // Further recruitment switches of `SimConfig` go here, one row
+            // each.
             row(ui, "time step", |ui| {
                 ui.add(
                     DragValue::new(&mut config.dt_s)
