@@ -5,10 +5,10 @@
 
 use std::time::{Duration, Instant};
 
-use egui_plot::{Legend, Line, Plot, PlotPoints};
+use egui_plot::{Legend, Line, PlotPoints};
 
 use super::frame::{Action, FrameCtx, Panel};
-use super::widgets::{error_label, series_color, thin, MAX_PLOT_POINTS};
+use super::widgets::{axis, error_label, series_color, thin, time_plot, MAX_PLOT_POINTS};
 use crate::fatigue::FatigueModelKind;
 use crate::sim::{Quantity, RunKind, RunSummary, SimConfig, SimError, Simulation};
 
@@ -159,9 +159,16 @@ fn compare_ui(
     ui: &mut egui::Ui,
 ) {
     ui.horizontal(|ui| {
+        let labels: Vec<&str> = models_to_compare(&base.fatigue)
+            .iter()
+            .map(FatigueModelKind::label)
+            .collect();
         if ui
-            .button("Compare study, Ma 2009 and 3CC-r on this set-up")
-            .on_hover_text("runs the current set-up once per fatigue model, to the protocol's end")
+            .button("Compare the fatigue models on this set-up")
+            .on_hover_text(format!(
+                "runs the current set-up once per fatigue model ({}), to the protocol's end",
+                labels.join(", ")
+            ))
             .clicked()
         {
             if let Err(e) = state.start(base) {
@@ -205,7 +212,7 @@ fn compare_ui(
     let muscle = state.muscle.clone().unwrap_or_default();
     ui.columns(2, |cols| {
         cols[0].horizontal(|ui| {
-            ui.strong("F_cem / F_max of");
+            ui.strong("Strength (F_cem / F_max) of");
             egui::ComboBox::from_id_salt("compare_muscle")
                 .selected_text(&muscle)
                 .show_ui(ui, |ui| {
@@ -215,13 +222,10 @@ fn compare_ui(
                 });
         });
         let h = (cols[0].available_height() - 4.0).max(80.0);
-        Plot::new("compare_plot")
+        time_plot("compare_plot", axis::STRENGTH)
             .height(h)
             .legend(Legend::default().position(egui_plot::Corner::LeftBottom))
-            .x_axis_label("t [s]")
-            .y_axis_label("F_cem/F_max")
             .include_y(1.0)
-            .allow_scroll(false)
             .show(&mut cols[0], |p| {
                 for (k, run) in state.runs.iter().enumerate() {
                     if let Some(s) = run.sim.history().muscle_series(

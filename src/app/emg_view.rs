@@ -7,10 +7,10 @@
 use std::path::Path;
 
 use egui::Color32;
-use egui_plot::{Line, Plot, PlotPoints, Points};
+use egui_plot::{Line, PlotPoints, Points};
 
 use super::frame::{Action, FrameCtx, Panel};
-use super::widgets::error_label;
+use super::widgets::{axis, error_label, time_plot};
 use crate::emg::analysis::{analyze, Analysis, AnalysisInput, AnalysisParams};
 use crate::emg::filter::Notch;
 use crate::emg::fit_rate::{fit_rate, RateFit, RatePoint};
@@ -340,11 +340,12 @@ fn signal_plots(
     };
     ui.columns(3, |cols| {
         cols[0].strong(format!("Raw {}", ch.label));
-        Plot::new("emg_raw")
+        let raw_title = ch.unit.as_ref().map_or_else(
+            || axis::SIGNAL.to_string(),
+            |u| format!("{} [{u}]", axis::SIGNAL),
+        );
+        time_plot("emg_raw", &raw_title)
             .height(h)
-            .x_axis_label("t [s]")
-            .y_axis_label(ch.unit.clone().unwrap_or_else(|| "raw".into()))
-            .allow_scroll(false)
             .show(&mut cols[0], |p| {
                 p.line(
                     Line::new(
@@ -370,16 +371,14 @@ fn signal_plots(
         };
         let t = &a.series.time_s;
         let rms_values = a.normalised_rms_pct.as_ref().unwrap_or(&a.series.rms);
-        cols[1].strong("RMS per window");
-        Plot::new("emg_rms")
+        cols[1].strong("RMS amplitude per window");
+        let rms_title = if a.rms_fit_normalised {
+            axis::AMPLITUDE_MVC
+        } else {
+            axis::AMPLITUDE
+        };
+        time_plot("emg_rms", rms_title)
             .height(h)
-            .x_axis_label("t [s]")
-            .y_axis_label(if a.rms_fit_normalised {
-                "RMS [% MVC]"
-            } else {
-                "RMS"
-            })
-            .allow_scroll(false)
             .show(&mut cols[1], |p| {
                 let pts: Vec<[f64; 2]> = t.iter().zip(rms_values).map(|(&x, &y)| [x, y]).collect();
                 p.points(
@@ -394,11 +393,8 @@ fn signal_plots(
                 );
             });
         cols[2].strong("Median power frequency");
-        Plot::new("emg_mpf")
+        time_plot("emg_mpf", axis::FREQUENCY)
             .height(h)
-            .x_axis_label("t [s]")
-            .y_axis_label("MPF [Hz]")
-            .allow_scroll(false)
             .show(&mut cols[2], |p| {
                 let pts: Vec<[f64; 2]> = t
                     .iter()

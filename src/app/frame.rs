@@ -143,7 +143,7 @@ pub enum Action {
     /// Show the inspection panel.
     ShowInspect(bool),
     /// Build a simulation of this set-up and make it current.
-    ApplySetup(SimConfig),
+    ApplySetup(Box<SimConfig>),
     /// Use a fitted fatigue rate a for every muscle (the study model).
     UseFittedRate(f64),
     /// Save the session to a file.

@@ -8,7 +8,7 @@ use egui::Color32;
 use egui_plot::{FilledArea, Legend, Line, LineStyle, Plot, PlotPoints, VLine};
 
 use super::frame::{Action, FrameCtx, Panel};
-use super::widgets::{key_item, series_color, thin, title, MAX_PLOT_POINTS};
+use super::widgets::{axis, key_item, series_color, thin, time_plot, title, MAX_PLOT_POINTS};
 use crate::sim::{History, Quantity, RunKind, RunRecord};
 
 /// Regions whose peak control force is below this share of the largest
@@ -21,15 +21,38 @@ pub const MIN_PLOT_HEIGHT: f32 = 110.0;
 /// Muscles plotted when the user picked none.
 pub const AUTO_PLOTTED: usize = 4;
 
-fn region_color(k: usize) -> Color32 {
-    series_color(k + 4)
-}
+/// Colours of the ratio lines: black and a deep magenta, outside the
+/// series colours.
+const RATIO_COLORS: [Color32; 2] = [
+    Color32::from_rgb(20, 20, 20),
+    Color32::from_rgb(200, 0, 120),
+];
 
 fn ratio_color(k: usize) -> Color32 {
-    [
-        Color32::from_rgb(20, 20, 20),
-        Color32::from_rgb(200, 0, 120),
-    ][k % 2]
+    RATIO_COLORS[k % RATIO_COLORS.len()]
+}
+
+/// Colours of the plots' series in one frame, from one sequence: the
+/// plotted muscles first, then every region of the model (by its index in
+/// the history), so a muscle never shares a colour with a region or
+/// another muscle, and a region has the same colour in the region and the
+/// moment plots.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SeriesColors {
+    /// Muscles plotted.
+    pub muscles: usize,
+}
+
+impl SeriesColors {
+    /// Colour of the `k`-th plotted muscle.
+    pub fn muscle(self, k: usize) -> Color32 {
+        series_color(k)
+    }
+
+    /// Colour of the region with index `region` in the history.
+    pub fn region(self, region: usize) -> Color32 {
+        series_color(self.muscles + region)
+    }
 }
 
 /// Muscles the plots show: the user's choice, else the most active ones of
@@ -84,11 +107,7 @@ fn muscle_line(
 }
 
 fn base_plot(id: &str, y_label: &str, height: f32) -> Plot<'static> {
-    Plot::new(id.to_string())
-        .height(height)
-        .x_axis_label(egui::RichText::new("t [s]").size(11.5))
-        .y_axis_label(egui::RichText::new(y_label).size(11.5))
-        .allow_scroll(false)
+    time_plot(id, y_label).height(height)
 }
 
 fn cursor(t: Option<f64>) -> Option<VLine> {
@@ -114,6 +133,9 @@ fn muscle_plot(
     let muscles = plotted_muscles(ctx);
     let t = ctx.shown_time_s();
     let selected = ctx.selected;
+    let colors = SeriesColors {
+        muscles: muscles.len(),
+    };
     let mut plot = base_plot(id, y_label, height);
     if q == Quantity::StrengthFraction {
         plot = plot.include_y(1.0).include_y(0.9);
@@ -121,11 +143,12 @@ fn muscle_plot(
     plot.show(ui, |p| {
         for (k, &m) in muscles.iter().enumerate() {
             let bold = selected == Some(m);
-            if let Some(l) = muscle_line(h, m, RunKind::Fatigued, q, series_color(k), bold) {
+            let color = colors.muscle(k);
+            if let Some(l) = muscle_line(h, m, RunKind::Fatigued, q, color, bold) {
                 p.line(l);
             }
             if with_control {
-                if let Some(l) = muscle_line(h, m, RunKind::Control, q, series_color(k), false) {
+                if let Some(l) = muscle_line(h, m, RunKind::Control, q, color, false) {
                     p.line(l);
                 }
             }
@@ -159,7 +182,7 @@ fn ratio_series(h: &History, num: &str, den: &str) -> Option<Vec<(f64, f64)>> {
 /// Regions shown in the region plot: those that carry a noticeable share
 /// of the load in the control run (the ratio of two tiny forces says
 /// nothing).
-fn shown_regions(h: &History) -> Vec<String> {
+fn shown_regions(h: &History) -> Vec<(usize, String)> {
     let peak = |k: usize| {
         h.records
             .iter()
@@ -171,7 +194,7 @@ fn shown_regions(h: &History) -> Vec<String> {
         .iter()
         .enumerate()
         .filter(|(k, _)| largest > 0.0 && peak(*k) > REGION_MIN_SHARE * largest)
-        .map(|(_, r)| r.clone())
+        .map(|(k, r)| (k, r.clone()))
         .collect()
 }
 
@@ -187,22 +210,22 @@ fn shown_ratios(h: &History) -> Vec<(&'static str, &'static str, &'static str)> 
 }
 
 /// Region forces normalised to the control run.
-fn region_plot(ctx: &FrameCtx<'_>, ui: &mut egui::Ui, height: f32) {
+fn region_plot(ctx: &FrameCtx<'_>, colors: SeriesColors, ui: &mut egui::Ui, height: f32) {
     let h = ctx.history;
     let t = ctx.shown_time_s();
     let active = shown_regions(h);
     let ratios = shown_ratios(h);
-    base_plot("region_plot", "ratio", height)
+    base_plot("region_plot", axis::FORCE_RATIO, height)
         .include_y(1.0)
         .show(ui, |p| {
-            for (k, region) in active.iter().enumerate() {
+            for (k, region) in &active {
                 if let Some(s) = normalised(h, region) {
                     p.line(
                         Line::new(
                             region.to_string(),
                             PlotPoints::new(thin(&s, MAX_PLOT_POINTS)),
                         )
-                        .color(region_color(k))
+                        .color(colors.region(*k))
                         .width(1.8),
                     );
                 }
@@ -237,7 +260,14 @@ fn thinned_indices(n: usize, max_points: usize) -> Vec<usize> {
 /// Who holds the joint: the moment each region's muscles supply about the
 /// history's moment coordinate (r_ij f_i summed by region), stacked, one
 /// run; positive parts above zero, negative (antagonist) parts below.
-fn moment_plot(ctx: &FrameCtx<'_>, ui: &mut egui::Ui, id: &str, run: RunKind, height: f32) {
+fn moment_plot(
+    ctx: &FrameCtx<'_>,
+    colors: SeriesColors,
+    ui: &mut egui::Ui,
+    id: &str,
+    run: RunKind,
+    height: f32,
+) {
     let h = ctx.history;
     let idx = thinned_indices(h.records.len(), MAX_PLOT_POINTS / 2);
     let record = |i: usize| -> &RunRecord {
@@ -248,7 +278,7 @@ fn moment_plot(ctx: &FrameCtx<'_>, ui: &mut egui::Ui, id: &str, run: RunKind, he
     };
     let xs: Vec<f64> = idx.iter().map(|&i| h.records[i].t_s).collect();
     let t = ctx.shown_time_s();
-    base_plot(id, "moment [N m]", height)
+    base_plot(id, axis::MOMENT, height)
         .legend(Legend::default().background_alpha(0.35))
         .show(ui, |p| {
             let (mut up, mut down) = (vec![0.0; xs.len()], vec![0.0; xs.len()]);
@@ -260,7 +290,7 @@ fn moment_plot(ctx: &FrameCtx<'_>, ui: &mut egui::Ui, id: &str, run: RunKind, he
                 if vals.iter().all(|v| v.abs() < 1e-6) {
                     continue;
                 }
-                let color = series_color(k).gamma_multiply(0.75);
+                let color = colors.region(k).gamma_multiply(0.75);
                 let top: Vec<f64> = up.iter().zip(&vals).map(|(b, v)| b + v.max(0.0)).collect();
                 let bottom: Vec<f64> = down
                     .iter()
@@ -281,20 +311,20 @@ fn moment_plot(ctx: &FrameCtx<'_>, ui: &mut egui::Ui, id: &str, run: RunKind, he
 }
 
 /// The colour keys of the plotted muscles and of the regions.
-fn keys_ui(ctx: &FrameCtx<'_>, ui: &mut egui::Ui) {
+fn keys_ui(ctx: &FrameCtx<'_>, colors: SeriesColors, ui: &mut egui::Ui) {
     let h = ctx.history;
     ui.horizontal_wrapped(|ui| {
         ui.label("Muscles:");
         for (k, &m) in plotted_muscles(ctx).iter().enumerate() {
             if let Some(name) = h.muscle_names.get(m) {
-                key_item(ui, series_color(k), name, ctx.selected == Some(m));
+                key_item(ui, colors.muscle(k), name, ctx.selected == Some(m));
             }
         }
         ui.weak("(solid: fatigued, dashed: control)");
         ui.separator();
         ui.label("Regions:");
-        for (k, r) in shown_regions(h).iter().enumerate() {
-            key_item(ui, region_color(k), r, false);
+        for (k, r) in shown_regions(h) {
+            key_item(ui, colors.region(k), &r, false);
         }
         for (k, (_, _, label)) in shown_ratios(h).iter().enumerate() {
             key_item(ui, ratio_color(k), label, false);
@@ -321,7 +351,10 @@ fn plots_ui(ctx: &FrameCtx<'_>, ui: &mut egui::Ui) {
         ui.label("Nothing recorded yet.");
         return;
     }
-    keys_ui(ctx, ui);
+    let colors = SeriesColors {
+        muscles: plotted_muscles(ctx).len(),
+    };
+    keys_ui(ctx, colors, ui);
     // Heights from what is left after the keys, so the panel never grows;
     // in a short panel the plots keep a readable height and scroll.
     let spacing = ui.spacing().item_spacing.y;
@@ -338,34 +371,34 @@ fn plots_ui(ctx: &FrameCtx<'_>, ui: &mut egui::Ui) {
         .id_salt("plots_scroll")
         .show(ui, |ui| {
             ui.columns(2, |cols| {
-                title(&mut cols[0], "Strength F_cem / F_max");
+                title(&mut cols[0], "Strength (F_cem / F_max)");
                 muscle_plot(
                     ctx,
                     &mut cols[0],
                     "strength_plot",
-                    "F_cem/F_max",
+                    axis::STRENGTH,
                     Quantity::StrengthFraction,
                     false,
                     height,
                 );
                 title(&mut cols[0], "Region force, normalised to the control run");
-                region_plot(ctx, &mut cols[0], height);
-                title(&mut cols[1], "Activity f / N");
+                region_plot(ctx, colors, &mut cols[0], height);
+                title(&mut cols[1], "Activity (force / current strength)");
                 muscle_plot(
                     ctx,
                     &mut cols[1],
                     "activity_plot",
-                    "f/N",
+                    axis::ACTIVITY,
                     Quantity::Activity,
                     true,
                     height,
                 );
-                title(&mut cols[1], "State of fatigue");
+                title(&mut cols[1], "State of fatigue [%]");
                 muscle_plot(
                     ctx,
                     &mut cols[1],
                     "sof_plot",
-                    "SoF [%]",
+                    axis::FATIGUE,
                     Quantity::StateOfFatigue,
                     false,
                     height,
@@ -381,6 +414,7 @@ fn plots_ui(ctx: &FrameCtx<'_>, ui: &mut egui::Ui) {
                         );
                         moment_plot(
                             ctx,
+                            colors,
                             &mut cols[col],
                             &format!("moment_plot_{label}"),
                             run,
@@ -390,4 +424,43 @@ fn plots_ui(ctx: &FrameCtx<'_>, ui: &mut egui::Ui) {
                 }
             });
         });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::trials::StudyTrial;
+    use crate::sim::Simulation;
+
+    /// With every muscle of the trunk plotted beside all its regions (the
+    /// 222 series of the trunk's keys), no two series share a colour, and
+    /// the ratio lines' colours are none of them.
+    #[test]
+    fn muscles_and_regions_of_the_trunk_never_share_a_colour() {
+        let sim = Simulation::new(StudyTrial::TrunkIsometric.config(0.01)).expect("trunk trial");
+        let h = sim.history();
+        let (muscles, regions) = (h.muscle_names.len(), h.regions.len());
+        assert!(
+            muscles > 100 && regions > 3,
+            "{muscles} muscles, {regions} regions"
+        );
+        let colors = SeriesColors { muscles };
+        let mut all: Vec<[u8; 4]> = (0..muscles)
+            .map(|k| colors.muscle(k))
+            .chain((0..regions).map(|k| colors.region(k)))
+            .chain(RATIO_COLORS)
+            .map(|c| c.to_array())
+            .collect();
+        let n = all.len();
+        all.sort_unstable();
+        all.dedup();
+        assert_eq!(all.len(), n, "{} of {n} colours distinct", all.len());
+        // The default plot: the four most active muscles and the selected one.
+        let few = SeriesColors { muscles: 5 };
+        for m in 0..5 {
+            for r in 0..regions {
+                assert_ne!(few.muscle(m), few.region(r), "muscle {m}, region {r}");
+            }
+        }
+    }
 }

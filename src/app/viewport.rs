@@ -143,21 +143,36 @@ fn runs_of(runs: RunsShown) -> Vec<RunKind> {
     }
 }
 
-/// Share of a force arrow the camera fit keeps in view: the body fills the
-/// view and the arrow's tail end may leave it.
-const ARROW_FIT_SHARE: f32 = 0.4;
+/// Longest force arrow in the viewport [m]: short enough that fitting the
+/// whole arrow into view leaves the body large.
+const ARROW_MAX_LENGTH_M: f32 = 0.3;
 
-/// The box the camera is fitted to: bones and muscles, and the start of
-/// each force arrow.
-fn fit_bounds(scene: &Scene) -> crate::scene::Bounds {
-    let mut body = scene.clone();
-    body.arrows.clear();
-    let mut b = body.compute_bounds();
-    for a in &scene.arrows {
-        b.include(a.origin);
-        b.include(a.origin + a.vector_world * ARROW_FIT_SHARE);
+/// What the viewport's scenes are built with: the highlighted muscle, no
+/// legend in the picture (egui draws it beside the panes), arrows of at most
+/// [`ARROW_MAX_LENGTH_M`].
+fn scene_options(highlighted: Option<usize>) -> BuildOptions {
+    BuildOptions {
+        highlighted_muscle: highlighted,
+        legend: false,
+        arrow_max_length_m: ARROW_MAX_LENGTH_M,
+        ..BuildOptions::default()
     }
-    b
+}
+
+/// A camera of `preset` that shows every scene whole, force arrows
+/// included (the load is part of what the picture explains).
+fn fit_camera<'a>(
+    preset: CameraPreset,
+    scenes: impl IntoIterator<Item = &'a Scene>,
+    aspect: f32,
+) -> OrbitCamera {
+    let mut bounds = crate::scene::Bounds::EMPTY;
+    for s in scenes {
+        let b = s.compute_bounds();
+        bounds.include(b.min);
+        bounds.include(b.max);
+    }
+    OrbitCamera::from_preset(preset, &bounds, aspect)
 }
 
 impl ViewportPanel {
@@ -180,11 +195,7 @@ impl ViewportPanel {
             self.cache = None;
             return;
         };
-        let options = BuildOptions {
-            highlighted_muscle: highlighted,
-            legend: false,
-            ..BuildOptions::default()
-        };
+        let options = scene_options(highlighted);
         let load_nodes: &[usize] = if ctx.view.show_load {
             ctx.load_nodes
         } else {
@@ -303,13 +314,7 @@ impl Panel for ViewportPanel {
             .collect();
         let aspect = pane_w / rect.height();
         if self.needs_fit {
-            let mut bounds = crate::scene::Bounds::EMPTY;
-            for (_, s) in &scenes {
-                let b = fit_bounds(s);
-                bounds.include(b.min);
-                bounds.include(b.max);
-            }
-            self.camera = OrbitCamera::from_preset(self.preset, &bounds, aspect);
+            self.camera = fit_camera(self.preset, scenes.iter().map(|(_, s)| s), aspect);
             self.needs_fit = false;
             self.model_name = ctx.config.model.clone();
         }
@@ -472,4 +477,63 @@ fn tooltip_ui(ctx: &FrameCtx<'_>, ui: &egui::Ui, pos: Pos2, muscle: usize, run: 
                     });
             });
         });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::app::picking::project;
+    use crate::scene::ColorMode;
+    use crate::sim::trials::StudyTrial;
+    use crate::sim::{SimConfig, Simulation};
+
+    /// The load arrow (hand load of the elbow trial, pad load of the trunk
+    /// trial) lies whole inside a pane fitted by each camera preset, in
+    /// panes wide and narrow.
+    #[test]
+    fn the_load_arrow_fits_in_the_viewport_for_every_preset() {
+        for config in [
+            SimConfig::elbow_isometric(50.0, 20.0),
+            StudyTrial::TrunkIsometric.config(0.01),
+        ] {
+            let mut sim = Simulation::new(config).expect("set-up");
+            sim.step().expect("step");
+            let h = sim.history();
+            let record = h.last().expect("record");
+            let scene = build_from_record(
+                sim.model(),
+                h,
+                record,
+                sim.load_nodes(),
+                RunKind::Fatigued,
+                ColorMode::Activity,
+                &scene_options(None),
+            )
+            .expect("scene");
+            assert!(
+                !scene.arrows.is_empty(),
+                "{}: no load arrow",
+                sim.model().name
+            );
+            for aspect in [0.7_f32, 1.5, 2.4] {
+                let size = GVec2::new(400.0 * aspect, 400.0);
+                for preset in CameraPreset::ALL {
+                    let camera = fit_camera(preset, [&scene], aspect);
+                    let vp = camera.view_proj(aspect);
+                    for a in &scene.arrows {
+                        for end in [a.origin, a.origin + a.vector_world] {
+                            let p = project(&vp, end, size).expect("in front of the camera");
+                            assert!(
+                                (0.0..=size.x).contains(&p.px.x)
+                                    && (0.0..=size.y).contains(&p.px.y),
+                                "{} {preset:?} aspect {aspect}: arrow end at {:?} outside {size:?}",
+                                sim.model().name,
+                                p.px
+                            );
+                        }
+                    }
+                }
+            }
+        }
+    }
 }

@@ -2,6 +2,7 @@
 //! thinning and titles, colour keys, error text and the colour legend.
 
 use egui::{Color32, Pos2, Rect, Stroke, Vec2};
+use egui_plot::{uniform_grid_spacer, AxisHints, GridInput, Plot};
 
 use crate::scene::Legend;
 
@@ -43,22 +44,140 @@ pub fn thin(series: &[(f64, f64)], max_points: usize) -> Vec<[f64; 2]> {
     out
 }
 
-/// A distinct colour per series of a plot (Tableau 10).
+/// Tableau 10: the first colours of [`series_color`].
+const TABLEAU_10: [(u8, u8, u8); 10] = [
+    (31, 119, 180),
+    (255, 127, 14),
+    (44, 160, 44),
+    (214, 39, 40),
+    (148, 103, 189),
+    (140, 86, 75),
+    (227, 119, 194),
+    (127, 127, 127),
+    (188, 189, 34),
+    (23, 190, 207),
+];
+
+/// Colour `k` of one sequence of distinct colours: Tableau 10, then hues a
+/// golden angle apart at three lightnesses, so that however many series one
+/// plot (or one key) shows, no two share a colour.
 pub fn series_color(k: usize) -> Color32 {
-    const PALETTE: [(u8, u8, u8); 10] = [
-        (31, 119, 180),
-        (255, 127, 14),
-        (44, 160, 44),
-        (214, 39, 40),
-        (148, 103, 189),
-        (140, 86, 75),
-        (227, 119, 194),
-        (127, 127, 127),
-        (188, 189, 34),
-        (23, 190, 207),
-    ];
-    let (r, g, b) = PALETTE[k % PALETTE.len()];
+    if let Some(&(r, g, b)) = TABLEAU_10.get(k) {
+        return Color32::from_rgb(r, g, b);
+    }
+    let j = (k - TABLEAU_10.len()) as f64;
+    let hue = (j * 0.618_033_988_749_895).fract();
+    let lightness = [0.42, 0.58, 0.32][(k - TABLEAU_10.len()) % 3];
+    let (r, g, b) = hsl_to_rgb(hue, 0.7, lightness);
     Color32::from_rgb(r, g, b)
+}
+
+/// HSL (each 0..1) to 8-bit sRGB.
+fn hsl_to_rgb(h: f64, s: f64, l: f64) -> (u8, u8, u8) {
+    let c = (1.0 - (2.0 * l - 1.0).abs()) * s;
+    let hp = h * 6.0;
+    let x = c * (1.0 - (hp % 2.0 - 1.0).abs());
+    let (r, g, b) = match hp as u32 {
+        0 => (c, x, 0.0),
+        1 => (x, c, 0.0),
+        2 => (0.0, c, x),
+        3 => (0.0, x, c),
+        4 => (x, 0.0, c),
+        _ => (c, 0.0, x),
+    };
+    let m = l - 0.5 * c;
+    let to = |v: f64| ((v + m).clamp(0.0, 1.0) * 255.0).round() as u8;
+    (to(r), to(g), to(b))
+}
+
+/// Axis titles: what each axis shows, in words (a y title fits the height
+/// of the smallest plot; the plot's heading above it says the rest).
+pub mod axis {
+    /// Time, for every time series.
+    pub const TIME: &str = "time [s]";
+    /// F_cem / F_max.
+    pub const STRENGTH: &str = "strength";
+    /// f / N.
+    pub const ACTIVITY: &str = "activity";
+    /// State of fatigue [%].
+    pub const FATIGUE: &str = "fatigue [%]";
+    /// Region force of the fatigued run over the control run's.
+    pub const FORCE_RATIO: &str = "force ratio";
+    /// Moment about the moment coordinate.
+    pub const MOMENT: &str = "moment [N m]";
+    /// A raw EMG signal without a unit.
+    pub const SIGNAL: &str = "signal";
+    /// Windowed RMS of the EMG.
+    pub const AMPLITUDE: &str = "amplitude";
+    /// Windowed RMS normalised to the MVC.
+    pub const AMPLITUDE_MVC: &str = "amplitude [% MVC]";
+    /// Median power frequency.
+    pub const FREQUENCY: &str = "frequency [Hz]";
+
+    /// Every title above, for the test that they are words.
+    pub const ALL: [&str; 10] = [
+        TIME,
+        STRENGTH,
+        ACTIVITY,
+        FATIGUE,
+        FORCE_RATIO,
+        MOMENT,
+        SIGNAL,
+        AMPLITUDE,
+        AMPLITUDE_MVC,
+        FREQUENCY,
+    ];
+
+    /// Longest y-axis title [characters] that fits beside the smallest plot.
+    pub const MAX_Y_TITLE_CHARS: usize = 18;
+
+    /// Whether `title` says what it plots in words: it begins with a word of
+    /// at least four lower-case letters (not a symbol such as "f/N" or
+    /// "SoF"), and is short enough to stand beside a plot.
+    pub fn is_words(title: &str) -> bool {
+        let first: String = title.chars().take_while(|c| !c.is_whitespace()).collect();
+        first.len() >= 4
+            && first.chars().all(|c| c.is_ascii_lowercase())
+            && title.chars().count() <= MAX_Y_TITLE_CHARS
+    }
+}
+
+/// Smallest distance between labelled time ticks [points].
+const TIME_TICK_LABEL_GAP: f32 = 34.0;
+
+/// Grid spacing of time axes [points]: egui_plot's default.
+const TIME_GRID_MIN: f32 = 8.0;
+
+/// Step sizes of a time axis (thin, middle, labelled lines): 1, 2 or 5
+/// times a power of ten, the labelled ones at least
+/// [`TIME_TICK_LABEL_GAP`] apart, so that a narrow plot still has numbers
+/// under it.
+pub fn time_steps(input: GridInput) -> [f64; 3] {
+    let per_point = input.base_step_size / f64::from(TIME_GRID_MIN);
+    let wanted = per_point * f64::from(TIME_TICK_LABEL_GAP);
+    if !(wanted.is_finite() && wanted > 0.0) {
+        return [1.0, 5.0, 10.0];
+    }
+    let pow = 10f64.powf(wanted.log10().floor());
+    let large = [1.0, 2.0, 5.0, 10.0]
+        .into_iter()
+        .map(|m| m * pow)
+        .find(|s| *s >= wanted)
+        .unwrap_or(10.0 * pow);
+    [large / 10.0, large / 2.0, large]
+}
+
+/// A plot of something over time: time axis with labelled ticks, the y
+/// title in small type, no scroll zoom (the panel scrolls).
+pub fn time_plot(id: &str, y_title: &str) -> Plot<'static> {
+    Plot::new(id.to_string())
+        .custom_x_axes(vec![AxisHints::new_x()
+            .label(egui::RichText::new(axis::TIME).size(11.5))
+            .label_spacing(TIME_TICK_LABEL_GAP..=TIME_TICK_LABEL_GAP + 20.0)])
+        .x_grid_spacer(uniform_grid_spacer(time_steps))
+        .grid_spacing(TIME_GRID_MIN..=300.0)
+        .y_axis_label(egui::RichText::new(y_title.to_string()).size(11.5))
+        .allow_scroll(false)
 }
 
 /// A coloured swatch and a name, for the keys above plots.
@@ -174,6 +293,56 @@ pub fn colour_legend(ui: &egui::Ui, area: Rect, legend: &Legend) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The series colours are pairwise distinct for more series than the
+    /// trunk has muscles and regions together.
+    #[test]
+    fn series_colours_are_pairwise_distinct() {
+        let n = 400;
+        let colours: Vec<Color32> = (0..n).map(series_color).collect();
+        let mut sorted: Vec<[u8; 4]> = colours.iter().map(|c| c.to_array()).collect();
+        sorted.sort_unstable();
+        sorted.dedup();
+        assert_eq!(sorted.len(), n);
+        // The first ones, which most plots use, are far apart.
+        let d = |a: Color32, b: Color32| {
+            (0..3)
+                .map(|k| (i32::from(a.to_array()[k]) - i32::from(b.to_array()[k])).abs())
+                .max()
+                .unwrap_or(0)
+        };
+        for i in 0..16 {
+            for j in 0..i {
+                assert!(d(colours[i], colours[j]) > 24, "{i} {j}");
+            }
+        }
+    }
+
+    /// Axis titles are words that fit beside a plot: "activity", not "f/N".
+    #[test]
+    fn axis_titles_are_words() {
+        for title in axis::ALL {
+            assert!(axis::is_words(title), "{title}");
+        }
+        for symbol in ["f/N", "F_cem/F_max", "SoF [%]", "t [s]", "MPF [Hz]", "raw"] {
+            assert!(!axis::is_words(symbol), "{symbol}");
+        }
+    }
+
+    /// Time ticks are 1, 2 or 5 times a power of ten and at least the label
+    /// gap apart: 70 s over 170 points gets labels every 20 s.
+    #[test]
+    fn time_ticks_are_nice_and_far_enough_apart_for_labels() {
+        let per_point = 70.0 / 170.0;
+        let input = GridInput {
+            bounds: (0.0, 70.0),
+            base_step_size: per_point * f64::from(TIME_GRID_MIN),
+        };
+        let [thin, mid, large] = time_steps(input);
+        assert!((large - 20.0).abs() < 1e-9, "{large}");
+        assert!((mid - 10.0).abs() < 1e-9 && (thin - 2.0).abs() < 1e-9);
+        assert!(large / per_point >= f64::from(TIME_TICK_LABEL_GAP));
+    }
 
     /// Thinning keeps the first and last point, at most about the asked
     /// number of points, and leaves short series alone.

@@ -200,8 +200,8 @@ impl Workbench {
             Action::ShowSetup(show) => self.core.view.show_setup = show,
             Action::ShowInspect(show) => self.core.view.show_inspect = Some(show),
             Action::ApplySetup(config) => {
-                if let Err(e) = self.apply_config(config.clone()) {
-                    self.setup.refused(config, crate::error_chain(&e));
+                if let Err(e) = self.apply_config((*config).clone()) {
+                    self.setup.refused(*config, crate::error_chain(&e));
                 }
             }
             Action::UseFittedRate(a) => self.use_fitted_rate(a),

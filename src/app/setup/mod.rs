@@ -529,7 +529,7 @@ impl SetupPanel {
 
     /// The draft to apply, if it differs from the running set-up and has
     /// not failed already.
-    fn to_apply(&mut self, running: &SimConfig) -> Option<SimConfig> {
+    fn draft_to_apply(&mut self, running: &SimConfig) -> Option<SimConfig> {
         if self.draft == *running {
             self.error = None;
             self.failed = None;
@@ -585,8 +585,8 @@ impl Panel for SetupPanel {
         // otherwise once the drag ends.
         let dragging = ui.ctx().egui_is_using_pointer();
         if !dragging || ctx.last_rebuild_s < LIVE_REBUILD_S {
-            if let Some(config) = self.to_apply(ctx.config) {
-                actions.push(Action::ApplySetup(config));
+            if let Some(config) = self.draft_to_apply(ctx.config) {
+                actions.push(Action::ApplySetup(Box::new(config)));
             }
         }
         actions
