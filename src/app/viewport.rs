@@ -143,18 +143,12 @@ fn runs_of(runs: RunsShown) -> Vec<RunKind> {
     }
 }
 
-/// Longest force arrow in the viewport [m]: short enough that fitting the
-/// whole arrow into view leaves the body large.
-const ARROW_MAX_LENGTH_M: f32 = 0.3;
-
-/// What the viewport's scenes are built with: the highlighted muscle, no
-/// legend in the picture (egui draws it beside the panes), arrows of at most
-/// [`ARROW_MAX_LENGTH_M`].
+/// What the viewport's scenes are built with: the highlighted muscle and no
+/// legend in the picture (egui draws it beside the panes).
 fn scene_options(highlighted: Option<usize>) -> BuildOptions {
     BuildOptions {
         highlighted_muscle: highlighted,
         legend: false,
-        arrow_max_length_m: ARROW_MAX_LENGTH_M,
         ..BuildOptions::default()
     }
 }
