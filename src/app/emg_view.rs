@@ -7,8 +7,10 @@
 use std::path::Path;
 
 use egui::Color32;
-use egui_plot::{Line, Plot, PlotPoints, Points};
+use egui_plot::{Line, PlotPoints, Points};
 
+use super::frame::{Action, FrameCtx, Panel};
+use super::widgets::{axis, error_label, time_plot};
 use crate::emg::filter::Notch;
 use crate::emg::io::{read_recording, ReadOptions, Recording};
 use crate::emg::LinearFit;
@@ -65,9 +67,9 @@ pub struct TrialRow {
     pub slope_pct_per_s: f64,
 }
 
-/// State of the EMG view.
+/// The EMG view and its state.
 #[derive(Debug)]
-pub struct EmgState {
+pub struct EmgPanel {
     /// Path typed by the user.
     pub path: String,
     /// Sampling rate for text files without a time column [Hz].
@@ -89,7 +91,7 @@ pub struct EmgState {
     pub error: Option<String>,
 }
 
-impl Default for EmgState {
+impl Default for EmgPanel {
     fn default() -> Self {
         Self {
             path: String::new(),
@@ -105,7 +107,7 @@ impl Default for EmgState {
     }
 }
 
-impl EmgState {
+impl EmgPanel {
     /// Opens a recording; on failure the open one stays.
     pub fn open(&mut self, path: &Path) {
         let options = ReadOptions {
@@ -241,7 +243,7 @@ fn fit_line(fit: &LinearFit, t: &[f64]) -> Vec<[f64; 2]> {
     }
 }
 
-fn file_row(state: &mut EmgState, ui: &mut egui::Ui) {
+fn file_row(state: &mut EmgPanel, ui: &mut egui::Ui) {
     ui.horizontal(|ui| {
         ui.label("Recording:");
         ui.add(
@@ -262,11 +264,11 @@ fn file_row(state: &mut EmgState, ui: &mut egui::Ui) {
         }
     });
     if let Some(e) = &state.error {
-        ui.colored_label(Color32::from_rgb(190, 30, 30), e);
+        error_label(ui, e);
     }
 }
 
-fn choices_row(state: &mut EmgState, rec: &Recording, ui: &mut egui::Ui) {
+fn choices_row(state: &mut EmgPanel, rec: &Recording, ui: &mut egui::Ui) {
     let label = |i: usize| {
         rec.channels
             .get(i)
@@ -338,11 +340,12 @@ fn signal_plots(
     };
     ui.columns(3, |cols| {
         cols[0].strong(format!("Raw {}", ch.label));
-        Plot::new("emg_raw")
+        let raw_title = ch.unit.as_ref().map_or_else(
+            || axis::SIGNAL.to_string(),
+            |u| format!("{} [{u}]", axis::SIGNAL),
+        );
+        time_plot("emg_raw", &raw_title)
             .height(h)
-            .x_axis_label("t [s]")
-            .y_axis_label(ch.unit.clone().unwrap_or_else(|| "raw".into()))
-            .allow_scroll(false)
             .show(&mut cols[0], |p| {
                 p.line(
                     Line::new(
@@ -368,16 +371,14 @@ fn signal_plots(
         };
         let t = &a.series.time_s;
         let rms_values = a.normalised_rms_pct.as_ref().unwrap_or(&a.series.rms);
-        cols[1].strong("RMS per window");
-        Plot::new("emg_rms")
+        cols[1].strong("RMS amplitude per window");
+        let rms_title = if a.rms_fit_normalised {
+            axis::AMPLITUDE_MVC
+        } else {
+            axis::AMPLITUDE
+        };
+        time_plot("emg_rms", rms_title)
             .height(h)
-            .x_axis_label("t [s]")
-            .y_axis_label(if a.rms_fit_normalised {
-                "RMS [% MVC]"
-            } else {
-                "RMS"
-            })
-            .allow_scroll(false)
             .show(&mut cols[1], |p| {
                 let pts: Vec<[f64; 2]> = t.iter().zip(rms_values).map(|(&x, &y)| [x, y]).collect();
                 p.points(
@@ -392,11 +393,8 @@ fn signal_plots(
                 );
             });
         cols[2].strong("Median power frequency");
-        Plot::new("emg_mpf")
+        time_plot("emg_mpf", axis::FREQUENCY)
             .height(h)
-            .x_axis_label("t [s]")
-            .y_axis_label("MPF [Hz]")
-            .allow_scroll(false)
             .show(&mut cols[2], |p| {
                 let pts: Vec<[f64; 2]> = t
                     .iter()
@@ -417,7 +415,7 @@ fn signal_plots(
     });
 }
 
-fn fit_section(state: &mut EmgState, ui: &mut egui::Ui) -> Option<f64> {
+fn fit_section(state: &mut EmgPanel, ui: &mut egui::Ui) -> Option<f64> {
     let mut apply = None;
     ui.horizontal(|ui| {
         ui.strong("Fatigue rate a from trials:");
@@ -499,15 +497,26 @@ fn fit_section(state: &mut EmgState, ui: &mut egui::Ui) -> Option<f64> {
             });
         }
         Some(Err(e)) => {
-            ui.colored_label(Color32::from_rgb(190, 30, 30), e);
+            error_label(ui, e);
         }
         None => {}
     }
     apply
 }
 
+impl Panel for EmgPanel {
+    /// The EMG tab; asks for a fitted rate a to be used when the user
+    /// applies it.
+    fn ui(&mut self, _ctx: &FrameCtx<'_>, ui: &mut egui::Ui) -> Vec<Action> {
+        emg_ui(self, ui)
+            .map(Action::UseFittedRate)
+            .into_iter()
+            .collect()
+    }
+}
+
 /// The EMG tab. Returns a fitted rate a when the user applies it.
-pub fn emg_ui(state: &mut EmgState, ui: &mut egui::Ui) -> Option<f64> {
+fn emg_ui(state: &mut EmgPanel, ui: &mut egui::Ui) -> Option<f64> {
     file_row(state, ui);
     let Some(rec) = state.recording.take() else {
         ui.label(
@@ -542,7 +551,7 @@ pub fn emg_ui(state: &mut EmgState, ui: &mut egui::Ui) -> Option<f64> {
             ));
         }
         Some(Err(e)) => {
-            ui.colored_label(Color32::from_rgb(190, 30, 30), e);
+            error_label(ui, e);
         }
         None => {}
     }
