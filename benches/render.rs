@@ -1,7 +1,8 @@
 //! Milliseconds per offscreen 1280x720 frame of the largest scene at hand:
 //! a synthetic scene of 200 muscles (20 bones in a ring, 10 muscles of 5
 //! path points between neighbours, 20 arrows, grid, legend) until a large
-//! model exists; plus the built-in arm model. Frames are drawn and waited
+//! model exists; plus the built-in arm model with its bone meshes and with
+//! procedural bones (`arm_model_procedural`; the ratio of the two is printed). Frames are drawn and waited
 //! for without readback (what a window pays), and once with PNG-style
 //! readback. The baseline is the 60 fps frame budget, 16.67 ms: the ratio
 //! printed is frame time over budget (below 1 = fits).
@@ -14,7 +15,7 @@ use std::path::PathBuf;
 use criterion::Criterion;
 use myofatigue::model::load_builtin;
 use myofatigue::render::{CameraPreset, OffscreenRenderer, OrbitCamera, RenderStyle};
-use myofatigue::scene::{build, demo, BuildOptions, ColorMode, Scene};
+use myofatigue::scene::{build, demo, BoneStyle, BuildOptions, ColorMode, Scene};
 
 const GROUP: &str = "render_1280x720";
 const SIZE: (u32, u32) = (1280, 720);
@@ -55,20 +56,28 @@ fn main() {
     );
     let style = RenderStyle::default();
     let synthetic = demo::many_muscles(20, 10);
-    let arm = load_builtin("arm").ok().and_then(|m| {
-        let values: Vec<f32> = (0..m.muscles.len()).map(|i| 0.2 * i as f32).collect();
-        build(
-            &m,
-            &m.default_coordinates(),
-            &values,
-            ColorMode::Activity,
-            &BuildOptions::default(),
-        )
-        .ok()
-    });
+    let arm = |bones| {
+        load_builtin("arm").ok().and_then(|m| {
+            let values: Vec<f32> = (0..m.muscles.len()).map(|i| 0.2 * i as f32).collect();
+            build(
+                &m,
+                &m.default_coordinates(),
+                &values,
+                ColorMode::Activity,
+                &BuildOptions {
+                    bones,
+                    ..BuildOptions::default()
+                },
+            )
+            .ok()
+        })
+    };
     let mut scenes = vec![("synthetic_200_muscles", synthetic.clone())];
-    if let Some(arm) = arm {
+    if let Some(arm) = arm(BoneStyle::Meshes) {
         scenes.push(("arm_model", arm));
+    }
+    if let Some(arm) = arm(BoneStyle::Procedural) {
+        scenes.push(("arm_model_procedural", arm));
     }
 
     let mut c = Criterion::default()
@@ -97,6 +106,7 @@ fn main() {
     for id in [
         "synthetic_200_muscles",
         "arm_model",
+        "arm_model_procedural",
         "synthetic_200_muscles_with_readback",
     ] {
         if let Some(ns) = mean_ns(id) {
@@ -108,5 +118,15 @@ fn main() {
                 BUDGET_60_FPS_MS - ms
             );
         }
+    }
+    if let (Some(meshes), Some(procedural)) =
+        (mean_ns("arm_model"), mean_ns("arm_model_procedural"))
+    {
+        println!(
+            "arm with bone meshes {:.2} ms, procedural {:.2} ms: ratio {:.2}",
+            meshes / 1e6,
+            procedural / 1e6,
+            meshes / procedural
+        );
     }
 }

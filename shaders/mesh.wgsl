@@ -78,6 +78,20 @@ fn finish(c: vec3<f32>, a: f32) -> vec4<f32> {
 
 @fragment
 fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
+    return shade(in, front);
+}
+
+/// Opacity of muscle parts hidden behind bones (the second muscle pass).
+const GHOST_ALPHA: f32 = 0.45;
+
+/// Muscle parts behind bones: the same shading, faint.
+@fragment
+fn fs_ghost(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
+    let c = shade(in, front);
+    return vec4<f32>(c.rgb, c.a * GHOST_ALPHA);
+}
+
+fn shade(in: VertexOut, front: bool) -> vec4<f32> {
     if (globals.params.x > 0.5) {
         return finish(in.color.rgb, in.color.a);
     }

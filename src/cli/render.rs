@@ -12,7 +12,7 @@ use myofatigue::model::scaling::scale_model;
 use myofatigue::model::Model;
 use myofatigue::recruitment::{solve, RecruitmentProblem};
 use myofatigue::render::{OffscreenRenderer, OrbitCamera, RenderStyle};
-use myofatigue::scene::{build, BuildOptions, ColorMode};
+use myofatigue::scene::{build, BoneStyle, BuildOptions, ColorMode};
 use myofatigue::scene::{record_values, recorded_loads};
 use myofatigue::sim::{RunKind, SimConfig, Simulation};
 
@@ -23,6 +23,16 @@ pub enum RunArg {
     Fatigued,
     /// The control run (no fatigue).
     Control,
+}
+
+/// `--bones` of `render`: how bones are drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum BonesArg {
+    /// Bone meshes where the model has them (the built-in models ship
+    /// MyoSuite's), procedural shapes elsewhere.
+    Meshes,
+    /// Procedural capsules and rings everywhere (faster frames).
+    Procedural,
 }
 
 /// Options of `myofatigue render`.
@@ -64,6 +74,9 @@ pub struct Args {
     /// Muscle to highlight.
     #[arg(long, help_heading = heading::VIEW)]
     pub highlight: Option<String>,
+    /// Bone meshes, or the procedural shapes.
+    #[arg(long, value_enum, ignore_case = true, default_value = "meshes", help_heading = heading::VIEW)]
+    pub bones: BonesArg,
     /// Output image (.png).
     #[arg(long, help_heading = heading::OUTPUT)]
     pub out: PathBuf,
@@ -190,6 +203,10 @@ pub fn run(args: Args) -> Result<()> {
     let options = BuildOptions {
         highlighted_muscle,
         loads: Some(loads),
+        bones: match args.bones {
+            BonesArg::Meshes => BoneStyle::Meshes,
+            BonesArg::Procedural => BoneStyle::Procedural,
+        },
         ..BuildOptions::default()
     };
     let scene = build(&model, &q, &values, mode, &options)

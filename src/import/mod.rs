@@ -12,6 +12,7 @@ mod acc0;
 mod common;
 pub mod frame;
 mod license;
+pub mod mesh_placement;
 mod mjcf;
 mod osim;
 pub mod regions;

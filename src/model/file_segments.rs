@@ -410,11 +410,11 @@ fn visual_of(
         })?,
     };
     let mesh_scale = opt(v.mesh_scale, "mesh_scale")?.unwrap_or(DVec3::ONE);
-    if mesh_scale.min_element() <= 0.0 {
+    if mesh_scale.abs().min_element() == 0.0 {
         return Err(ctx.err(
             span,
             item.to_string(),
-            format!("{what}.mesh_scale must be positive"),
+            format!("{what}.mesh_scale must be non-zero (a negative factor mirrors)"),
         ));
     }
     Ok(Visual {

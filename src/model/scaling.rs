@@ -249,8 +249,8 @@ pub fn scale_model(model: &Model, subject: &Subject) -> Result<Model, ModelError
             // for rotated ones (a non-uniform scale does not commute with
             // the rotation).
             v.mesh_position_m *= sc.diag;
-            v.mesh_scale *= v.mesh_rotation.inverse() * sc.diag;
-            v.mesh_scale = v.mesh_scale.abs();
+            // The factors' signs are kept: a negative one mirrors.
+            v.mesh_scale *= (v.mesh_rotation.inverse() * sc.diag).abs();
         }
     }
     for w in &mut out.wraps {

@@ -19,6 +19,9 @@ pub(crate) struct Pipelines {
     pub overlay_layout: wgpu::BindGroupLayout,
     pub mesh: wgpu::RenderPipeline,
     pub mesh_mirrored: wgpu::RenderPipeline,
+    /// Muscle tubes where bones hide them: depth test `Greater`, no depth
+    /// writes, drawn faintly (`fs_ghost`) after everything opaque.
+    pub muscle_ghost: wgpu::RenderPipeline,
     pub lines: wgpu::RenderPipeline,
     pub background: wgpu::RenderPipeline,
     pub overlay: wgpu::RenderPipeline,
@@ -132,7 +135,7 @@ impl Pipelines {
         ];
         // Meshes are closed, so back faces are culled; mirrored instances
         // wind the other way and get their own pipeline.
-        let mesh_pipeline = |front_face, label| {
+        let mesh_pipeline = |front_face, label, compare, write, entry| {
             device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some(label),
                 layout: Some(&scene_layout),
@@ -147,11 +150,11 @@ impl Pipelines {
                     cull_mode: Some(wgpu::Face::Back),
                     ..Default::default()
                 },
-                depth_stencil: depth(true, wgpu::CompareFunction::Less),
+                depth_stencil: depth(write, compare),
                 multisample,
                 fragment: Some(wgpu::FragmentState {
                     module: &mesh_module,
-                    entry_point: Some("fs_main"),
+                    entry_point: Some(entry),
                     compilation_options: Default::default(),
                     targets: &mesh_targets,
                 }),
@@ -159,8 +162,17 @@ impl Pipelines {
                 cache: None,
             })
         };
-        let mesh = mesh_pipeline(wgpu::FrontFace::Ccw, "mesh");
-        let mesh_mirrored = mesh_pipeline(wgpu::FrontFace::Cw, "mesh mirrored");
+        let less = wgpu::CompareFunction::Less;
+        let mesh = mesh_pipeline(wgpu::FrontFace::Ccw, "mesh", less, true, "fs_main");
+        let mesh_mirrored =
+            mesh_pipeline(wgpu::FrontFace::Cw, "mesh mirrored", less, true, "fs_main");
+        let muscle_ghost = mesh_pipeline(
+            wgpu::FrontFace::Ccw,
+            "muscle ghost",
+            wgpu::CompareFunction::Greater,
+            false,
+            "fs_ghost",
+        );
 
         let lines_module = module(device, 1);
         let blend_targets = target(Some(wgpu::BlendState::ALPHA_BLENDING));
@@ -249,6 +261,7 @@ impl Pipelines {
             overlay_layout,
             mesh,
             mesh_mirrored,
+            muscle_ghost,
             lines,
             background,
             overlay,

@@ -310,6 +310,26 @@ impl Renderer {
                     batch.first..batch.first + batch.count,
                 );
             }
+            // Second muscle pass: the parts bones hide, faintly, so every
+            // muscle's colour reads from every side.
+            pass.set_pipeline(&self.pipelines.muscle_ghost);
+            for batch in &list.batches {
+                let gpu = match batch.mesh {
+                    MeshRef::Sphere => &self.sphere,
+                    MeshRef::Tube => &self.tube,
+                    _ => continue,
+                };
+                if gpu.index_count == 0 {
+                    continue;
+                }
+                pass.set_vertex_buffer(0, gpu.vertices.slice(..));
+                pass.set_index_buffer(gpu.indices.slice(..), wgpu::IndexFormat::Uint32);
+                pass.draw_indexed(
+                    0..gpu.index_count,
+                    0,
+                    batch.first..batch.first + batch.count,
+                );
+            }
         }
         if let (Some((lines, _)), false) = (&self.lines, list.lines.is_empty()) {
             pass.set_pipeline(&self.pipelines.lines);

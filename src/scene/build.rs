@@ -55,6 +55,20 @@ pub struct BuildOptions {
     pub arrow_color: [f32; 4],
     /// External loads drawn as arrows; `None` draws the model's default loads.
     pub loads: Option<Vec<NodeLoad>>,
+    /// Bone meshes or procedural shapes.
+    pub bones: BoneStyle,
+}
+
+/// How bones are drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum BoneStyle {
+    /// A segment with mesh visuals draws its meshes (and only them);
+    /// segments without draw their procedural shapes.
+    #[default]
+    Meshes,
+    /// Every segment draws its procedural shapes (mesh visuals skipped; a
+    /// segment with meshes only gets the default long bone).
+    Procedural,
 }
 
 impl Default for BuildOptions {
@@ -73,6 +87,7 @@ impl Default for BuildOptions {
             joint_color: JOINT_COLOR,
             arrow_color: ARROW_COLOR,
             loads: None,
+            bones: BoneStyle::Meshes,
         }
     }
 }
@@ -147,22 +162,7 @@ pub fn build(
             .filter(|s| s.parent == Some(i))
             .map(|s| s.joint.position_in_parent_m)
             .collect();
-        let mut pieces = match &seg.visual {
-            Some(v) if v.shape == VisualShape::Mesh => {
-                vec![mesh_visual(v, model.source_path.as_deref()).map_err(SceneError::MeshFile)?]
-            }
-            Some(v) => visual_meshes(v, &children),
-            None => default_bones(seg, &children),
-        };
-        for v in &seg.more_visuals {
-            if v.shape == VisualShape::Mesh {
-                pieces.push(
-                    mesh_visual(v, model.source_path.as_deref()).map_err(SceneError::MeshFile)?,
-                );
-            } else {
-                pieces.extend(visual_meshes(v, &children));
-            }
-        }
+        let pieces = segment_pieces(seg, &children, model, options.bones)?;
         for (mesh, local) in pieces {
             let id = scene.add_mesh(mesh);
             scene.instances.push(MeshInstance {
@@ -248,6 +248,31 @@ fn grid_under(scene: &Scene) -> Grid {
     }
 }
 
+/// A segment's bone meshes in its frame (see [`BoneStyle`]).
+fn segment_pieces(
+    seg: &crate::model::Segment,
+    children: &[DVec3],
+    model: &Model,
+    style: BoneStyle,
+) -> Result<Vec<(Mesh, Mat4)>, SceneError> {
+    let visuals: Vec<&Visual> = seg.visual.iter().chain(&seg.more_visuals).collect();
+    let is_mesh = |v: &&Visual| v.shape == VisualShape::Mesh;
+    let meshes = style == BoneStyle::Meshes && visuals.iter().any(is_mesh);
+    let mut pieces = Vec::new();
+    for v in &visuals {
+        if meshes && is_mesh(v) {
+            pieces
+                .push(mesh_visual(v, model.source_path.as_deref()).map_err(SceneError::MeshFile)?);
+        } else if !meshes && !is_mesh(v) {
+            pieces.extend(visual_meshes(v, children));
+        }
+    }
+    if !meshes && !visuals.iter().any(|v| !is_mesh(v)) {
+        pieces = default_bones(seg, children);
+    }
+    Ok(pieces)
+}
+
 /// Rigid placement of a mesh whose own axis `from_axis` should point along
 /// `dir`, with its origin at `origin`.
 fn aim(from_axis: Vec3, dir: Vec3, origin: Vec3) -> Mat4 {
@@ -294,16 +319,14 @@ fn default_bones(seg: &crate::model::Segment, children: &[DVec3]) -> Vec<(Mesh, 
         .collect()
 }
 
-/// A mesh visual: the file (relative to the model file's folder) placed in
-/// the segment frame: vertex v at `mesh_position_m + mesh_rotation *
-/// (mesh_scale * v)`.
+/// A mesh visual: the file (relative to the model file's folder, or the
+/// shipped mesh for a built-in model) placed in the segment frame: vertex
+/// v at `mesh_position_m + mesh_rotation * (mesh_scale * v)` (a negative
+/// scale factor mirrors; the renderer flips the winding of such instances).
 fn mesh_visual(v: &Visual, model_file: Option<&std::path::Path>) -> Result<(Mesh, Mat4), String> {
     let rel = v.mesh.as_ref().ok_or("mesh visual without a mesh file")?;
-    let path = match model_file.and_then(|f| f.parent()) {
-        Some(dir) if rel.is_relative() => dir.join(rel),
-        _ => rel.clone(),
-    };
-    let mesh = super::mesh_file::load_mesh(&path)?;
+    let source = super::mesh_file::resolve_mesh(rel, model_file);
+    let mesh = super::mesh_file::load(&source)?;
     let place = Mat4::from_scale_rotation_translation(
         v.mesh_scale.as_vec3(),
         v.mesh_rotation.as_quat(),

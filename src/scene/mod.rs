@@ -10,14 +10,16 @@
 //! straight alpha, each channel in 0..1.
 
 pub mod build;
+pub mod builtin_meshes;
 pub mod colormap;
 pub mod demo;
 pub mod from_sim;
 pub mod mesh;
 pub mod mesh_file;
 pub mod shapes;
+pub mod vtp;
 
-pub use build::{build, BuildOptions, SceneError};
+pub use build::{build, BoneStyle, BuildOptions, SceneError};
 pub use colormap::{ColorMode, Colormap, LegendSpec};
 pub use from_sim::{build_from_record, record_values, recorded_loads};
 pub use mesh::Mesh;

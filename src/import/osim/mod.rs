@@ -349,19 +349,21 @@ fn meshes(
             ctx.model_dir.join("Geometry").join(file),
             ctx.model_dir.join("geometry").join(file),
         ];
-        let path = match candidates.iter().find(|p| p.is_file()) {
-            Some(p) => std::fs::canonicalize(p).unwrap_or_else(|_| p.clone()),
-            None => {
-                ctx.report.unsupported(format!(
-                    "mesh file '{file}' of body '{bname}' not found (kept as a path)"
-                ));
-                candidates[0].clone()
-            }
-        };
-        if !file.to_ascii_lowercase().ends_with(".stl") {
-            ctx.report.note(format!(
-                "mesh '{file}': not STL; kept as a path for renderers that read it"
+        // A missing file is reported and left out: the body then draws its
+        // procedural bone, and rendering never fails on it.
+        let Some(path) = candidates.iter().find(|p| p.is_file()) else {
+            ctx.report.unsupported(format!(
+                "mesh file '{file}' of body '{bname}' not found beside the model or in its Geometry folder; the body is drawn without it"
             ));
+            continue;
+        };
+        let path = std::fs::canonicalize(path).unwrap_or_else(|_| path.clone());
+        let lower = file.to_ascii_lowercase();
+        if !(lower.ends_with(".stl") || lower.ends_with(".vtp")) {
+            ctx.report.unsupported(format!(
+                "mesh '{file}' of body '{bname}': neither STL nor VTK PolyData (.vtp); left out"
+            ));
+            continue;
         }
         let v = Visual {
             mesh: Some(path),
