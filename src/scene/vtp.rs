@@ -422,7 +422,7 @@ mod tests {
         let err = read_vtp(&file("", "0 0 0 1 0 0 1 1 0 0 1 0", "0 1 9", "3", "ascii"))
             .expect_err("bad index");
         assert!(
-            matches!(&err, VtpError::At { line: 5, message } if message.contains("out of range")),
+            matches!(&err, VtpError::At { line: 6, message } if message.contains("out of range")),
             "{err}"
         );
     }
