@@ -286,10 +286,13 @@ pub fn viewport_ui(wb: &mut Workbench, ui: &mut egui::Ui) {
             bounds.include(b.min);
             bounds.include(b.max);
         }
-        wb.viewport.camera = OrbitCamera::from_preset(wb.viewport.preset, &bounds, aspect);
+        wb.viewport.camera =
+            OrbitCamera::from_preset_in(wb.viewport.preset, &bounds, aspect, scenes[0].1.frame);
         wb.viewport.needs_fit = false;
         wb.viewport.model_name = wb.config.model.clone();
     }
+    // The model's up and front (a restored session's camera has none).
+    wb.viewport.camera.frame = scenes[0].1.frame;
     handle_camera_input(wb, ui, &response, rect);
 
     // Picking against the pane under the cursor.

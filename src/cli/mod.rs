@@ -4,6 +4,7 @@ pub mod args;
 pub mod emg;
 pub mod fatigue;
 pub mod gui;
+pub mod hints;
 pub mod model;
 pub mod progress;
 pub mod render;

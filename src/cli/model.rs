@@ -128,6 +128,25 @@ fn info(args: InfoArgs) -> Result<()> {
         .map(|i| total_moment_arms(model, &pose, i))
         .collect();
     let report = &imported.report;
+    // Independent coordinates with no muscle's moment arm at the pose: a
+    // load there needs the rig (--supported); locked ones hold themselves.
+    let unspanned: Vec<&str> = independent
+        .iter()
+        .filter(|&&c| {
+            !arms
+                .iter()
+                .flatten()
+                .any(|(k, r)| *k == c && r.abs() > 1e-7)
+        })
+        .map(|&c| model.coordinates[c].name.as_str())
+        .collect();
+    let locked_names: Vec<&str> = model
+        .coordinates
+        .iter()
+        .filter(|c| c.locked)
+        .map(|c| c.name.as_str())
+        .collect();
+    let node_names: Vec<&str> = model.nodes.iter().map(|n| n.name.as_str()).collect();
     if args.json {
         let segments: Vec<_> = model
             .segments
@@ -206,6 +225,21 @@ fn info(args: InfoArgs) -> Result<()> {
             "segments": segments,
             "coordinates": coordinates,
             "independent_coordinates": independent.iter().map(|&i| model.coordinates[i].name.clone()).collect::<Vec<_>>(),
+            "unspanned_coordinates": unspanned,
+            "locked_coordinates": locked_names,
+            "nodes": node_names,
+            "up": model.up.to_array(),
+            "anterior": model.anterior.to_array(),
+            "default_protocol": model.default_protocol.as_ref().map(|p| serde_json::json!({
+                "coordinate": p.coordinate,
+                "node": p.node,
+                "resist": p.resist.name(),
+                "angle_deg": p.angle_deg,
+                "load_percent": p.load_percent,
+                "supported": p.supported,
+                "duration_s": p.duration_s,
+                "trial": p.trial,
+            })),
             "regions": regions,
             "muscles": muscles,
             "wraps": model.wraps.len(),
@@ -294,6 +328,49 @@ fn info(args: InfoArgs) -> Result<()> {
                 value_text(model, i, q[i])
             );
         }
+    }
+    if !unspanned.is_empty() {
+        println!(
+            "\ncoordinates no muscle spans at the pose ({}; a load there needs --supported): {}",
+            unspanned.len(),
+            unspanned.join(", ")
+        );
+    }
+    if !locked_names.is_empty() {
+        println!(
+            "locked coordinates ({}; they hold themselves): {}",
+            locked_names.len(),
+            locked_names.join(", ")
+        );
+    }
+    println!(
+        "\nup {:?}, anterior {:?}",
+        model.up.to_array(),
+        model.anterior.to_array()
+    );
+    println!(
+        "\nnodes ({}; --node NAME): {}",
+        node_names.len(),
+        node_names.join(", ")
+    );
+    match &model.default_protocol {
+        Some(p) => println!(
+            "\ndefault protocol: {} at {} deg, {} % resisted in {}, load at {}, supported [{}], {} s{}",
+            p.coordinate,
+            p.angle_deg,
+            p.load_percent,
+            p.resist.name(),
+            p.node,
+            p.supported.join(", "),
+            p.duration_s,
+            p.trial
+                .as_ref()
+                .map(|t| format!(" (the study trial {t})"))
+                .unwrap_or_default()
+        ),
+        None => println!(
+            "\ndefault protocol: none (simulate, snapshot and render --time need --coordinate and --node)"
+        ),
     }
     println!("\nregions:");
     for r in model.regions() {

@@ -6,11 +6,11 @@ use std::path::PathBuf;
 use super::args::{check_image_extension, heading, CameraArg, ColorArg};
 use super::setup::SetupArgs;
 use anyhow::{bail, Context, Result};
-use myofatigue::dynamics::{equilibrium, MotionState};
+use myofatigue::dynamics::{equilibrium_over, MotionState};
 use myofatigue::import::resolve_model;
 use myofatigue::model::scaling::scale_model;
 use myofatigue::model::Model;
-use myofatigue::recruitment::{solve, RecruitmentProblem};
+use myofatigue::recruitment::{solve, RecruitmentError, RecruitmentProblem};
 use myofatigue::render::{OffscreenRenderer, OrbitCamera, RenderStyle};
 use myofatigue::scene::{build, BuildOptions, ColorMode};
 use myofatigue::scene::{record_values, recorded_loads};
@@ -84,24 +84,106 @@ fn parse_pair(option: &str, text: &str) -> Result<(String, f64)> {
     Ok((name.trim().to_string(), value))
 }
 
-/// Activities of the recruitment of the model's default loads at `q`.
-fn default_load_activities(model: &Model, q: &[f64], config: &SimConfig) -> Result<Vec<f32>> {
-    let eq = equilibrium(
-        model,
-        &MotionState::at_rest(q.to_vec()),
-        &model.default_loads,
-    )?;
+/// Activities of the recruitment of the model's default loads at `q`, over
+/// the balanced coordinates less `supported` (the names --supported gives).
+/// Where the muscles cannot balance them the model is drawn all the same,
+/// with zero activity, after one warning that names the coordinates: a
+/// picture never depends on a recruitment succeeding.
+fn default_load_activities(
+    model: &Model,
+    q: &[f64],
+    config: &SimConfig,
+    supported: &[String],
+) -> Result<Vec<f32>> {
+    let mut rows = Vec::new();
+    for i in model.balanced_coordinates() {
+        if !supported
+            .iter()
+            .any(|s| s.trim() == model.coordinates[i].name)
+        {
+            rows.push(i);
+        }
+    }
+    for name in supported.iter().map(|s| s.trim()).filter(|s| !s.is_empty()) {
+        if model.coordinate_index(name).is_none() {
+            bail!(
+                "--supported {name}: model '{}' has no coordinate '{name}'",
+                model.name
+            );
+        }
+    }
+    let state = MotionState::at_rest(q.to_vec());
     let strengths: Vec<f64> = model.muscles.iter().map(|m| m.strength_n).collect();
-    let problem = RecruitmentProblem {
-        coordinate_names: &eq.coordinate_names,
-        muscle_names: &eq.muscle_names,
-        moment_arms_m: &eq.moment_arms_m,
-        required_n_m: &eq.required_n_m,
-        strengths_n: &strengths,
+    let recruit = |rows: &[usize]| -> Result<Result<Vec<f32>, (RecruitmentError, Vec<String>)>> {
+        let eq = equilibrium_over(model, &state, &model.default_loads, rows)?;
+        let problem = RecruitmentProblem {
+            coordinate_names: &eq.coordinate_names,
+            muscle_names: &eq.muscle_names,
+            moment_arms_m: &eq.moment_arms_m,
+            required_n_m: &eq.required_n_m,
+            strengths_n: &strengths,
+        };
+        Ok(match solve(&problem, &config.recruitment_options()) {
+            Ok(sol) => Ok(sol.activities.iter().map(|&a| a as f32).collect()),
+            Err(e) => {
+                let alone = eq.rows_no_muscle_can_hold();
+                Err((e, alone))
+            }
+        })
     };
-    let sol = solve(&problem, &config.recruitment_options())
-        .with_context(|| format!("recruitment of the default loads of model '{}'", model.name))?;
-    Ok(sol.activities.iter().map(|&a| a as f32).collect())
+    let (first_error, mut unbalanced) = match recruit(&rows)? {
+        Ok(activities) => return Ok(activities),
+        Err(failed) => failed,
+    };
+    // Which coordinates a rig would have to hold for the rest to balance:
+    // each failed recruitment names one (plus those no muscle can hold on
+    // its own), taken out until the others balance (at most one round per
+    // coordinate), so the hint's --supported list is one that works.
+    let mut error = first_error.clone();
+    let mut verified = false;
+    for _ in 0..rows.len() {
+        if let RecruitmentError::Unbalanceable { coordinate, .. } = &error {
+            if !unbalanced.contains(coordinate) {
+                unbalanced.push(coordinate.clone());
+            }
+        } else if unbalanced.is_empty() {
+            break;
+        }
+        let left: Vec<usize> = rows
+            .iter()
+            .copied()
+            .filter(|&i| !unbalanced.contains(&model.coordinates[i].name))
+            .collect();
+        match recruit(&left)? {
+            Ok(_) => {
+                verified = true;
+                break;
+            }
+            Err((e, alone)) => {
+                let before = unbalanced.len();
+                for name in alone {
+                    if !unbalanced.contains(&name) {
+                        unbalanced.push(name);
+                    }
+                }
+                let named_new = matches!(&e, RecruitmentError::Unbalanceable { coordinate, .. } if !unbalanced.contains(coordinate));
+                if unbalanced.len() == before && !named_new {
+                    break;
+                }
+                error = e;
+            }
+        }
+    }
+    let hint = if verified {
+        super::hints::supported_hint(&unbalanced, supported)
+    } else {
+        format!("The recruitment failed: {first_error}.")
+    };
+    eprintln!(
+        "warning: the muscles of model '{}' cannot balance its default loads at the pose; drawn with zero activity. {hint}",
+        model.name,
+    );
+    Ok(vec![0.0; model.muscles.len()])
 }
 
 /// Runs the subcommand.
@@ -121,7 +203,10 @@ pub fn run(args: Args) -> Result<()> {
         ColorArg::Activity => ColorMode::Activity,
         ColorArg::Strength => ColorMode::Strength,
     };
-    let mut config = args.setup.to_config()?;
+    let mut config = match args.time {
+        Some(_) => args.setup.to_config()?,
+        None => args.setup.to_config_for_drawing()?,
+    };
     let (model, q, mut values, loads) = match args.time {
         Some(t) => {
             if !(t.is_finite() && t >= 0.0) {
@@ -165,7 +250,10 @@ pub fn run(args: Args) -> Result<()> {
             }
             let values = match mode {
                 ColorMode::Strength => vec![1.0; model.muscles.len()],
-                ColorMode::Activity => default_load_activities(&model, &q, &config)?,
+                ColorMode::Activity => {
+                    let supported = args.setup.supported.as_deref().unwrap_or(&[]);
+                    default_load_activities(&model, &q, &config, supported)?
+                }
             };
             let loads = model.default_loads.clone();
             (model, q, values, loads)
@@ -206,7 +294,7 @@ pub fn run(args: Args) -> Result<()> {
     let aspect = renderer
         .renderer
         .scene_aspect(&scene, &style, width, height);
-    let camera = OrbitCamera::from_preset(args.camera.0, &scene.bounds, aspect);
+    let camera = OrbitCamera::from_preset_in(args.camera.0, &scene.bounds, aspect, scene.frame);
     renderer
         .render_png(&scene, &camera, width, height, &style, &args.out)
         .with_context(|| format!("rendering {}", args.out.display()))?;

@@ -9,9 +9,10 @@ use super::args::{
 use anyhow::{bail, Context, Result};
 use clap::Args as ClapArgs;
 use myofatigue::fatigue::FatigueModelKind;
-use myofatigue::model::{Subject, SubjectLengths};
-use myofatigue::protocol::{MeasuredBoundary, Protocol, ProtocolKind};
+use myofatigue::model::{DefaultProtocol, ResistSide, Subject, SubjectLengths};
+use myofatigue::protocol::{MeasuredBoundary, Protocol, ProtocolKind, ResistDirection};
 use myofatigue::recruitment::Criterion;
+use myofatigue::sim::trials::StudyTrial;
 use myofatigue::sim::{calibrate_strength_factor, MaxTorque, SimConfig};
 use std::path::PathBuf;
 
@@ -29,18 +30,18 @@ pub struct SetupArgs {
     /// manifest, OpenSim .osim.
     #[arg(long, default_value = "arm", help_heading = heading::MODEL)]
     pub model: String,
-    /// Subject sex.
-    #[arg(long, value_enum, ignore_case = true, default_value = "male", help_heading = heading::SUBJECT)]
-    pub sex: SexArg,
-    /// Subject height (m).
-    #[arg(long, default_value_t = 1.77, help_heading = heading::SUBJECT)]
-    pub height: f64,
-    /// Subject mass (kg).
-    #[arg(long, default_value_t = 75.0, help_heading = heading::SUBJECT)]
-    pub mass: f64,
-    /// Kinetic strength factor multiplying every muscle strength.
-    #[arg(long, default_value_t = 1.0, help_heading = heading::SUBJECT)]
-    pub strength_factor: f64,
+    /// Subject sex [default: male].
+    #[arg(long, value_enum, ignore_case = true, help_heading = heading::SUBJECT)]
+    pub sex: Option<SexArg>,
+    /// Subject height (m) [default: 1.77].
+    #[arg(long, help_heading = heading::SUBJECT)]
+    pub height: Option<f64>,
+    /// Subject mass (kg) [default: 75].
+    #[arg(long, help_heading = heading::SUBJECT)]
+    pub mass: Option<f64>,
+    /// Kinetic strength factor multiplying every muscle strength [default: 1].
+    #[arg(long, help_heading = heading::SUBJECT)]
+    pub strength_factor: Option<f64>,
     /// Measured maximum force at the load node (N); sets the strength factor.
     ///
     /// The strength factor is chosen so that the model's maximum force at the
@@ -79,21 +80,23 @@ pub struct SetupArgs {
     /// thorax: the study's, over T4; scapulae: shared by both scapulae.
     #[arg(long, value_enum, ignore_case = true, requires = "trial", help_heading = heading::PROTOCOL)]
     pub pad: Option<PadArg>,
-    /// Protocol.
-    #[arg(long, value_enum, ignore_case = true, default_value = "isometric", help_heading = heading::PROTOCOL)]
-    pub protocol: ProtocolArg,
-    /// Load in percent of the maximum torque at the pose (isometric, dynamic).
-    #[arg(long, default_value_t = 50.0, help_heading = heading::PROTOCOL)]
-    pub load: f64,
+    /// Protocol [default: isometric].
+    #[arg(long, value_enum, ignore_case = true, help_heading = heading::PROTOCOL)]
+    pub protocol: Option<ProtocolArg>,
+    /// Load in percent of the maximum torque at the pose (isometric, dynamic)
+    /// [default: the model's default protocol's, else 50].
+    #[arg(long, help_heading = heading::PROTOCOL)]
+    pub load: Option<f64>,
     /// Loads of the alternating protocol (percent), each held for --phase seconds.
     #[arg(long, default_value = "60,30,50,40", value_delimiter = ',', help_heading = heading::PROTOCOL)]
     pub loads: Vec<f64>,
     /// Phase length of the alternating protocol (s).
     #[arg(long, default_value_t = 20.0, help_heading = heading::PROTOCOL)]
     pub phase: f64,
-    /// Joint angle of static protocols (degrees).
-    #[arg(long, default_value_t = 90.0, help_heading = heading::PROTOCOL)]
-    pub angle: f64,
+    /// Joint angle of static protocols (degrees) [default: the model's
+    /// default protocol's, else 90].
+    #[arg(long, help_heading = heading::PROTOCOL)]
+    pub angle: Option<f64>,
     /// Range of the dynamic protocol, FROM,TO (degrees).
     #[arg(long, default_value = "35,145", value_delimiter = ',', help_heading = heading::PROTOCOL)]
     pub range: Vec<f64>,
@@ -111,30 +114,35 @@ pub struct SetupArgs {
     /// CSV with the columns time_s, <coordinate>_deg..., force_n.
     #[arg(long, help_heading = heading::PROTOCOL)]
     pub bc: Option<PathBuf>,
-    /// Which muscles hold the load.
-    #[arg(long, value_enum, ignore_case = true, default_value = "flexion", help_heading = heading::PROTOCOL)]
-    pub resist: ResistArg,
-    /// Driven coordinate.
-    #[arg(long, default_value = "elbow_flexion", help_heading = heading::PROTOCOL)]
-    pub coordinate: String,
-    /// Node where the load acts; several joined by `+` share it.
+    /// Which muscles hold the load [default: the model's default
+    /// protocol's, else flexion].
+    #[arg(long, value_enum, ignore_case = true, help_heading = heading::PROTOCOL)]
+    pub resist: Option<ResistArg>,
+    /// Driven coordinate [default: the model's default protocol's].
+    ///
+    /// Required for a model whose file declares no `[default_protocol]`
+    /// (imported MJCF and OpenSim models); `myofatigue model info MODEL`
+    /// lists the coordinates.
+    #[arg(long, help_heading = heading::PROTOCOL)]
+    pub coordinate: Option<String>,
+    /// Node where the load acts; several joined by `+` share it [default:
+    /// the model's default protocol's].
     ///
     /// E.g. scapula_pad_r+scapula_pad_l on the trunk: each carries an equal
-    /// share of the load.
-    #[arg(long, default_value = "hand_load", help_heading = heading::PROTOCOL)]
-    pub node: String,
-    /// Coordinates the rig supports (their moments are not balanced by muscles).
-    #[arg(
-        long,
-        value_delimiter = ',',
-        default_value = "shoulder_flexion,shoulder_abduction,shoulder_rotation",
-        help_heading = heading::PROTOCOL
-    )]
-    pub supported: Vec<String>,
+    /// share of the load. MuJoCo sites and OpenSim markers are nodes of
+    /// their own name. Required for a model without a default protocol.
+    #[arg(long, help_heading = heading::PROTOCOL)]
+    pub node: Option<String>,
+    /// Coordinates the rig supports (their moments are not balanced by
+    /// muscles) [default: the model's default protocol's, else the elbow
+    /// rig's shoulder_flexion,shoulder_abduction,shoulder_rotation].
+    #[arg(long, value_delimiter = ',', help_heading = heading::PROTOCOL)]
+    pub supported: Option<Vec<String>>,
     /// Measured maximum torque (N m) [default: computed from the model].
     #[arg(long, help_heading = heading::PROTOCOL)]
     pub mvc_torque: Option<f64>,
-    /// Duration (s) [default: 92, a --trial's own; measured: the file's length].
+    /// Duration (s) [default: the model's default protocol's, a --trial's
+    /// own; measured: the file's length; else 92].
     #[arg(long, help_heading = heading::PROTOCOL)]
     pub duration: Option<f64>,
     /// Time step (s).
@@ -154,8 +162,18 @@ pub struct SetupArgs {
     pub upper_bound: bool,
 }
 
-/// Duration without --duration or --trial (s).
+/// Duration without --duration, --trial or a model's default protocol (s).
 const DEFAULT_DURATION_S: f64 = 92.0;
+/// Subject height without --height (m).
+const DEFAULT_HEIGHT_M: f64 = 1.77;
+/// Subject mass without --mass (kg).
+const DEFAULT_MASS_KG: f64 = 75.0;
+
+/// The default protocol of the model `spec` names (built-in or file).
+fn default_protocol_of(spec: &str) -> Result<Option<DefaultProtocol>> {
+    let model = myofatigue::import::resolve_model(spec).context("loading the model")?;
+    Ok(model.default_protocol)
+}
 
 impl SetupArgs {
     /// --fatigue with its --params.
@@ -182,10 +200,80 @@ impl SetupArgs {
         Ok(config)
     }
 
+    /// `to_config`, with what the protocol flags leave open taken from the
+    /// model's default protocol; a model without one needs --coordinate
+    /// and --node.
     fn config_before_calibration(&self) -> Result<SimConfig> {
-        if let Some(TrialArg(trial)) = self.trial {
+        self.config_with(true)
+    }
+
+    /// The set-up for drawing the model only (`render` without --time): a
+    /// model without a default protocol gets the old elbow defaults instead
+    /// of an error, since nothing is simulated.
+    pub fn to_config_for_drawing(&self) -> Result<SimConfig> {
+        let mut config = self.config_with(false)?;
+        if let Some(force_n) = self.mvc_force {
+            config.subject.strength_factor = calibrate_strength_factor(&config, force_n)
+                .with_context(|| format!("--mvc-force {force_n}"))?;
+        }
+        Ok(config)
+    }
+
+    /// Whether any subject or protocol flag that `--trial` refuses is given
+    /// (a model's default trial applies only without them).
+    fn any_subject_or_protocol_flag(&self) -> bool {
+        self.sex.is_some()
+            || self.height.is_some()
+            || self.mass.is_some()
+            || self.strength_factor.is_some()
+            || self.upper_arm.is_some()
+            || self.forearm.is_some()
+            || self.thorax.is_some()
+            || self.protocol.is_some()
+            || self.load.is_some()
+            || self.angle.is_some()
+            || self.resist.is_some()
+            || self.coordinate.is_some()
+            || self.node.is_some()
+            || self.supported.is_some()
+            || self.bc.is_some()
+            || self.mvc_torque.is_some()
+    }
+
+    fn config_with(&self, require_protocol: bool) -> Result<SimConfig> {
+        let trial = match self.trial {
+            Some(TrialArg(trial)) => Some((trial, None)),
+            None => None,
+        };
+        // The model's own protocol fills the protocol flags not given.
+        let model_default = if trial.is_none() {
+            default_protocol_of(&self.model)?
+        } else {
+            None
+        };
+        let trial = match (trial, &model_default) {
+            (Some(t), _) => Some(t),
+            (None, Some(p)) if !self.any_subject_or_protocol_flag() => match &p.trial {
+                Some(name) => {
+                    let t = StudyTrial::from_name(name).with_context(|| {
+                        format!(
+                            "model '{}': default_protocol.trial '{name}' is not one of the study's trials ({})",
+                            self.model,
+                            StudyTrial::names()
+                        )
+                    })?;
+                    Some((t, Some(self.model.clone())))
+                }
+                None => None,
+            },
+            (None, _) => None,
+        };
+        if let Some((trial, model)) = trial {
             let name = trial.name();
             let mut config = trial.config(self.dt);
+            if let Some(m) = model {
+                config.model = m;
+            }
             if let Some(d) = self.duration {
                 config.protocol.duration_s = d;
             }
@@ -203,15 +291,59 @@ impl SetupArgs {
             }
             return Ok(config);
         }
-        let resist = self.resist.into();
-        let mut duration = self.duration.unwrap_or(DEFAULT_DURATION_S);
-        let kind = match self.protocol {
+        let d = model_default.as_ref();
+        let (coordinate, node) = match (&self.coordinate, &self.node, d) {
+            (Some(c), Some(n), _) => (c.clone(), n.clone()),
+            (c, n, Some(p)) => (
+                c.clone().unwrap_or_else(|| p.coordinate.clone()),
+                n.clone().unwrap_or_else(|| p.node.clone()),
+            ),
+            (c, n, None) if !require_protocol => (
+                c.clone().unwrap_or_else(|| "elbow_flexion".into()),
+                n.clone().unwrap_or_else(|| "hand_load".into()),
+            ),
+            (c, n, None) => bail!(
+                "model '{}' declares no default protocol: give {} (the driven coordinate and the node the load acts on; `myofatigue model info {}` lists its coordinates and nodes, MuJoCo sites and OpenSim markers are nodes), or use a --trial",
+                self.model,
+                [
+                    c.is_none().then_some("--coordinate NAME"),
+                    n.is_none().then_some("--node NAME"),
+                ]
+                .into_iter()
+                .flatten()
+                .collect::<Vec<_>>()
+                .join(" and "),
+                self.model
+            ),
+        };
+        let resist = match (self.resist, d) {
+            (Some(r), _) => r.into(),
+            (None, Some(p)) => match p.resist {
+                ResistSide::Flexion => ResistDirection::Flexion,
+                ResistSide::Extension => ResistDirection::Extension,
+            },
+            (None, None) => ResistDirection::Flexion,
+        };
+        let angle = self.angle.or(d.map(|p| p.angle_deg)).unwrap_or(90.0);
+        let load = self.load.or(d.map(|p| p.load_percent)).unwrap_or(50.0);
+        let supported: Vec<String> = match (&self.supported, d) {
+            (Some(s), _) => s.clone(),
+            (None, Some(p)) => p.supported.clone(),
+            (None, None) => myofatigue::protocol::ELBOW_RIG_SUPPORTS
+                .map(String::from)
+                .to_vec(),
+        };
+        let mut duration = self
+            .duration
+            .or(d.map(|p| p.duration_s))
+            .unwrap_or(DEFAULT_DURATION_S);
+        let kind = match self.protocol.unwrap_or(ProtocolArg::Isometric) {
             ProtocolArg::Isometric => ProtocolKind::Isometric {
-                angle_deg: self.angle,
-                load_percent: self.load,
+                angle_deg: angle,
+                load_percent: load,
             },
             ProtocolArg::Alternating => ProtocolKind::Alternating {
-                angle_deg: self.angle,
+                angle_deg: angle,
                 loads_percent: self.loads.clone(),
                 phase_s: self.phase,
             },
@@ -224,7 +356,7 @@ impl SetupArgs {
                     from_deg: from,
                     to_deg: to,
                     velocity_deg_s: self.velocity,
-                    load_percent: self.load,
+                    load_percent: load,
                     loaded_phase,
                     unloaded_torque_n_m: self.unloaded_torque,
                 }
@@ -254,13 +386,12 @@ impl SetupArgs {
         let protocol = Protocol {
             kind,
             duration_s: duration,
-            coordinate: self.coordinate.clone(),
-            node: self.node.clone(),
+            coordinate,
+            node,
             resist,
             fixed_deg: vec![],
             // `--supported ""` (nothing supported) arrives as one empty name.
-            supported: self
-                .supported
+            supported: supported
                 .iter()
                 .map(|s| s.trim())
                 .filter(|s| !s.is_empty())
@@ -268,18 +399,18 @@ impl SetupArgs {
                 .collect(),
         };
         let fatigue = self.fatigue_model()?;
-        let sex = self.sex.into();
+        let sex = self.sex.unwrap_or(SexArg::Male).into();
         let subject = Subject {
             sex,
-            height_m: self.height,
-            mass_kg: self.mass,
+            height_m: self.height.unwrap_or(DEFAULT_HEIGHT_M),
+            mass_kg: self.mass.unwrap_or(DEFAULT_MASS_KG),
             lengths: SubjectLengths {
                 upper_arm_m: self.upper_arm,
                 forearm_m: self.forearm,
                 thorax_m: self.thorax,
                 ..Default::default()
             },
-            strength_factor: self.strength_factor,
+            strength_factor: self.strength_factor.unwrap_or(1.0),
             fat_fraction: None,
         };
         Ok(SimConfig {

@@ -27,6 +27,36 @@ pub struct Equilibrium {
     pub pose: Pose,
 }
 
+impl Equilibrium {
+    /// Names of the rows whose required generalized force no muscle can
+    /// supply on its own: every moment arm there is zero or of the other
+    /// sign (muscles only pull). A coordinate no muscle spans (a finger
+    /// without muscles) is one whenever a load or weight acts on it. Tiny
+    /// requirements (below 1e-9 of the largest) and moment arms (below
+    /// 1e-9 m) count as zero.
+    pub fn rows_no_muscle_can_hold(&self) -> Vec<String> {
+        let n_m = self.muscle_names.len();
+        let scale = self.required_n_m.iter().fold(0.0f64, |a, r| a.max(r.abs()));
+        let mut out = Vec::new();
+        for (i, &r) in self.required_n_m.iter().enumerate() {
+            if r.abs() <= 1e-9 * scale || r == 0.0 {
+                continue;
+            }
+            let row = self
+                .moment_arms_m
+                .get(i * n_m..(i + 1) * n_m)
+                .unwrap_or(&[]);
+            if !row
+                .iter()
+                .any(|&a| a.abs() > 1e-9 && a.signum() == r.signum())
+            {
+                out.push(self.coordinate_names[i].clone());
+            }
+        }
+        out
+    }
+}
+
 /// Inverse dynamics plus moment arms: the system the recruitment solves,
 /// over the model's balanced coordinates.
 pub fn equilibrium(

@@ -50,6 +50,14 @@ pub(super) struct RawModel {
     pub muscles: Vec<Spanned<RawMuscle>>,
     #[serde(default)]
     pub default_loads: Vec<Spanned<RawLoad>>,
+    /// Up in the model's world (default +Y).
+    #[serde(default)]
+    pub up: Option<Spanned<[f64; 3]>>,
+    /// The direction the subject faces (default +X).
+    #[serde(default)]
+    pub anterior: Option<Spanned<[f64; 3]>>,
+    #[serde(default)]
+    pub default_protocol: Option<Spanned<super::file_protocol::RawDefaultProtocol>>,
 }
 
 fn default_gravity() -> Spanned<[f64; 3]> {
@@ -438,6 +446,9 @@ fn validate(raw: RawModel, ctx: &Ctx) -> Result<Model, ModelError> {
     let wraps = validate_wraps(&raw, ctx, &names)?;
     let muscles = validate_muscles(&raw, ctx, &names, &coordinates, &wraps)?;
     let default_loads = validate_loads(&raw, ctx, &nodes)?;
+    let (up, anterior) = super::file_protocol::validate_up(&raw, ctx)?;
+    let default_protocol =
+        super::file_protocol::validate_default_protocol(&raw, ctx, &coordinates, &nodes)?;
     Ok(Model {
         name: raw.name,
         description: raw.description,
@@ -445,6 +456,8 @@ fn validate(raw: RawModel, ctx: &Ctx) -> Result<Model, ModelError> {
         license: raw.license,
         source_path: None,
         gravity_m_s2: gravity,
+        up,
+        anterior,
         reference,
         segments: seg.segments,
         coordinates,
@@ -452,6 +465,7 @@ fn validate(raw: RawModel, ctx: &Ctx) -> Result<Model, ModelError> {
         muscles,
         wraps,
         default_loads,
+        default_protocol,
     })
 }
 

@@ -11,6 +11,7 @@ mod error;
 mod file;
 pub(crate) use file::line_at;
 mod file_muscles;
+mod file_protocol;
 mod file_segments;
 mod function;
 pub mod kinematics;
@@ -32,4 +33,5 @@ pub use scaling::{ReferenceBody, Sex, Subject, SubjectLengths};
 pub use types::*;
 pub use write::{model_to_toml, write_model_file, WriteOptions};
 
+pub use file_protocol::{anterior_for, up_from_gravity};
 pub(crate) use file_segments::ground_segment;

@@ -21,6 +21,13 @@ pub struct Model {
     /// File the model was read from, if any (for messages and relative paths).
     pub source_path: Option<PathBuf>,
     pub gravity_m_s2: DVec3,
+    /// Which way is up in the model's world, a unit vector: against gravity
+    /// for imported models, `up` in our files (default +Y). Cameras, grid and
+    /// lights use it.
+    pub up: DVec3,
+    /// Which way the subject faces (anterior), a unit vector at right angles
+    /// to `up` (default +X): the front camera looks at it.
+    pub anterior: DVec3,
     pub reference: ReferenceInfo,
     pub segments: Vec<Segment>,
     pub coordinates: Vec<Coordinate>,
@@ -30,6 +37,53 @@ pub struct Model {
     pub wraps: Vec<WrapObject>,
     /// Loads used when no protocol is given (e.g. for the `render` colours).
     pub default_loads: Vec<NodeLoad>,
+    /// The protocol the commands run on this model when no protocol flags
+    /// say otherwise (`[default_protocol]` in our files).
+    pub default_protocol: Option<DefaultProtocol>,
+}
+
+/// Which muscles hold a default protocol's load.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ResistSide {
+    /// The flexors (a weight in the hand).
+    Flexion,
+    /// The extensors (pushing against a pad).
+    Extension,
+}
+
+impl ResistSide {
+    /// Lower-case name, as in the file and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            ResistSide::Flexion => "flexion",
+            ResistSide::Extension => "extension",
+        }
+    }
+}
+
+/// A model's own isometric protocol: what `simulate`, `render` and
+/// `snapshot` use for the protocol flags not given.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DefaultProtocol {
+    /// Driven coordinate.
+    pub coordinate: String,
+    /// Load node; several joined by `+` share the load.
+    pub node: String,
+    /// Which muscles hold the load.
+    pub resist: ResistSide,
+    /// Held angle of the driven coordinate (degrees).
+    pub angle_deg: f64,
+    /// Load in percent of the maximum torque at the angle.
+    pub load_percent: f64,
+    /// Coordinates the rig supports.
+    pub supported: Vec<String>,
+    /// Duration (s).
+    pub duration_s: f64,
+    /// The study trial this protocol is (`--trial` name), if it is one:
+    /// with no subject or protocol flag given, the commands run that trial
+    /// (its subject included).
+    pub trial: Option<String>,
 }
 
 /// The reference body the model's geometry and strengths describe.

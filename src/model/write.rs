@@ -149,6 +149,10 @@ pub fn model_to_toml(model: &Model, options: &WriteOptions) -> String {
         let _ = writeln!(out, "license = {}", string(l));
     }
     let _ = writeln!(out, "gravity_m_s2 = {}", vec3(model.gravity_m_s2));
+    if model.up != DVec3::Y || model.anterior != DVec3::X {
+        let _ = writeln!(out, "up = {}", vec3(model.up));
+        let _ = writeln!(out, "anterior = {}", vec3(model.anterior));
+    }
     let _ = writeln!(out, "coupling_mode = \"driver\"");
     let r = &model.reference;
     let _ = writeln!(
@@ -372,7 +376,28 @@ pub fn model_to_toml(model: &Model, options: &WriteOptions) -> String {
             enum_name(&l.frame)
         );
     }
+    if let Some(p) = &model.default_protocol {
+        write_default_protocol(&mut out, p);
+    }
     out
+}
+
+fn write_default_protocol(out: &mut String, p: &DefaultProtocol) {
+    let supported: Vec<String> = p.supported.iter().map(|s| string(s)).collect();
+    let _ = writeln!(
+        out,
+        "\n[default_protocol]\ncoordinate = {}\nnode = {}\nresist = {}\nangle_deg = {}\nload_percent = {}\nsupported = [{}]\nduration_s = {}",
+        string(&p.coordinate),
+        string(&p.node),
+        string(p.resist.name()),
+        num(p.angle_deg),
+        num(p.load_percent),
+        supported.join(", "),
+        num(p.duration_s)
+    );
+    if let Some(t) = &p.trial {
+        let _ = writeln!(out, "trial = {}", string(t));
+    }
 }
 
 fn segment_name(model: &Model, i: usize) -> &str {

@@ -1,14 +1,16 @@
 //! An orbit camera around a target point.
 //!
-//! World frame as in the scene: +Y up, +X anterior, +Z to the subject's
-//! right. Yaw turns the eye about +Y starting in front of the subject (eye
-//! on +X), pitch lifts it above the horizontal.
+//! Directions come from the scene's [`ViewFrame`] (up and anterior; +Y and
+//! +X by default, the subject's right is anterior x up). Yaw turns the eye
+//! about up starting in front of the subject (eye on anterior), pitch lifts
+//! it above the horizontal; presets are relative to that frame, so a Z-up
+//! model stands upright like a Y-up one.
 
 use std::f32::consts::FRAC_PI_2;
 
 use glam::{Mat4, Vec3};
 
-use crate::scene::Bounds;
+use crate::scene::{Bounds, ViewFrame};
 
 /// Named viewpoints.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -71,12 +73,14 @@ pub struct OrbitCamera {
     pub target: Vec3,
     /// Eye distance from the target [m].
     pub distance_m: f32,
-    /// Rotation of the eye about +Y, 0 = in front (+X) [rad].
+    /// Rotation of the eye about up, 0 = in front (on anterior) [rad].
     pub yaw_rad: f32,
     /// Elevation of the eye, clamped to +-90 degrees [rad].
     pub pitch_rad: f32,
     /// Vertical field of view [rad].
     pub fov_y_rad: f32,
+    /// Up and front of the world the camera looks at.
+    pub frame: ViewFrame,
 }
 
 impl Default for OrbitCamera {
@@ -87,6 +91,7 @@ impl Default for OrbitCamera {
             yaw_rad: 0.0,
             pitch_rad: 12f32.to_radians(),
             fov_y_rad: 30f32.to_radians(),
+            frame: ViewFrame::default(),
         }
     }
 }
@@ -95,7 +100,21 @@ impl OrbitCamera {
     /// A camera at `preset` that frames `bounds` in a view of `aspect`
     /// (width / height).
     pub fn from_preset(preset: CameraPreset, bounds: &Bounds, aspect: f32) -> Self {
-        let mut cam = Self::default();
+        Self::from_preset_in(preset, bounds, aspect, ViewFrame::default())
+    }
+
+    /// As [`OrbitCamera::from_preset`] in a world whose up and front are
+    /// `frame` (a scene's [`crate::scene::Scene::frame`]).
+    pub fn from_preset_in(
+        preset: CameraPreset,
+        bounds: &Bounds,
+        aspect: f32,
+        frame: ViewFrame,
+    ) -> Self {
+        let mut cam = Self {
+            frame,
+            ..Self::default()
+        };
         cam.set_preset(preset);
         cam.fit(bounds, aspect);
         cam
@@ -180,7 +199,8 @@ impl OrbitCamera {
     pub fn eye_direction(&self) -> Vec3 {
         let (sy, cy) = self.yaw_rad.sin_cos();
         let (sp, cp) = self.pitch_rad.sin_cos();
-        Vec3::new(cp * cy, sp, cp * sy)
+        let f = &self.frame;
+        f.anterior * (cp * cy) + f.up * sp + f.right() * (cp * sy)
     }
 
     /// Eye position [m].
@@ -193,9 +213,9 @@ impl OrbitCamera {
     /// views stay well defined.
     pub fn basis(&self) -> (Vec3, Vec3, Vec3) {
         let (sy, cy) = self.yaw_rad.sin_cos();
-        let right = Vec3::new(sy, 0.0, -cy);
+        let right = self.frame.anterior * sy - self.frame.right() * cy;
         let forward = -self.eye_direction();
-        let up = right.cross(forward).normalize_or(Vec3::Y);
+        let up = right.cross(forward).normalize_or(self.frame.up);
         (right, up, forward)
     }
 
@@ -288,6 +308,33 @@ mod tests {
                 assert!(span > 0.5, "{preset:?} {aspect}: span {span}");
             }
         }
+    }
+
+    /// In a Z-up world facing -Y (MyoSuite's), the presets put up, right
+    /// and anterior where they are in the default frame.
+    #[test]
+    fn presets_follow_the_frame() {
+        let b = Bounds {
+            min: Vec3::splat(-1.0),
+            max: Vec3::splat(1.0),
+        };
+        let frame = ViewFrame::new(Vec3::Z, -Vec3::Y);
+        let right = frame.right();
+        assert!((right - -Vec3::X).length() < 1e-6, "{right}");
+        let cam = |p| OrbitCamera::from_preset_in(p, &b, 1.0, frame);
+        let front = cam(CameraPreset::Front);
+        assert!(ndc(&front, Vec3::Z * 0.5).y > 0.05, "up stays up");
+        assert!(ndc(&front, right * 0.5).x < -0.05, "right on the left");
+        let side = cam(CameraPreset::Side);
+        assert!(ndc(&side, -Vec3::Y * 0.5).x > 0.05, "anterior on the right");
+        assert!(ndc(&side, Vec3::Z * 0.5).y > 0.05);
+        let back = cam(CameraPreset::Back);
+        assert!(ndc(&back, right * 0.5).x > 0.05);
+        let top = cam(CameraPreset::Top);
+        assert!(
+            ndc(&top, -Vec3::Y * 0.5).y > 0.05,
+            "anterior up in top view"
+        );
     }
 
     /// Pitch is clamped at the poles and the basis stays orthonormal there.

@@ -238,6 +238,7 @@ pub fn grid_lines(grid: &Grid) -> Vec<LineVertex> {
     let n = (half / spacing).floor() as i32;
     let base = srgb_to_linear(grid.color);
     let c = grid.center;
+    let (along, across) = (grid.frame.anterior, grid.frame.right());
     // Enough pieces per line for a smooth fade, not one per crossing.
     let pieces = (2 * n).clamp(1, GRID_PIECES_PER_LINE);
     for i in -n..=n {
@@ -250,14 +251,15 @@ pub fn grid_lines(grid: &Grid) -> Vec<LineVertex> {
                 let t1 = -half + grid.size_m * (k + 1) as f32 / pieces as f32;
                 let point = |t: f32| {
                     if axis == 0 {
-                        Vec3::new(c.x + t, c.y, c.z + offset)
+                        c + along * t + across * offset
                     } else {
-                        Vec3::new(c.x + offset, c.y, c.z + t)
+                        c + along * offset + across * t
                     }
                 };
                 for t in [t0, t1] {
                     let p = point(t);
-                    let r = ((p.x - c.x).powi(2) + (p.z - c.z).powi(2)).sqrt() / half;
+                    let d = p - c;
+                    let r = (d - d.dot(grid.frame.up) * grid.frame.up).length() / half;
                     let fade = (1.0 - r).clamp(0.0, 1.0).powf(0.7);
                     let alpha = (base[3] * strength * fade).clamp(0.0, 1.0);
                     out.push(LineVertex {

@@ -17,7 +17,7 @@ use glam::{DAffine3, DVec3, Mat4, Quat, Vec3};
 
 use super::demo::{ARROW_COLOR, BONE_COLOR, JOINT_COLOR};
 use super::shapes::{self, bones};
-use super::{Arrow, ColorMode, Grid, Legend, Mesh, MeshInstance, MuscleDraw, Scene};
+use super::{Arrow, ColorMode, Grid, Legend, Mesh, MeshInstance, MuscleDraw, Scene, ViewFrame};
 use crate::model::{
     muscle_path_world, Axis, LoadFrame, Model, ModelError, NodeLoad, Pose, Visual, VisualShape,
     GROUND,
@@ -218,6 +218,7 @@ pub fn build(
         });
     }
     scene.update_bounds();
+    scene.frame = ViewFrame::new(to_vec3(model.up), to_vec3(model.anterior));
     if options.grid && !scene.bounds.is_empty() {
         scene.grid = Some(grid_under(&scene));
     }
@@ -227,21 +228,38 @@ pub fn build(
     Ok(scene)
 }
 
-/// A grid under the scene: on the floor (y = 0) when the scene reaches
-/// within a tenth of its height of it, else just below its lowest point.
+/// A grid under the scene, at right angles to the scene's up: on the floor
+/// (height 0 along up) when the scene reaches within a tenth of its height
+/// of it, else just below its lowest point.
 fn grid_under(scene: &Scene) -> Grid {
     let b = scene.bounds;
-    let size = b.max - b.min;
-    let height = size.y.max(0.1);
-    let y = if b.min.y.abs() < 0.1 * height || b.min.y < 0.0 {
-        b.min.y.min(0.0)
+    let frame = scene.frame;
+    let right = frame.right();
+    // Extents of the box along up, anterior and right (its corners projected).
+    let (mut lo, mut hi) = (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN));
+    for i in 0..8 {
+        let c = Vec3::new(
+            if i & 1 == 0 { b.min.x } else { b.max.x },
+            if i & 2 == 0 { b.min.y } else { b.max.y },
+            if i & 4 == 0 { b.min.z } else { b.max.z },
+        );
+        let p = Vec3::new(c.dot(frame.up), c.dot(frame.anterior), c.dot(right));
+        lo = lo.min(p);
+        hi = hi.max(p);
+    }
+    let size = hi - lo;
+    let height = size.x.max(0.1);
+    let floor = if lo.x.abs() < 0.1 * height || lo.x < 0.0 {
+        lo.x.min(0.0)
     } else {
-        b.min.y - 0.03 * height
+        lo.x - 0.03 * height
     };
-    let extent = (2.5 * size.x.max(size.z).max(0.5 * height)).max(0.5);
+    let extent = (2.5 * size.y.max(size.z).max(0.5 * height)).max(0.5);
     let spacing = if extent > 3.0 { 0.1 } else { 0.05 };
+    let mid = b.center();
     Grid {
-        center: Vec3::new(b.center().x, y, b.center().z),
+        center: mid + (floor - mid.dot(frame.up)) * frame.up,
+        frame,
         size_m: (extent / spacing).ceil() * spacing,
         spacing_m: spacing,
         ..Grid::default()

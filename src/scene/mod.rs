@@ -5,8 +5,10 @@
 //! knows nothing about the GPU: the `render` layer draws whatever scene it is
 //! given, so the same scene can go to a window, a PNG or a test.
 //!
-//! Frames and units: world coordinates are metres, +Y up (the long axis of
-//! the body), +X anterior, +Z to the subject's right. Colours are sRGB with
+//! Frames and units: world coordinates are metres, in the model's own world:
+//! a scene's [`ViewFrame`] says which way is up and which way the subject
+//! faces (+Y up and +X anterior unless the model says otherwise, e.g. +Z up
+//! for an imported MuJoCo model); the subject's right is anterior x up. Colours are sRGB with
 //! straight alpha, each channel in 0..1.
 
 pub mod build;
@@ -23,6 +25,47 @@ pub use from_sim::{build_from_record, record_values, recorded_loads};
 pub use mesh::Mesh;
 
 use glam::{Mat4, Vec3};
+
+/// Which way is up and which way the subject faces, in world coordinates:
+/// cameras, grid and lights are placed in this frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ViewFrame {
+    /// Up (unit vector).
+    pub up: Vec3,
+    /// The direction the subject faces (unit vector at right angles to up).
+    pub anterior: Vec3,
+}
+
+impl Default for ViewFrame {
+    fn default() -> Self {
+        Self {
+            up: Vec3::Y,
+            anterior: Vec3::X,
+        }
+    }
+}
+
+impl ViewFrame {
+    /// A frame from any up and front directions: both made unit vectors and
+    /// the front made perpendicular to up; degenerate input falls back to
+    /// the default frame (or, for the front alone, a world axis).
+    pub fn new(up: Vec3, anterior: Vec3) -> Self {
+        let Some(up) = up.try_normalize() else {
+            return Self::default();
+        };
+        let flat = |v: Vec3| (v - v.dot(up) * up).try_normalize();
+        let anterior = flat(anterior)
+            .or_else(|| flat(Vec3::X))
+            .or_else(|| flat(Vec3::Y))
+            .unwrap_or(Vec3::X);
+        Self { up, anterior }
+    }
+
+    /// The subject's right: anterior x up.
+    pub fn right(&self) -> Vec3 {
+        self.anterior.cross(self.up)
+    }
+}
 
 /// One placement of a mesh in the world.
 #[derive(Debug, Clone, PartialEq)]
@@ -68,8 +111,12 @@ pub struct Arrow {
 /// A square ground grid in the horizontal plane.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Grid {
-    /// Centre of the grid; the grid lies in the plane y = center.y [m].
+    /// Centre of the grid; the grid lies in the plane through it at right
+    /// angles to `frame.up` [m].
     pub center: Vec3,
+    /// Up (the grid's normal) and the direction of one family of lines
+    /// (anterior); the other runs along the subject's right.
+    pub frame: ViewFrame,
     /// Edge length of the square [m].
     pub size_m: f32,
     /// Distance between neighbouring lines [m].
@@ -84,6 +131,7 @@ impl Default for Grid {
     fn default() -> Self {
         Self {
             center: Vec3::ZERO,
+            frame: ViewFrame::default(),
             size_m: 2.0,
             spacing_m: 0.1,
             major_every: 5,
@@ -194,6 +242,8 @@ pub struct Scene {
     /// Box around the bones, muscles and arrows (not the grid), for fitting
     /// the camera. Kept up to date by [`Scene::update_bounds`].
     pub bounds: Bounds,
+    /// Up and front of the model's world (cameras, grid, lights).
+    pub frame: ViewFrame,
 }
 
 impl Default for Scene {
@@ -206,6 +256,7 @@ impl Default for Scene {
             grid: None,
             legend: None,
             bounds: Bounds::EMPTY,
+            frame: ViewFrame::default(),
         }
     }
 }

@@ -29,7 +29,7 @@ pub fn render(
     style: &RenderStyle,
 ) -> RgbaImage {
     let aspect = r.renderer.scene_aspect(scene, style, w, h);
-    let cam = OrbitCamera::from_preset(preset, &scene.bounds, aspect);
+    let cam = OrbitCamera::from_preset_in(preset, &scene.bounds, aspect, scene.frame);
     r.render_image(scene, &cam, w, h, style)
         .unwrap_or_else(|e| panic!("render failed: {e}"))
 }

@@ -166,6 +166,72 @@ fn count_plain_geoms(e: &Elem, used: &std::collections::HashSet<&str>) -> usize 
         .sum()
 }
 
+/// Name of the first body of the documents (the root of the model tree).
+fn first_body_name(trees: &[Elem]) -> Option<String> {
+    trees
+        .iter()
+        .flat_map(|t| t.children.iter())
+        .find_map(|c| match c.tag.as_str() {
+            "body" => c.attr("name").map(str::to_string),
+            "worldbody" => c
+                .children
+                .iter()
+                .find(|w| w.tag == "body")
+                .and_then(|w| w.attr("name"))
+                .map(str::to_string),
+            _ => None,
+        })
+}
+
+/// Every named site as a load node of the same name (sites are where
+/// MuJoCo models put their markers and attachment points), in name order;
+/// a name a node has already (from the import options) keeps that node.
+fn add_site_nodes(
+    model: &mut Model,
+    sites: &HashMap<String, bodies::SiteInfo>,
+    report: &mut ImportReport,
+) {
+    let mut names: Vec<&String> = sites.keys().collect();
+    names.sort();
+    let before = model.nodes.len();
+    for name in names {
+        if model.node_index(name).is_some() {
+            continue;
+        }
+        let s = &sites[name];
+        model.nodes.push(crate::model::Node {
+            name: name.clone(),
+            segment: s.segment,
+            position_m: s.frame.pos,
+        });
+    }
+    let added = model.nodes.len() - before;
+    if added > 0 {
+        report.note(format!(
+            "{added} site(s) became load nodes of the same name (`--node SITE`)"
+        ));
+    }
+}
+
+/// The front of an imported MuJoCo model. MyoSuite's root bodies (MyoTorso's
+/// `sacrum`, MyoArm's thorax `chest_r`) carry OpenSim's axes (x anterior,
+/// y up, z right) turned into MuJoCo's Z-up world by their `euler` (the
+/// sacrum's `1.5708 -1.5708 0` puts anterior on world -Y): where the root
+/// body's y axis points up, its x axis is the front. Otherwise the front is
+/// the first world axis at right angles to up (+X for Z-up models, the
+/// direction MuJoCo's own humanoid faces).
+fn anterior_of(model: &Model, root: Option<(usize, Frame)>) -> DVec3 {
+    let hint = root.and_then(|(segment, seg_from_body)| {
+        let q = model.default_coordinates();
+        let pose = crate::model::Pose::new(model, &q).ok()?;
+        let world = pose.world_from_segment.get(segment)?;
+        let rot = glam::DQuat::from_mat3(&world.matrix3) * seg_from_body.rot;
+        let (y, x) = (rot * DVec3::Y, rot * DVec3::X);
+        (y.dot(model.up) > 0.9).then_some(x)
+    });
+    crate::model::anterior_for(model.up, hint)
+}
+
 #[allow(clippy::too_many_arguments)]
 fn build(
     trees: Vec<Elem>,
@@ -321,6 +387,9 @@ fn build(
         license: None,
         source_path: Some(source.to_path_buf()),
         gravity_m_s2: gravity,
+        // MuJoCo's world is Z-up; the front is set once the bodies are read.
+        up: crate::model::up_from_gravity(gravity, DVec3::Z),
+        anterior: DVec3::X,
         reference: crate::model::scaling::default_reference(),
         segments: vec![crate::model::ground_segment()],
         coordinates: Vec::new(),
@@ -328,7 +397,12 @@ fn build(
         muscles: Vec::new(),
         wraps: Vec::new(),
         default_loads: Vec::new(),
+        default_protocol: None,
     };
+    let root_body = manifest
+        .and_then(|m| m.base.as_ref())
+        .map(|b| b.body.clone())
+        .or_else(|| first_body_name(&trees));
     let pending = {
         let mut out = BodyOut {
             model: &mut model,
@@ -455,9 +529,12 @@ fn build(
         let bodies = out.bodies.clone();
         let locate = move |b: &str| bodies.get(b).map(|(s, f)| (*s, f.pos, f.rot));
         add_nodes(out.model, &specs, &locate, out.report);
-        (pending, out.armature)
+        add_site_nodes(out.model, &out.sites, out.report);
+        let root_frame = root_body.as_ref().and_then(|b| out.bodies.get(b)).copied();
+        (pending, out.armature, root_frame)
     };
-    let (pending, armature) = pending;
+    let (pending, armature, root_frame) = pending;
+    model.anterior = anterior_of(&model, root_frame);
     let mut names = std::collections::HashSet::new();
     for m in &model.muscles {
         if !names.insert(m.name.clone()) {

@@ -68,6 +68,53 @@ impl Ctx<'_> {
     }
 }
 
+/// Every `Marker` of the `MarkerSet` as a load node of the same name, on
+/// its parent frame's segment (markers are the named points of an OpenSim
+/// model). A marker on a frame the model lacks is reported and left out.
+fn markers_as_nodes(ctx: &mut Ctx, model: &mut Model, m: &Elem) -> Result<(), ModelError> {
+    let markers: Vec<&Elem> = m
+        .child("MarkerSet")
+        .and_then(|s| s.child("objects"))
+        .map(|o| o.children_named("Marker").collect())
+        .unwrap_or_default();
+    let mut added = 0;
+    for mk in markers {
+        let name = mk.attr("name").unwrap_or("").trim().to_string();
+        let item = format!("marker '{name}'");
+        if name.is_empty() {
+            ctx.report.unsupported("a marker without a name: left out");
+            continue;
+        }
+        if model.node_index(&name).is_some() {
+            ctx.report
+                .unsupported(format!("{item}: a node of that name exists already"));
+            continue;
+        }
+        let frame_path = mk.child_text("socket_parent_frame").unwrap_or("");
+        let Some((segment, frame)) = ctx.place(frame_path, None) else {
+            ctx.report.unsupported(format!(
+                "{item}: frame '{frame_path}' is not part of the model; left out"
+            ));
+            continue;
+        };
+        let location = child_numbers(ctx.files, mk, &item, "location", 3)?
+            .map(|v| vec3_of(&v))
+            .unwrap_or_default();
+        model.nodes.push(crate::model::Node {
+            name,
+            segment,
+            position_m: frame.apply(location),
+        });
+        added += 1;
+    }
+    if added > 0 {
+        ctx.report.note(format!(
+            "{added} marker(s) became load nodes of the same name (`--node MARKER`)"
+        ));
+    }
+    Ok(())
+}
+
 pub fn import_osim_text(
     text: &str,
     name: &Path,
@@ -125,6 +172,12 @@ pub fn import_osim_text(
         license: None,
         source_path: Some(name.to_path_buf()),
         gravity_m_s2: gravity,
+        // OpenSim's convention: y up (against gravity), x anterior.
+        up: crate::model::up_from_gravity(gravity, DVec3::Y),
+        anterior: crate::model::anterior_for(
+            crate::model::up_from_gravity(gravity, DVec3::Y),
+            Some(DVec3::X),
+        ),
         reference: crate::model::scaling::default_reference(),
         segments: vec![crate::model::ground_segment()],
         coordinates: Vec::new(),
@@ -132,6 +185,7 @@ pub fn import_osim_text(
         muscles: Vec::new(),
         wraps: Vec::new(),
         default_loads: Vec::new(),
+        default_protocol: None,
     };
     let mut ctx = Ctx {
         files,
@@ -190,8 +244,8 @@ pub fn import_osim_text(
     joints::coupler_constraints(&mut ctx, &mut model, m, options.coupling_mode)?;
     forces::read_forces(&mut ctx, &mut model, m)?;
 
+    markers_as_nodes(&mut ctx, &mut model, m)?;
     for (tag, what) in [
-        ("MarkerSet", "markers"),
         ("ContactGeometrySet", "contact geometry"),
         ("ProbeSet", "probes"),
         ("ControllerSet", "controllers"),
