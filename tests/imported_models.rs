@@ -50,16 +50,19 @@ fn scene_of(model: &Model) -> Scene {
     .expect("scene")
 }
 
+/// The scene from each preset against its snapshot.
+fn assert_views(scene: &Scene, views: &[(CameraPreset, &str)]) {
+    let mut r = renderer();
+    for (preset, name) in views {
+        let img = render(&mut r, scene, *preset, SIZE, &RenderStyle::default());
+        assert_snapshot(name, &img);
+    }
+}
+
 /// Extent of the scene's box along `dir` (its corners projected).
 fn extent_along(scene: &Scene, dir: Vec3) -> f32 {
-    let b = scene.bounds;
     let (mut lo, mut hi) = (f32::MAX, f32::MIN);
-    for i in 0..8 {
-        let c = Vec3::new(
-            if i & 1 == 0 { b.min.x } else { b.max.x },
-            if i & 2 == 0 { b.min.y } else { b.max.y },
-            if i & 4 == 0 { b.min.z } else { b.max.z },
-        );
+    for c in scene.bounds.corners() {
         lo = lo.min(c.dot(dir));
         hi = hi.max(c.dot(dir));
     }
@@ -130,14 +133,13 @@ fn myotorso_stands_upright_from_every_preset() {
         "height {height}"
     );
     assert_upright(&model, &scene);
-    let mut r = renderer();
-    for (preset, name) in [
-        (CameraPreset::Front, "imported_myotorso_front"),
-        (CameraPreset::Side, "imported_myotorso_side"),
-    ] {
-        let img = render(&mut r, &scene, preset, SIZE, &RenderStyle::default());
-        assert_snapshot(name, &img);
-    }
+    assert_views(
+        &scene,
+        &[
+            (CameraPreset::Front, "imported_myotorso_front"),
+            (CameraPreset::Side, "imported_myotorso_side"),
+        ],
+    );
 }
 
 /// The MyoArm manifest hangs upright (Z-up, anterior -Y like MyoTorso's
@@ -156,15 +158,7 @@ fn myoarm_manifest_stands_upright_from_every_preset() {
         "the hanging arm is longest along up"
     );
     assert_upright(&model, &scene);
-    let mut r = renderer();
-    let img = render(
-        &mut r,
-        &scene,
-        CameraPreset::Side,
-        SIZE,
-        &RenderStyle::default(),
-    );
-    assert_snapshot("imported_myoarm_side", &img);
+    assert_views(&scene, &[(CameraPreset::Side, "imported_myoarm_side")]);
 }
 
 /// The OpenSim arm keeps OpenSim's Y-up (gravity -Y) and X anterior, stands
@@ -179,15 +173,10 @@ fn opensim_arm_stands_upright_from_every_preset() {
     assert_eq!(model.anterior, DVec3::X);
     let scene = scene_of(&model);
     assert_upright(&model, &scene);
-    let mut r = renderer();
-    let img = render(
-        &mut r,
+    assert_views(
         &scene,
-        CameraPreset::Front,
-        SIZE,
-        &RenderStyle::default(),
+        &[(CameraPreset::Front, "imported_opensim_arm_front")],
     );
-    assert_snapshot("imported_opensim_arm_front", &img);
 }
 
 /// `render` of the MyoArm manifest succeeds although its default loads

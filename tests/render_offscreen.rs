@@ -189,6 +189,7 @@ fn odd_width_frame_reads_back_without_shear() {
         yaw_rad: 0.0,
         pitch_rad: 0.0,
         fov_y_rad: 30f32.to_radians(),
+        ..OrbitCamera::default()
     };
     let (w, h) = (203, 97);
     let img = r

@@ -84,6 +84,10 @@ fn parse_pair(option: &str, text: &str) -> Result<(String, f64)> {
     Ok((name.trim().to_string(), value))
 }
 
+/// Activities of a recruitment, or its error with the coordinates no muscle
+/// can hold on its own.
+type Recruited = std::result::Result<Vec<f32>, (RecruitmentError, Vec<String>)>;
+
 /// Activities of the recruitment of the model's default loads at `q`, over
 /// the balanced coordinates less `supported` (the names --supported gives).
 /// Where the muscles cannot balance them the model is drawn all the same,
@@ -114,7 +118,7 @@ fn default_load_activities(
     }
     let state = MotionState::at_rest(q.to_vec());
     let strengths: Vec<f64> = model.muscles.iter().map(|m| m.strength_n).collect();
-    let recruit = |rows: &[usize]| -> Result<Result<Vec<f32>, (RecruitmentError, Vec<String>)>> {
+    let recruit = |rows: &[usize]| -> Result<Recruited> {
         let eq = equilibrium_over(model, &state, &model.default_loads, rows)?;
         let problem = RecruitmentProblem {
             coordinate_names: &eq.coordinate_names,

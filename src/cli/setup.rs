@@ -241,10 +241,7 @@ impl SetupArgs {
     }
 
     fn config_with(&self, require_protocol: bool) -> Result<SimConfig> {
-        let trial = match self.trial {
-            Some(TrialArg(trial)) => Some((trial, None)),
-            None => None,
-        };
+        let trial = self.trial.map(|TrialArg(trial)| (trial, None));
         // The model's own protocol fills the protocol flags not given.
         let model_default = if trial.is_none() {
             default_protocol_of(&self.model)?

@@ -237,12 +237,7 @@ fn grid_under(scene: &Scene) -> Grid {
     let right = frame.right();
     // Extents of the box along up, anterior and right (its corners projected).
     let (mut lo, mut hi) = (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN));
-    for i in 0..8 {
-        let c = Vec3::new(
-            if i & 1 == 0 { b.min.x } else { b.max.x },
-            if i & 2 == 0 { b.min.y } else { b.max.y },
-            if i & 4 == 0 { b.min.z } else { b.max.z },
-        );
+    for c in b.corners() {
         let p = Vec3::new(c.dot(frame.up), c.dot(frame.anterior), c.dot(right));
         lo = lo.min(p);
         hi = hi.max(p);
