@@ -161,12 +161,15 @@ fn fit_camera<'a>(
     aspect: f32,
 ) -> OrbitCamera {
     let mut bounds = crate::scene::Bounds::EMPTY;
+    let mut frame = None;
     for s in scenes {
         let b = s.compute_bounds();
         bounds.include(b.min);
         bounds.include(b.max);
+        frame.get_or_insert(s.frame);
     }
-    OrbitCamera::from_preset(preset, &bounds, aspect)
+    // The model's up and front orient the presets.
+    OrbitCamera::from_preset_in(preset, &bounds, aspect, frame.unwrap_or_default())
 }
 
 impl ViewportPanel {
@@ -312,6 +315,8 @@ impl Panel for ViewportPanel {
             self.needs_fit = false;
             self.model_name = ctx.config.model.clone();
         }
+        // The model's up and front (a restored session's camera has none).
+        self.camera.frame = scenes[0].1.frame;
         handle_camera_input(&mut self.camera, ui, &response, rect);
 
         // Picking against the pane under the cursor.
