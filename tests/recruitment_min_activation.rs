@@ -492,3 +492,42 @@ fn mjcf_ctrlrange_lower_end_is_the_minimum_activation() {
     assert!(e.contains("biarticular") && e.contains("ctrlrange"), "{e}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The OpenSim arm hanging straight with its hand load along the arm needs
+/// (almost) no moment: with minimum activations the antagonists pull
+/// against each other at their floors and their moments cancel to
+/// round-off. That is a solution, not an equilibrium error (the residual is
+/// relative to the larger of the load and the muscle moments), so `solve`
+/// and `render` succeed at the model's default pose.
+#[test]
+fn a_hanging_arm_with_minimum_activations_recruits_at_its_floors() {
+    if opensim(MILLARD).is_none() {
+        return;
+    }
+    let bin = env!("CARGO_BIN_EXE_myofatigue");
+    let o = std::process::Command::new(bin)
+        .args(["solve", "--model", MILLARD, "--json"])
+        .output()
+        .expect("runs");
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{}{stdout}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let json: serde_json::Value = serde_json::from_str(&stdout).expect("json");
+    let residual = json["residual"].as_f64().expect("residual");
+    assert!(residual < 1e-8, "relative residual {residual}");
+    let dir = std::env::temp_dir().join(format!("mf_hanging_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp folder");
+    let png = dir.join("arm.png");
+    let o = std::process::Command::new(bin)
+        .args(["render", "--model", MILLARD, "--size", "160x120", "--out"])
+        .arg(&png)
+        .output()
+        .expect("runs");
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{stderr}");
+    assert!(!stderr.contains("warning"), "{stderr}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

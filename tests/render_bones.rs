@@ -283,7 +283,12 @@ fn opensim_vtp_geometry_is_drawn_and_missing_files_reported() {
         .as_ref()
         .is_some_and(|p| p.ends_with("Geometry/humerus.vtp")));
     let rad = &m.segments[m.segment_index("radius").expect("radius")];
-    assert!(rad.visual.is_none(), "a missing mesh is left out");
+    assert!(
+        rad.visual.as_ref().is_some_and(
+            |v| v.mesh.is_none() && v.shape == myofatigue::model::VisualShape::LongBone
+        ),
+        "a missing mesh is left out, a procedural bone drawn instead"
+    );
     let vtp =
         myofatigue::scene::mesh_file::load_mesh(v.mesh.as_ref().expect("path")).expect("vtp reads");
     let stl = myofatigue::scene::mesh_file::load(&myofatigue::scene::mesh_file::resolve_mesh(

@@ -664,17 +664,29 @@ impl Recruiter {
         let n_m = problem.n_muscles();
         let mut residual_sq = 0.0;
         let mut load_sq = 0.0;
+        let mut terms_sq = 0.0;
         for (j, &required) in problem.required_n_m.iter().enumerate() {
             let row = problem
                 .moment_arms_m
                 .get(j * n_m..(j + 1) * n_m)
                 .unwrap_or(&[]);
             let supplied: f64 = row.iter().zip(&solution.forces_n).map(|(c, f)| c * f).sum();
+            let magnitude: f64 = row
+                .iter()
+                .zip(&solution.forces_n)
+                .map(|(c, f)| (c * f).abs())
+                .sum();
             residual_sq += (supplied - required).powi(2);
             load_sq += required * required;
+            terms_sq += magnitude * magnitude;
         }
         solution.residual_abs_n_m = residual_sq.sqrt();
-        solution.residual_rel = solution.residual_abs_n_m / load_sq.sqrt().max(f64::MIN_POSITIVE);
+        // Relative to the larger of the load and the muscle moments summed:
+        // where minimum activations make antagonists pull against each
+        // other under a load near zero (an arm hanging straight), the
+        // moments cancel to round-off, which is no error.
+        let scale = load_sq.max(terms_sq).sqrt();
+        solution.residual_rel = solution.residual_abs_n_m / scale.max(f64::MIN_POSITIVE);
         solution.objective = match self.options.criterion {
             Criterion::Polynomial { p } => solution.activities.iter().map(|a| a.powf(p)).sum(),
             Criterion::MinMax => solution.activities.iter().copied().fold(0.0, f64::max),

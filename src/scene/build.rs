@@ -148,6 +148,13 @@ pub fn build(
     let pose = Pose::new(model, q)?;
     let mut scene = Scene::default();
     let mut sphere_mesh = None;
+    let model_has_meshes = options.bones == BoneStyle::Meshes
+        && model.segments.iter().any(|s| {
+            s.visual
+                .iter()
+                .chain(&s.more_visuals)
+                .any(|v| v.shape == VisualShape::Mesh)
+        });
     for (i, seg) in model.segments.iter().enumerate() {
         if i == GROUND {
             continue;
@@ -162,7 +169,7 @@ pub fn build(
             .filter(|s| s.parent == Some(i))
             .map(|s| s.joint.position_in_parent_m)
             .collect();
-        let pieces = segment_pieces(seg, &children, model, options.bones)?;
+        let pieces = segment_pieces(seg, &children, model, options.bones, model_has_meshes)?;
         for (mesh, local) in pieces {
             let id = scene.add_mesh(mesh);
             scene.instances.push(MeshInstance {
@@ -262,11 +269,18 @@ fn grid_under(scene: &Scene) -> Grid {
 }
 
 /// A segment's bone meshes in its frame (see [`BoneStyle`]).
+/// The meshes of one segment in its frame: its mesh visuals when bones are
+/// drawn as meshes and it has some, else its procedural visuals, else
+/// procedural bones towards its children. In a model drawn with meshes a
+/// segment without any visual draws nothing, as MuJoCo draws no body
+/// without geometry (MyoTorso's frames and massless bodies would otherwise
+/// grow bones to far-away children).
 fn segment_pieces(
     seg: &crate::model::Segment,
     children: &[DVec3],
     model: &Model,
     style: BoneStyle,
+    model_has_meshes: bool,
 ) -> Result<Vec<(Mesh, Mat4)>, SceneError> {
     let visuals: Vec<&Visual> = seg.visual.iter().chain(&seg.more_visuals).collect();
     let is_mesh = |v: &&Visual| v.shape == VisualShape::Mesh;
@@ -280,7 +294,10 @@ fn segment_pieces(
             pieces.extend(visual_meshes(v, children));
         }
     }
-    if !meshes && !visuals.iter().any(|v| !is_mesh(v)) {
+    let bare = visuals.is_empty() && !model_has_meshes;
+    let meshes_only_drawn_procedural =
+        !meshes && !visuals.iter().any(|v| !is_mesh(v)) && style == BoneStyle::Procedural;
+    if bare || meshes_only_drawn_procedural {
         pieces = default_bones(seg, children);
     }
     Ok(pieces)

@@ -172,6 +172,12 @@ pub(crate) fn recruitment_ui(ui: &mut Ui, config: &mut SimConfig) {
             row(ui, "upper bound f ≤ N", |ui| {
                 ui.checkbox(&mut config.upper_bound, "");
             });
+            row(ui, "minimum activation", |ui| {
+                ui.checkbox(&mut config.min_activation, "").on_hover_text(
+                    "keep each muscle at or above the model's minimum activation \
+                     (OpenSim's minimum_activation; none in the built-in models)",
+                );
+            });
             // Further recruitment switches of `SimConfig` go here, one row
             // each.
             row(ui, "time step", |ui| {

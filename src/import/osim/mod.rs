@@ -403,12 +403,17 @@ fn meshes(
             ctx.model_dir.join("Geometry").join(file),
             ctx.model_dir.join("geometry").join(file),
         ];
-        // A missing file is reported and left out: the body then draws its
-        // procedural bone, and rendering never fails on it.
+        // A missing file is reported and left out: the body then draws a
+        // procedural bone towards its children, and rendering never fails
+        // on it.
         let Some(path) = candidates.iter().find(|p| p.is_file()) else {
             ctx.report.unsupported(format!(
                 "mesh file '{file}' of body '{bname}' not found beside the model or in its Geometry folder; the body is drawn without it"
             ));
+            let seg = &mut model.segments[info.segment];
+            if seg.visual.is_none() {
+                seg.visual = Some(Visual::shape(VisualShape::LongBone));
+            }
             continue;
         };
         let path = std::fs::canonicalize(path).unwrap_or_else(|_| path.clone());
