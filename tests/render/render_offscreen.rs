@@ -2,7 +2,7 @@
 //! colour visible, depth testing, the legend, readback of widths that need
 //! row padding, PNG writing and size errors.
 
-mod common;
+use crate::common;
 
 use common::{count_near, mean_luma, render, renderer, to_u8};
 use glam::{Mat4, Vec3};

@@ -2,7 +2,7 @@
 //! offscreen on the headless device. Pointer and key events stand in for
 //! the user; widgets are found by their accessibility labels.
 
-mod common;
+use crate::common;
 
 use common::snapshot::assert_snapshot;
 use image::RgbaImage;

@@ -5,8 +5,7 @@
 // Index loops over parallel arrays (forces, floors, names) read best here.
 #![allow(clippy::needless_range_loop)]
 
-#[path = "recruitment_fixtures/mod.rs"]
-mod fixtures;
+use crate::fixtures;
 
 use fixtures::*;
 use myofatigue::dynamics::{equilibrium, MotionState};
@@ -344,7 +343,7 @@ fn infeasibility_from_floors_is_named() {
 /// [0, 1) is refused with the file, line and muscle named.
 #[test]
 fn model_file_reads_writes_and_validates_min_activation() {
-    let text = include_str!("fixtures/arm2dof.toml");
+    let text = include_str!("../fixtures/arm2dof.toml");
     let with = text.replacen(
         "name = \"BRA\"\n",
         "name = \"BRA\"\nmin_activation = 0.03\n",
@@ -383,7 +382,7 @@ fn model_file_reads_writes_and_validates_min_activation() {
 #[test]
 fn fatigue_run_with_floors_completes_past_exhaustion() {
     let text =
-        include_str!("fixtures/arm2dof.toml").replace("f0_n =", "min_activation = 0.01\nf0_n =");
+        include_str!("../fixtures/arm2dof.toml").replace("f0_n =", "min_activation = 0.01\nf0_n =");
     let model = parse_model(&text, "arm2dof.toml").expect("parse");
     assert!(model.muscles.iter().all(|m| m.min_activation == 0.01));
     let mut config = SimConfig::elbow_isometric(90.0, 300.0);
@@ -447,7 +446,7 @@ fn cli_takes_the_min_activation_switch() {
 /// refused, naming the actuator.
 #[test]
 fn mjcf_ctrlrange_lower_end_is_the_minimum_activation() {
-    let base = include_str!("fixtures/mjcf_acc0.xml");
+    let base = include_str!("../fixtures/mjcf_acc0.xml");
     let dir = std::env::temp_dir().join(format!("mf_minact_{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp folder");
     let import = |name: &str, text: &str| {

@@ -6,7 +6,7 @@ use myofatigue::model::kinematics::moment_arm_numeric;
 use myofatigue::model::{moment_arms, muscle_length, muscle_path_world, parse_model, Model, Pose};
 
 fn fixture() -> Model {
-    parse_model(include_str!("fixtures/arm2dof.toml"), "arm2dof.toml").unwrap()
+    parse_model(include_str!("../fixtures/arm2dof.toml"), "arm2dof.toml").unwrap()
 }
 
 /// At elbow 90 deg the hand node sits 0.25 m anterior of the elbow, which

@@ -6,7 +6,7 @@ use myofatigue::model::{parse_model, LoadFrame, Model, NodeLoad};
 
 fn fixture() -> Model {
     parse_model(
-        include_str!("fixtures/arm2dof.toml"),
+        include_str!("../fixtures/arm2dof.toml"),
         "tests/fixtures/arm2dof.toml",
     )
     .expect("fixture loads")

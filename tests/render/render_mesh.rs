@@ -1,6 +1,6 @@
 //! Bone meshes from STL files in model `visual`s.
 
-mod common;
+use crate::common;
 
 use common::{count_near, render, renderer, to_u8};
 use myofatigue::model::{load_model_file, scaling::scale_model, Subject};

@@ -3,7 +3,7 @@
 
 use myofatigue::model::{parse_model, ModelError};
 
-const FIXTURE: &str = include_str!("fixtures/arm2dof.toml");
+const FIXTURE: &str = include_str!("../fixtures/arm2dof.toml");
 
 fn err_of(text: &str) -> String {
     match parse_model(text, "broken.toml") {

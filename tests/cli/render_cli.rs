@@ -10,7 +10,7 @@ fn bin() -> Command {
 /// of the requested size and names the adapter on stderr.
 #[test]
 fn render_writes_a_png_of_the_requested_size() {
-    let dir = std::env::temp_dir().join(format!("myofatigue-cli-{}", std::process::id()));
+    let dir = std::env::temp_dir().join(format!("myofatigue-render-cli-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");
     let out = dir.join("arm.png");
     let result = bin()

@@ -2,7 +2,7 @@
 //! MyoArm by `scripts/arm_from_myoarm.py`): structure, sign conventions,
 //! moment arms against published ranges, and scaling.
 
-mod common;
+use crate::common;
 
 use common::model::{coord, muscles_starting_with, node_world, pose_deg};
 use myofatigue::model::kinematics::moment_arm_numeric;

@@ -6,7 +6,7 @@ use myofatigue::model::scaling::{
 use myofatigue::model::{parse_model, Model, Sex, Subject, SubjectLengths};
 
 fn fixture() -> Model {
-    parse_model(include_str!("fixtures/arm2dof.toml"), "arm2dof.toml").unwrap()
+    parse_model(include_str!("../fixtures/arm2dof.toml"), "arm2dof.toml").unwrap()
 }
 
 /// E3 and E4 evaluated by hand at BMI 25: women -0.08 + 0.5075 - 0.0975 =

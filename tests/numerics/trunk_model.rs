@@ -3,7 +3,7 @@
 //! lumbar rhythm, sign conventions, mirror symmetry, moment arms and the
 //! muscles' ability to balance every coordinate.
 
-mod common;
+use crate::common;
 
 use common::model::{coord, muscles_starting_with, node_world, pose_deg};
 use glam::DVec3;

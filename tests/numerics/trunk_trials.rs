@@ -429,7 +429,7 @@ fn min_max_runs_past_exhaustion_on_the_trunk() {
 /// own test, left out of the default suite: on the trunk min/max takes
 /// 50-300 ms a step at this load (an interior-point solve of both stages at
 /// every step), 10-20 minutes in all. Run it with
-/// `cargo test --release --test trunk_trials -- --ignored`.
+/// `cargo test --release --test numerics trunk_trials -- --ignored`.
 #[test]
 #[ignore = "takes 10-20 minutes; run with --ignored"]
 fn min_max_at_the_lightest_load_runs_past_exhaustion_on_the_trunk() {

@@ -8,7 +8,7 @@ use myofatigue::sim::{
 };
 
 fn fixture() -> Model {
-    parse_model(include_str!("fixtures/arm2dof.toml"), "arm2dof.toml").unwrap()
+    parse_model(include_str!("../fixtures/arm2dof.toml"), "arm2dof.toml").unwrap()
 }
 
 fn config(load: f64, duration_s: f64) -> SimConfig {

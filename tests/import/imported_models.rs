@@ -6,7 +6,7 @@
 //! site as the load node of `simulate`, the trunk's default protocol and
 //! the error for a model without one.
 
-mod common;
+use crate::common;
 
 use common::snapshot::assert_snapshot;
 use common::{render, renderer};

@@ -5,7 +5,7 @@
 //! `.vtp` geometry beside a model is drawn; muscles hidden behind bones
 //! still show.
 
-mod common;
+use crate::common;
 
 use common::snapshot::assert_snapshot;
 use common::{render, renderer};

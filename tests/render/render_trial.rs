@@ -3,7 +3,7 @@
 //! (thresholds in `tests/common/snapshot.rs`; refresh with
 //! `UPDATE_SNAPSHOTS=1`), with checks that catch a black or empty frame.
 
-mod common;
+use crate::common;
 
 use common::snapshot::assert_snapshot;
 use common::{count_near, render, renderer, to_u8};

@@ -2,7 +2,7 @@
 //! both colour modes, at 320x240, against `tests/snapshots/` (thresholds in
 //! `tests/common/snapshot.rs`; refresh with `UPDATE_SNAPSHOTS=1`).
 
-mod common;
+use crate::common;
 
 use common::snapshot::{assert_snapshot, compare};
 use common::{render, renderer};

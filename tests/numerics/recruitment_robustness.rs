@@ -3,8 +3,7 @@
 // Index loops over parallel arrays (forces, expected values, names) read best here.
 #![allow(clippy::needless_range_loop)]
 
-#[path = "recruitment_fixtures/mod.rs"]
-mod fixtures;
+use crate::fixtures;
 
 use fixtures::*;
 use myofatigue::recruitment::{

@@ -45,7 +45,7 @@ fn solve_with(
 /// 139.455 N; p = 3 74.604, 101.844, 141.581 N; the other muscles 0.
 #[test]
 fn fixture_file_reproduces_opensim_static_optimisation() {
-    let model = parse_model(include_str!("fixtures/arm2dof.toml"), "arm2dof.toml").unwrap();
+    let model = parse_model(include_str!("../fixtures/arm2dof.toml"), "arm2dof.toml").unwrap();
     let hand = model.node_index("hand").unwrap();
     let load = NodeLoad {
         node: hand,

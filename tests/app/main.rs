@@ -1,0 +1,8 @@
+//! The app tests, one binary (each module was a test binary of its own).
+
+#[allow(dead_code)]
+#[path = "../common/mod.rs"]
+mod common;
+
+mod app_ui;
+mod app_session;

@@ -1,0 +1,13 @@
+//! The import tests, one binary (each module was a test binary of its own).
+
+#[allow(dead_code)]
+#[path = "../common/mod.rs"]
+mod common;
+
+mod import_convert;
+mod import_coupling_modes;
+mod import_mjcf;
+mod import_mujoco_reference;
+mod import_osim;
+mod import_regions;
+mod imported_models;

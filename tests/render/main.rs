@@ -1,0 +1,12 @@
+//! The render tests, one binary (each module was a test binary of its own).
+
+#[allow(dead_code)]
+#[path = "../common/mod.rs"]
+mod common;
+
+mod render_mesh;
+mod render_offscreen;
+mod render_shaders;
+mod render_snapshots;
+mod render_trial;
+mod render_bones;
