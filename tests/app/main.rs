@@ -4,5 +4,5 @@
 #[path = "../common/mod.rs"]
 mod common;
 
-mod app_ui;
 mod app_session;
+mod app_ui;

@@ -4,9 +4,9 @@
 #[path = "../common/mod.rs"]
 mod common;
 
+mod render_bones;
 mod render_mesh;
 mod render_offscreen;
 mod render_shaders;
 mod render_snapshots;
 mod render_trial;
-mod render_bones;
