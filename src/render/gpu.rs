@@ -150,7 +150,7 @@ impl GpuContext {
         let c = self.adapter.get_texture_format_features(color).flags;
         let d = self
             .adapter
-            .get_texture_format_features(super::renderer::DEPTH_FORMAT)
+            .get_texture_format_features(super::uniforms::DEPTH_FORMAT)
             .flags;
         [16, 8, 4, 2]
             .into_iter()

@@ -20,6 +20,7 @@ pub mod offscreen;
 mod pipelines;
 pub mod renderer;
 pub mod text;
+mod uniforms;
 
 pub use camera::{CameraPreset, OrbitCamera};
 pub use gpu::{AdapterSummary, GpuContext};

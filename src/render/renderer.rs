@@ -2,41 +2,19 @@
 //! [`Scene`] into any texture view (a window's surface texture or an
 //! offscreen texture), so every output shares this code.
 
-use bytemuck::{Pod, Zeroable};
+use bytemuck::Pod;
 use glam::{Mat4, Vec4};
 use wgpu::util::DeviceExt;
 
 use super::camera::OrbitCamera;
-use super::draw_list::{srgb_to_linear, DrawList, InstanceRaw, LineVertex, MeshRef};
-use super::pipelines::{self, Pipelines};
+use super::draw_list::{Batch, DrawList, MeshRef};
+use super::pipelines::Pipelines;
+use super::uniforms::{self, Globals, OverlayUniform};
 use super::{legend, RenderError, RenderStyle};
 use crate::scene::{shapes, Legend, Mesh, Scene};
 
-/// Depth buffer format.
-pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
-
-/// Uniforms shared by the scene shaders (layout of `Globals` in the WGSL).
-#[repr(C)]
-#[derive(Debug, Clone, Copy, Pod, Zeroable)]
-pub(crate) struct Globals {
-    view_proj: [[f32; 4]; 4],
-    camera_pos: [f32; 4],
-    key_light: [f32; 4],
-    fill_light: [f32; 4],
-    sky_color: [f32; 4],
-    ground_color: [f32; 4],
-    bg_top: [f32; 4],
-    bg_bottom: [f32; 4],
-    params: [f32; 4],
-}
-
-/// Uniforms of the overlay shader.
-#[repr(C)]
-#[derive(Debug, Clone, Copy, Pod, Zeroable)]
-pub(crate) struct OverlayUniform {
-    rect: [f32; 4],
-    params: [f32; 4],
-}
+// Kept here too: `render::renderer::DEPTH_FORMAT` is public.
+pub use super::uniforms::DEPTH_FORMAT;
 
 struct GpuMesh {
     vertices: wgpu::Buffer,
@@ -130,20 +108,8 @@ impl Renderer {
     pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat, sample_count: u32) -> Self {
         let encode_srgb_in_shader = !format.is_srgb();
         let pipelines = Pipelines::new(device, format, sample_count);
-        let globals = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("globals"),
-            size: std::mem::size_of::<Globals>() as u64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let globals_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("globals"),
-            layout: &pipelines.globals_layout,
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: globals.as_entire_binding(),
-            }],
-        });
+        let (globals, globals_bind_group) =
+            uniforms::globals_bind_group(device, &pipelines.globals_layout);
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("overlay"),
             mag_filter: wgpu::FilterMode::Nearest,
@@ -197,7 +163,7 @@ impl Renderer {
     }
 
     /// Records the drawing of `scene` into `target` (a view of a texture of
-    /// this renderer's format, `width` x `height`) on `encoder`. Uploads go
+    /// this renderer's format, `size` = (width, height) pixels) on `encoder`. Uploads go
     /// through `queue` and take effect when the encoder is submitted.
     #[allow(clippy::too_many_arguments)]
     pub fn draw(
@@ -206,11 +172,45 @@ impl Renderer {
         queue: &wgpu::Queue,
         encoder: &mut wgpu::CommandEncoder,
         target: &wgpu::TextureView,
-        (width, height): (u32, u32),
+        size: (u32, u32),
         scene: &Scene,
         camera: &OrbitCamera,
         style: &RenderStyle,
     ) -> Result<(), RenderError> {
+        let (list, legend_px) = self.prepare(device, queue, size, scene, camera, style)?;
+        let Some(targets) = &self.targets else {
+            return Err(RenderError::Gpu("render targets missing".into()));
+        };
+        let mut pass = begin_scene_pass(encoder, target, targets);
+        pass.set_bind_group(0, &self.globals_bind_group, &[]);
+        pass.set_pipeline(&self.pipelines.background);
+        pass.draw(0..3, 0..1);
+        self.draw_instances(&mut pass, &list);
+        if let (Some((lines, _)), false) = (&self.lines, list.lines.is_empty()) {
+            pass.set_pipeline(&self.pipelines.lines);
+            pass.set_vertex_buffer(0, lines.slice(..));
+            pass.draw(0..list.lines.len() as u32, 0..1);
+        }
+        if let (Some(overlay), Some(_)) = (&self.overlay, legend_px) {
+            pass.set_pipeline(&self.pipelines.overlay);
+            pass.set_bind_group(0, &overlay.bind_group, &[]);
+            pass.draw(0..4, 0..1);
+        }
+        Ok(())
+    }
+
+    /// Everything before the render pass: meshes, instances, lines, targets,
+    /// the legend texture and the frame's uniforms. Returns the draw list
+    /// and, when the legend is drawn, its width [px].
+    fn prepare(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        (width, height): (u32, u32),
+        scene: &Scene,
+        camera: &OrbitCamera,
+        style: &RenderStyle,
+    ) -> Result<(DrawList, Option<u32>), RenderError> {
         if width == 0 || height == 0 {
             return Err(RenderError::Size {
                 width,
@@ -244,132 +244,57 @@ impl Renderer {
             Vec4::Z,
             Vec4::new(k - 1.0, 0.0, 0.0, 1.0),
         );
-        let globals = self.globals_for(squeeze * camera.view_proj(aspect), camera, style);
+        let globals = Globals::new(
+            squeeze * camera.view_proj(aspect),
+            camera,
+            style,
+            self.encode_srgb_in_shader,
+        );
         queue.write_buffer(&self.globals, 0, bytemuck::bytes_of(&globals));
-
-        let Some(targets) = &self.targets else {
-            return Err(RenderError::Gpu("render targets missing".into()));
-        };
-        let (view, resolve_target, store) = match &targets.color_msaa {
-            Some(msaa) => (msaa, Some(target), wgpu::StoreOp::Discard),
-            None => (target, None, wgpu::StoreOp::Store),
-        };
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("scene"),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view,
-                depth_slice: None,
-                resolve_target,
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
-                    store,
-                },
-            })],
-            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: &targets.depth,
-                depth_ops: Some(wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(1.0),
-                    store: wgpu::StoreOp::Discard,
-                }),
-                stencil_ops: None,
-            }),
-            timestamp_writes: None,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
-        pass.set_bind_group(0, &self.globals_bind_group, &[]);
-        pass.set_pipeline(&self.pipelines.background);
-        pass.draw(0..3, 0..1);
-
-        if let Some((instances, _)) = &self.instances {
-            pass.set_vertex_buffer(1, instances.slice(..));
-            for batch in &list.batches {
-                let gpu = match batch.mesh {
-                    MeshRef::Scene(i) => match self.scene_meshes.get(i) {
-                        Some(c) => &c.gpu,
-                        None => continue,
-                    },
-                    MeshRef::Sphere => &self.sphere,
-                    MeshRef::Cylinder => &self.cylinder,
-                    MeshRef::Tube => &self.tube,
-                    MeshRef::Cone => &self.cone,
-                };
-                if gpu.index_count == 0 {
-                    continue;
-                }
-                pass.set_pipeline(if batch.mirrored {
-                    &self.pipelines.mesh_mirrored
-                } else {
-                    &self.pipelines.mesh
-                });
-                pass.set_vertex_buffer(0, gpu.vertices.slice(..));
-                pass.set_index_buffer(gpu.indices.slice(..), wgpu::IndexFormat::Uint32);
-                pass.draw_indexed(
-                    0..gpu.index_count,
-                    0,
-                    batch.first..batch.first + batch.count,
-                );
-            }
-            // Second muscle pass: the parts bones hide, faintly, so every
-            // muscle's colour reads from every side.
-            pass.set_pipeline(&self.pipelines.muscle_ghost);
-            for batch in &list.batches {
-                let gpu = match batch.mesh {
-                    MeshRef::Sphere => &self.sphere,
-                    MeshRef::Tube => &self.tube,
-                    _ => continue,
-                };
-                if gpu.index_count == 0 {
-                    continue;
-                }
-                pass.set_vertex_buffer(0, gpu.vertices.slice(..));
-                pass.set_index_buffer(gpu.indices.slice(..), wgpu::IndexFormat::Uint32);
-                pass.draw_indexed(
-                    0..gpu.index_count,
-                    0,
-                    batch.first..batch.first + batch.count,
-                );
-            }
-        }
-        if let (Some((lines, _)), false) = (&self.lines, list.lines.is_empty()) {
-            pass.set_pipeline(&self.pipelines.lines);
-            pass.set_vertex_buffer(0, lines.slice(..));
-            pass.draw(0..list.lines.len() as u32, 0..1);
-        }
-        if let (Some(overlay), Some(_)) = (&self.overlay, legend_px) {
-            pass.set_pipeline(&self.pipelines.overlay);
-            pass.set_bind_group(0, &overlay.bind_group, &[]);
-            pass.draw(0..4, 0..1);
-        }
-        Ok(())
+        Ok((list, legend_px))
     }
 
-    fn globals_for(&self, view_proj: Mat4, camera: &OrbitCamera, style: &RenderStyle) -> Globals {
-        let (right, up, forward) = camera.basis();
-        // Lights ride with the camera: key from the upper left, fill from
-        // the right, both somewhat from the front.
-        let key = (-0.45 * right + 0.75 * up - 0.6 * forward).normalize();
-        let fill = (0.7 * right - 0.1 * up - 0.5 * forward).normalize();
-        let lin = |c: [f32; 4]| srgb_to_linear(c);
-        Globals {
-            view_proj: view_proj.to_cols_array_2d(),
-            camera_pos: camera.eye().extend(1.0).to_array(),
-            key_light: key.extend(style.key_light).to_array(),
-            fill_light: fill.extend(style.fill_light).to_array(),
-            sky_color: lin(style.sky_ambient),
-            ground_color: lin(style.ground_ambient),
-            bg_top: lin(style.background_top),
-            bg_bottom: lin(style.background_bottom),
-            params: [
-                if style.lighting == super::Lighting::Unlit {
-                    1.0
-                } else {
-                    0.0
+    /// The instanced meshes: every batch, then the hidden parts of the
+    /// muscles.
+    fn draw_instances(&self, pass: &mut wgpu::RenderPass<'_>, list: &DrawList) {
+        let Some((instances, _)) = &self.instances else {
+            return;
+        };
+        pass.set_vertex_buffer(1, instances.slice(..));
+        for batch in &list.batches {
+            let gpu = match batch.mesh {
+                MeshRef::Scene(i) => match self.scene_meshes.get(i) {
+                    Some(c) => &c.gpu,
+                    None => continue,
                 },
-                style.specular,
-                if self.encode_srgb_in_shader { 1.0 } else { 0.0 },
-                0.0,
-            ],
+                MeshRef::Sphere => &self.sphere,
+                MeshRef::Cylinder => &self.cylinder,
+                MeshRef::Tube => &self.tube,
+                MeshRef::Cone => &self.cone,
+            };
+            if gpu.index_count == 0 {
+                continue;
+            }
+            pass.set_pipeline(if batch.mirrored {
+                &self.pipelines.mesh_mirrored
+            } else {
+                &self.pipelines.mesh
+            });
+            draw_batch(pass, gpu, batch);
+        }
+        // Second muscle pass: the parts bones hide, faintly, so every
+        // muscle's colour reads from every side.
+        pass.set_pipeline(&self.pipelines.muscle_ghost);
+        for batch in &list.batches {
+            let gpu = match batch.mesh {
+                MeshRef::Sphere => &self.sphere,
+                MeshRef::Tube => &self.tube,
+                _ => continue,
+            };
+            if gpu.index_count == 0 {
+                continue;
+            }
+            draw_batch(pass, gpu, batch);
         }
     }
 
@@ -473,13 +398,8 @@ impl Renderer {
                 size,
             );
             let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
-            let uniform = device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("legend rect"),
-                size: std::mem::size_of::<OverlayUniform>() as u64,
-                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            });
-            let bind_group = pipelines::overlay_bind_group(
+            let uniform = uniforms::overlay_uniform_buffer(device);
+            let bind_group = uniforms::overlay_bind_group(
                 device,
                 &self.pipelines.overlay_layout,
                 &uniform,
@@ -503,20 +423,15 @@ impl Renderer {
         let y0 = m as f32;
         let ndc_x = |px: f32| 2.0 * px / fw - 1.0;
         let ndc_y = |py: f32| 1.0 - 2.0 * py / fh;
-        let uniform = OverlayUniform {
-            rect: [
+        let uniform = OverlayUniform::new(
+            [
                 ndc_x(x0),
                 ndc_y(y0 + h as f32),
                 ndc_x(x0 + w as f32),
                 ndc_y(y0),
             ],
-            params: [
-                if self.encode_srgb_in_shader { 1.0 } else { 0.0 },
-                0.0,
-                0.0,
-                0.0,
-            ],
-        };
+            self.encode_srgb_in_shader,
+        );
         queue.write_buffer(&overlay.uniform, 0, bytemuck::bytes_of(&uniform));
         w
     }
@@ -550,7 +465,49 @@ fn upload_growing<T: Pod>(
     }
 }
 
-/// Size of one instance in bytes, for the vertex layout.
-pub(crate) const INSTANCE_STRIDE: u64 = std::mem::size_of::<InstanceRaw>() as u64;
-/// Size of one line vertex in bytes.
-pub(crate) const LINE_STRIDE: u64 = std::mem::size_of::<LineVertex>() as u64;
+/// Begins the scene's pass on `targets`, resolving into `target` when
+/// multisampled; colour and depth start cleared.
+fn begin_scene_pass<'e>(
+    encoder: &'e mut wgpu::CommandEncoder,
+    target: &wgpu::TextureView,
+    targets: &Targets,
+) -> wgpu::RenderPass<'e> {
+    let (view, resolve_target, store) = match &targets.color_msaa {
+        Some(msaa) => (msaa, Some(target), wgpu::StoreOp::Discard),
+        None => (target, None, wgpu::StoreOp::Store),
+    };
+    encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some("scene"),
+        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+            view,
+            depth_slice: None,
+            resolve_target,
+            ops: wgpu::Operations {
+                load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                store,
+            },
+        })],
+        depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+            view: &targets.depth,
+            depth_ops: Some(wgpu::Operations {
+                load: wgpu::LoadOp::Clear(1.0),
+                store: wgpu::StoreOp::Discard,
+            }),
+            stencil_ops: None,
+        }),
+        timestamp_writes: None,
+        occlusion_query_set: None,
+        multiview_mask: None,
+    })
+}
+
+/// Draws one batch's instances of `gpu`; the pipeline is already set.
+fn draw_batch(pass: &mut wgpu::RenderPass<'_>, gpu: &GpuMesh, batch: &Batch) {
+    pass.set_vertex_buffer(0, gpu.vertices.slice(..));
+    pass.set_index_buffer(gpu.indices.slice(..), wgpu::IndexFormat::Uint32);
+    pass.draw_indexed(
+        0..gpu.index_count,
+        0,
+        batch.first..batch.first + batch.count,
+    );
+}
