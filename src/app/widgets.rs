@@ -1,5 +1,6 @@
-//! Widgets and looks the panels share: grid rows, series colours, plot
-//! thinning and titles, colour keys, error text and the colour legend.
+//! Widgets and looks the panels share: grid rows (also of one dragged
+//! value), series colours, plot thinning and titles, colour keys, error
+//! text and the colour legend.
 
 use egui::{Color32, Pos2, Rect, Stroke, Vec2};
 use egui_plot::{uniform_grid_spacer, AxisHints, GridInput, Plot};
@@ -16,10 +17,19 @@ pub fn error_label(ui: &mut egui::Ui, text: impl Into<egui::RichText>) {
 
 /// Labelled row of a two-column grid (every widget added directly to a
 /// grid would take a column of its own, so the value side is one cell).
-pub fn row(ui: &mut egui::Ui, label: &str, add: impl FnOnce(&mut egui::Ui)) {
+/// Returns what `add` returns.
+pub fn row<R>(ui: &mut egui::Ui, label: &str, add: impl FnOnce(&mut egui::Ui) -> R) -> R {
     ui.label(label);
-    ui.horizontal(add);
+    let inner = ui.horizontal(add).inner;
     ui.end_row();
+    inner
+}
+
+/// The set-up panels' most common [`row`]: a label and one dragged value
+/// (its range, speed and unit set on `value`). Returns the value's response,
+/// for hover text or to see whether it changed.
+pub fn drag_row(ui: &mut egui::Ui, label: &str, value: egui::DragValue<'_>) -> egui::Response {
+    row(ui, label, |ui| ui.add(value))
 }
 
 /// Most points per line handed to a plot; longer series are thinned.

@@ -2,8 +2,10 @@
 
 use egui::{DragValue, Ui};
 
-use crate::app::widgets::row;
-use crate::fatigue::{FatigueModelKind, RestRecoveryVariant, SofReference};
+use crate::app::widgets::{drag_row, row};
+use crate::fatigue::{
+    FatigueModelKind, RestRecoveryVariant, SofReference, StudyParams, ThreeCompartmentParams,
+};
 use crate::recruitment::Criterion;
 use crate::sim::SimConfig;
 
@@ -22,100 +24,93 @@ pub(crate) fn fatigue_ui(ui: &mut Ui, kind: &mut FatigueModelKind) {
     egui::Grid::new("fatigue_grid")
         .num_columns(2)
         .show(ui, |ui| match kind {
-            FatigueModelKind::Study(p) => {
-                row(ui, "a (arm)", |ui| {
-                    ui.add(
-                        DragValue::new(&mut p.arm_rate_per_percent)
-                            .range(0.0..=0.1)
-                            .speed(0.00002)
-                            .max_decimals(6),
-                    );
-                });
-                row(ui, "a (trunk)", |ui| {
-                    ui.add(
-                        DragValue::new(&mut p.trunk_rate_per_percent)
-                            .range(0.0..=0.1)
-                            .speed(0.00002)
-                            .max_decimals(6),
-                    );
-                });
-                row(ui, "a (fitted)", |ui| {
-                    let mut on = p.rate_override.is_some();
-                    if ui
-                        .checkbox(&mut on, "")
-                        .on_hover_text("one rate for every muscle, e.g. fitted from EMG")
-                        .changed()
-                    {
-                        p.rate_override =
-                            on.then_some(p.rate_override.unwrap_or(p.arm_rate_per_percent));
-                    }
-                    if let Some(a) = &mut p.rate_override {
-                        ui.add(
-                            DragValue::new(a)
-                                .range(0.0..=0.1)
-                                .speed(0.00002)
-                                .max_decimals(6),
-                        );
-                    }
-                });
-                recovery_rows(ui, &mut p.recovery_rate_per_s, &mut p.recovery_threshold);
-                sof_row(ui, &mut p.sof_reference);
-            }
+            FatigueModelKind::Study(p) => study_rows(ui, p),
             FatigueModelKind::Ma2009(p) => {
-                row(ui, "k", |ui| {
-                    ui.add(
-                        DragValue::new(&mut p.k_per_min)
-                            .range(0.0..=20.0)
-                            .speed(0.01)
-                            .suffix(" 1/min"),
-                    );
-                });
+                drag_row(
+                    ui,
+                    "k",
+                    DragValue::new(&mut p.k_per_min)
+                        .range(0.0..=20.0)
+                        .speed(0.01)
+                        .suffix(" 1/min"),
+                );
                 recovery_rows(ui, &mut p.recovery_rate_per_s, &mut p.recovery_threshold);
                 sof_row(ui, &mut p.sof_reference);
             }
-            FatigueModelKind::ThreeCompartment(p) => {
-                row(ui, "F", |ui| optional_rate(ui, &mut p.f_per_s, 0.00912));
-                row(ui, "R", |ui| {
-                    optional_rate(ui, &mut p.r_recovery_per_s, 0.00094)
-                });
-                row(ui, "r", |ui| {
-                    ui.add(
-                        DragValue::new(&mut p.rest_multiplier)
-                            .range(1.0..=100.0)
-                            .speed(0.1),
-                    );
-                });
-                row(ui, "LD, LR", |ui| {
-                    ui.add(
-                        DragValue::new(&mut p.ld_per_s)
-                            .range(0.1..=100.0)
-                            .speed(0.1),
-                    );
-                    ui.add(
-                        DragValue::new(&mut p.lr_per_s)
-                            .range(0.1..=100.0)
-                            .speed(0.1),
-                    );
-                });
-                row(ui, "r applies", |ui| {
-                    ui.selectable_value(
-                        &mut p.rest_variant,
-                        RestRecoveryVariant::WhileRelaxing,
-                        "relaxing",
-                    );
-                    ui.selectable_value(
-                        &mut p.rest_variant,
-                        RestRecoveryVariant::FullRestOnly,
-                        "full rest",
-                    );
-                });
-                sof_row(ui, &mut p.sof_reference);
-            }
+            FatigueModelKind::ThreeCompartment(p) => three_compartment_rows(ui, p),
             FatigueModelKind::None => {
                 ui.weak("no fatigue: the run equals the control run");
                 ui.end_row();
             }
         });
+}
+
+/// A fatigue rate a [1/%] of the study's model as the rows drag it.
+fn study_rate_drag(rate_per_percent: &mut f64) -> DragValue<'_> {
+    DragValue::new(rate_per_percent)
+        .range(0.0..=0.1)
+        .speed(0.00002)
+        .max_decimals(6)
+}
+
+fn study_rows(ui: &mut Ui, p: &mut StudyParams) {
+    drag_row(ui, "a (arm)", study_rate_drag(&mut p.arm_rate_per_percent));
+    drag_row(
+        ui,
+        "a (trunk)",
+        study_rate_drag(&mut p.trunk_rate_per_percent),
+    );
+    row(ui, "a (fitted)", |ui| {
+        let mut on = p.rate_override.is_some();
+        if ui
+            .checkbox(&mut on, "")
+            .on_hover_text("one rate for every muscle, e.g. fitted from EMG")
+            .changed()
+        {
+            p.rate_override = on.then_some(p.rate_override.unwrap_or(p.arm_rate_per_percent));
+        }
+        if let Some(a) = &mut p.rate_override {
+            ui.add(study_rate_drag(a));
+        }
+    });
+    recovery_rows(ui, &mut p.recovery_rate_per_s, &mut p.recovery_threshold);
+    sof_row(ui, &mut p.sof_reference);
+}
+
+/// A rate of the three-compartment model's L_D, L_R as the row drags it.
+fn compartment_rate_drag(rate_per_s: &mut f64) -> DragValue<'_> {
+    DragValue::new(rate_per_s).range(0.1..=100.0).speed(0.1)
+}
+
+fn three_compartment_rows(ui: &mut Ui, p: &mut ThreeCompartmentParams) {
+    row(ui, "F", |ui| optional_rate(ui, &mut p.f_per_s, 0.00912));
+    row(ui, "R", |ui| {
+        optional_rate(ui, &mut p.r_recovery_per_s, 0.00094)
+    });
+    drag_row(
+        ui,
+        "r",
+        DragValue::new(&mut p.rest_multiplier)
+            .range(1.0..=100.0)
+            .speed(0.1),
+    );
+    row(ui, "LD, LR", |ui| {
+        ui.add(compartment_rate_drag(&mut p.ld_per_s));
+        ui.add(compartment_rate_drag(&mut p.lr_per_s));
+    });
+    row(ui, "r applies", |ui| {
+        ui.selectable_value(
+            &mut p.rest_variant,
+            RestRecoveryVariant::WhileRelaxing,
+            "relaxing",
+        );
+        ui.selectable_value(
+            &mut p.rest_variant,
+            RestRecoveryVariant::FullRestOnly,
+            "full rest",
+        );
+    });
+    sof_row(ui, &mut p.sof_reference);
 }
 
 fn optional_rate(ui: &mut Ui, value: &mut Option<f64>, default: f64) {
@@ -165,9 +160,7 @@ pub(crate) fn recruitment_ui(ui: &mut Ui, config: &mut SimConfig) {
                 }
             });
             if let Criterion::Polynomial { p } = &mut config.criterion {
-                row(ui, "p", |ui| {
-                    ui.add(DragValue::new(p).range(1.1..=10.0).speed(0.05));
-                });
+                drag_row(ui, "p", DragValue::new(p).range(1.1..=10.0).speed(0.05));
             }
             row(ui, "upper bound f ≤ N", |ui| {
                 ui.checkbox(&mut config.upper_bound, "");
@@ -180,30 +173,32 @@ pub(crate) fn recruitment_ui(ui: &mut Ui, config: &mut SimConfig) {
             });
             // Further recruitment switches of `SimConfig` go here, one row
             // each.
-            row(ui, "time step", |ui| {
-                ui.add(
-                    DragValue::new(&mut config.dt_s)
-                        .range(0.001..=1.0)
-                        .speed(0.001)
-                        .max_decimals(3)
-                        .suffix(" s"),
-                );
-            });
+            drag_row(
+                ui,
+                "time step",
+                DragValue::new(&mut config.dt_s)
+                    .range(0.001..=1.0)
+                    .speed(0.001)
+                    .max_decimals(3)
+                    .suffix(" s"),
+            );
         });
 }
 
 /// The recovery rate R and the activity below which it applies (E12),
 /// shared by the study model and Ma 2009.
 fn recovery_rows(ui: &mut Ui, rate_per_s: &mut f64, threshold: &mut f64) {
-    row(ui, "recovery R", |ui| {
-        ui.add(
-            DragValue::new(rate_per_s)
-                .range(0.0..=1.0)
-                .speed(0.001)
-                .suffix(" 1/s"),
-        );
-    });
-    row(ui, "recovery below", |ui| {
-        ui.add(DragValue::new(threshold).range(0.0..=1.0).speed(0.001));
-    });
+    drag_row(
+        ui,
+        "recovery R",
+        DragValue::new(rate_per_s)
+            .range(0.0..=1.0)
+            .speed(0.001)
+            .suffix(" 1/s"),
+    );
+    drag_row(
+        ui,
+        "recovery below",
+        DragValue::new(threshold).range(0.0..=1.0).speed(0.001),
+    );
 }

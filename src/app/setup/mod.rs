@@ -9,9 +9,11 @@ use egui::{DragValue, Ui};
 
 use self::fatigue::{fatigue_ui, recruitment_ui};
 use super::frame::{Action, FrameCtx, Panel};
-use super::widgets::{error_label, row};
+use super::widgets::{drag_row, error_label, row};
 use crate::model::{builtin_names, Sex};
-use crate::protocol::{LoadedPhase, MeasuredBoundary, ProtocolKind, ResistDirection, TrunkPad};
+use crate::protocol::{
+    LoadedPhase, MeasuredBoundary, Protocol, ProtocolKind, ResistDirection, TrunkPad,
+};
 use crate::sim::trials::StudyTrial;
 use crate::sim::{calibrate_strength_factor, MaxTorque, SimConfig};
 
@@ -166,29 +168,29 @@ fn subject_ui(ui: &mut Ui, config: &mut SimConfig, fields: &mut SetupFields) -> 
                 ui.selectable_value(&mut s.sex, Sex::Male, "male");
                 ui.selectable_value(&mut s.sex, Sex::Female, "female");
             });
-            row(ui, "height", |ui| {
-                ui.add(
-                    DragValue::new(&mut s.height_m)
-                        .range(1.2..=2.3)
-                        .speed(0.005)
-                        .suffix(" m"),
-                );
-            });
-            row(ui, "mass", |ui| {
-                ui.add(
-                    DragValue::new(&mut s.mass_kg)
-                        .range(35.0..=200.0)
-                        .speed(0.2)
-                        .suffix(" kg"),
-                );
-            });
-            row(ui, "strength factor", |ui| {
-                ui.add(
-                    DragValue::new(&mut s.strength_factor)
-                        .range(STRENGTH_FACTOR_RANGE)
-                        .speed(0.01),
-                );
-            });
+            drag_row(
+                ui,
+                "height",
+                DragValue::new(&mut s.height_m)
+                    .range(1.2..=2.3)
+                    .speed(0.005)
+                    .suffix(" m"),
+            );
+            drag_row(
+                ui,
+                "mass",
+                DragValue::new(&mut s.mass_kg)
+                    .range(35.0..=200.0)
+                    .speed(0.2)
+                    .suffix(" kg"),
+            );
+            drag_row(
+                ui,
+                "strength factor",
+                DragValue::new(&mut s.strength_factor)
+                    .range(STRENGTH_FACTOR_RANGE)
+                    .speed(0.01),
+            );
             row(ui, "from MVC force", |ui| {
                 ui.add(
                     DragValue::new(&mut fields.mvc_force_n)
@@ -242,14 +244,14 @@ fn protocol_kind_name(kind: &ProtocolKind) -> &'static str {
     }
 }
 
-fn protocol_ui(ui: &mut Ui, config: &mut SimConfig, fields: &mut SetupFields) -> Option<String> {
-    let mut error = None;
-    let p = &mut config.protocol;
-    let current = protocol_kind_name(&p.kind);
+/// The protocol kinds the menu offers; a measured protocol comes from a
+/// file (see [`bc_file_row`]).
+fn protocol_kind_choice(ui: &mut Ui, kind: &mut ProtocolKind) {
+    let current = protocol_kind_name(kind);
     egui::ComboBox::from_id_salt("protocol_kind")
         .selected_text(current)
         .show_ui(ui, |ui| {
-            let angle = match &p.kind {
+            let angle = match &*kind {
                 ProtocolKind::Isometric { angle_deg, .. }
                 | ProtocolKind::Alternating { angle_deg, .. } => *angle_deg,
                 _ => 90.0,
@@ -258,7 +260,7 @@ fn protocol_ui(ui: &mut Ui, config: &mut SimConfig, fields: &mut SetupFields) ->
                 .selectable_label(current == "isometric", "isometric")
                 .clicked()
             {
-                p.kind = ProtocolKind::Isometric {
+                *kind = ProtocolKind::Isometric {
                     angle_deg: angle,
                     load_percent: 50.0,
                 };
@@ -267,7 +269,7 @@ fn protocol_ui(ui: &mut Ui, config: &mut SimConfig, fields: &mut SetupFields) ->
                 .selectable_label(current == "alternating", "alternating")
                 .clicked()
             {
-                p.kind = ProtocolKind::Alternating {
+                *kind = ProtocolKind::Alternating {
                     angle_deg: angle,
                     loads_percent: vec![60.0, 30.0, 50.0, 40.0],
                     phase_s: 20.0,
@@ -277,7 +279,7 @@ fn protocol_ui(ui: &mut Ui, config: &mut SimConfig, fields: &mut SetupFields) ->
                 .selectable_label(current == "dynamic", "dynamic")
                 .clicked()
             {
-                p.kind = ProtocolKind::Dynamic {
+                *kind = ProtocolKind::Dynamic {
                     from_deg: 35.0,
                     to_deg: 145.0,
                     velocity_deg_s: 60.0,
@@ -291,181 +293,195 @@ fn protocol_ui(ui: &mut Ui, config: &mut SimConfig, fields: &mut SetupFields) ->
                 egui::Button::selectable(current == "measured", "measured (load a file below)"),
             );
         });
-    egui::Grid::new("protocol_grid")
-        .num_columns(2)
-        .show(ui, |ui| {
-            match &mut p.kind {
-                ProtocolKind::Isometric {
-                    angle_deg,
-                    load_percent,
-                } => {
-                    row(ui, "angle", |ui| {
-                        ui.add(DragValue::new(angle_deg).range(0.0..=160.0).suffix(" °"));
-                    });
-                    row(ui, "load", |ui| {
-                        ui.add(
-                            DragValue::new(load_percent)
-                                .range(0.0..=100.0)
-                                .speed(0.5)
-                                .suffix(" %"),
-                        );
-                    });
-                }
-                ProtocolKind::Alternating {
-                    angle_deg,
-                    loads_percent,
-                    phase_s,
-                } => {
-                    row(ui, "angle", |ui| {
-                        ui.add(DragValue::new(angle_deg).range(0.0..=160.0).suffix(" °"));
-                    });
-                    row(ui, "loads", |ui| {
-                        ui.horizontal_wrapped(|ui| {
-                            for l in loads_percent.iter_mut() {
-                                ui.add(DragValue::new(l).range(0.0..=100.0).suffix("%"));
-                            }
-                        });
-                    });
-                    row(ui, "phase", |ui| {
-                        ui.add(DragValue::new(phase_s).range(1.0..=600.0).suffix(" s"));
-                    });
-                }
-                ProtocolKind::Dynamic {
-                    from_deg,
-                    to_deg,
-                    velocity_deg_s,
-                    load_percent,
-                    loaded_phase,
-                    unloaded_torque_n_m,
-                } => {
-                    row(ui, "range", |ui| {
-                        ui.add(DragValue::new(from_deg).range(0.0..=160.0).suffix(" °"));
-                        ui.add(DragValue::new(to_deg).range(0.0..=160.0).suffix(" °"));
-                    });
-                    row(ui, "velocity", |ui| {
-                        ui.add(
-                            DragValue::new(velocity_deg_s)
-                                .range(1.0..=500.0)
-                                .suffix(" °/s"),
-                        );
-                    });
-                    row(ui, "load", |ui| {
-                        ui.add(
-                            DragValue::new(load_percent)
-                                .range(0.0..=100.0)
-                                .speed(0.5)
-                                .suffix(" %"),
-                        );
-                    });
-                    row(ui, "loaded in", |ui| {
-                        egui::ComboBox::from_id_salt("loaded_phase")
-                            .selected_text(format!("{loaded_phase:?}").to_lowercase())
-                            .show_ui(ui, |ui| {
-                                ui.selectable_value(loaded_phase, LoadedPhase::Both, "both");
-                                ui.selectable_value(loaded_phase, LoadedPhase::Flexion, "flexion");
-                                ui.selectable_value(
-                                    loaded_phase,
-                                    LoadedPhase::Extension,
-                                    "extension",
-                                );
-                            });
-                    });
-                    row(ui, "unloaded torque", |ui| {
-                        ui.add(
-                            DragValue::new(unloaded_torque_n_m)
-                                .range(0.0..=50.0)
-                                .speed(0.1)
-                                .suffix(" N m"),
-                        );
-                    });
-                }
-                ProtocolKind::Measured(m) => {
-                    row(ui, "file", |ui| {
-                        ui.label(m.source.display().to_string());
-                    });
-                }
-            }
-            row(ui, "coordinate", |ui| {
-                committed_text(
-                    ui,
-                    &mut fields.coordinate,
-                    &mut p.coordinate,
-                    "driven coordinate",
-                );
-            });
-            // The trunk rig's pad (its nodes are the built-in trunk's): on the
-            // thorax as in the study, or shared by both scapulae.
-            if let Some(mut pad) = TrunkPad::of_node(&p.node) {
-                row(ui, "pad on", |ui| {
-                    egui::ComboBox::from_id_salt("trunk_pad")
-                        .selected_text(pad.name())
-                        .show_ui(ui, |ui| {
-                            for choice in TrunkPad::ALL {
-                                ui.selectable_value(&mut pad, choice, choice.name());
-                            }
-                        });
+}
+
+/// A joint angle [°] as the protocols drag it.
+fn angle_drag(angle_deg: &mut f64) -> DragValue<'_> {
+    DragValue::new(angle_deg).range(0.0..=160.0).suffix(" °")
+}
+
+/// The load row [% of the maximum torque].
+fn load_row(ui: &mut Ui, load_percent: &mut f64) {
+    drag_row(
+        ui,
+        "load",
+        DragValue::new(load_percent)
+            .range(0.0..=100.0)
+            .speed(0.5)
+            .suffix(" %"),
+    );
+}
+
+/// The rows of the chosen protocol kind's own parameters.
+fn protocol_kind_rows(ui: &mut Ui, kind: &mut ProtocolKind) {
+    match kind {
+        ProtocolKind::Isometric {
+            angle_deg,
+            load_percent,
+        } => {
+            drag_row(ui, "angle", angle_drag(angle_deg));
+            load_row(ui, load_percent);
+        }
+        ProtocolKind::Alternating {
+            angle_deg,
+            loads_percent,
+            phase_s,
+        } => {
+            drag_row(ui, "angle", angle_drag(angle_deg));
+            row(ui, "loads", |ui| {
+                ui.horizontal_wrapped(|ui| {
+                    for l in loads_percent.iter_mut() {
+                        ui.add(DragValue::new(l).range(0.0..=100.0).suffix("%"));
+                    }
                 });
-                if pad.node() != p.node {
-                    p.node = pad.node().to_string();
-                    fields.node = None;
-                }
-            }
-            row(ui, "load node", |ui| {
-                committed_text(
-                    ui,
-                    &mut fields.node,
-                    &mut p.node,
-                    "node the force acts at (several: a+b)",
-                );
             });
-            row(ui, "rig supports", |ui| {
-                let mut joined = p.supported.join(",");
-                committed_text(
-                    ui,
-                    &mut fields.supported,
-                    &mut joined,
-                    "coordinates, comma-separated",
-                );
-                let list: Vec<String> = joined
-                    .split(',')
-                    .map(str::trim)
-                    .filter(|s| !s.is_empty())
-                    .map(String::from)
-                    .collect();
-                if list != p.supported {
-                    p.supported = list;
-                }
+            drag_row(
+                ui,
+                "phase",
+                DragValue::new(phase_s).range(1.0..=600.0).suffix(" s"),
+            );
+        }
+        ProtocolKind::Dynamic {
+            from_deg,
+            to_deg,
+            velocity_deg_s,
+            load_percent,
+            loaded_phase,
+            unloaded_torque_n_m,
+        } => {
+            row(ui, "range", |ui| {
+                ui.add(angle_drag(from_deg));
+                ui.add(angle_drag(to_deg));
             });
-            row(ui, "duration", |ui| {
-                ui.add(
-                    DragValue::new(&mut p.duration_s)
-                        .range(0.1..=3600.0)
-                        .speed(0.5)
-                        .suffix(" s"),
-                );
+            drag_row(
+                ui,
+                "velocity",
+                DragValue::new(velocity_deg_s)
+                    .range(1.0..=500.0)
+                    .suffix(" °/s"),
+            );
+            load_row(ui, load_percent);
+            row(ui, "loaded in", |ui| {
+                egui::ComboBox::from_id_salt("loaded_phase")
+                    .selected_text(format!("{loaded_phase:?}").to_lowercase())
+                    .show_ui(ui, |ui| {
+                        ui.selectable_value(loaded_phase, LoadedPhase::Both, "both");
+                        ui.selectable_value(loaded_phase, LoadedPhase::Flexion, "flexion");
+                        ui.selectable_value(loaded_phase, LoadedPhase::Extension, "extension");
+                    });
             });
-            row(ui, "held by", |ui| {
-                ui.selectable_value(&mut p.resist, ResistDirection::Flexion, "flexors");
-                ui.selectable_value(&mut p.resist, ResistDirection::Extension, "extensors");
+            drag_row(
+                ui,
+                "unloaded torque",
+                DragValue::new(unloaded_torque_n_m)
+                    .range(0.0..=50.0)
+                    .speed(0.1)
+                    .suffix(" N m"),
+            );
+        }
+        ProtocolKind::Measured(m) => {
+            row(ui, "file", |ui| {
+                ui.label(m.source.display().to_string());
             });
-            row(ui, "max torque", |ui| {
-                let mut given = matches!(config.max_torque, MaxTorque::Given { .. });
-                if ui.checkbox(&mut given, "measured").changed() {
-                    config.max_torque = if given {
-                        MaxTorque::Given { torque_n_m: 60.0 }
-                    } else {
-                        MaxTorque::Computed
-                    };
-                }
-                if let MaxTorque::Given { torque_n_m } = &mut config.max_torque {
-                    ui.add(
-                        DragValue::new(torque_n_m)
-                            .range(1.0..=1000.0)
-                            .suffix(" N m"),
-                    );
-                }
-            });
+        }
+    }
+}
+
+/// Where the protocol acts: the driven coordinate, the trunk rig's pad, the
+/// load node and the coordinates the rig supports.
+fn rig_rows(ui: &mut Ui, p: &mut Protocol, fields: &mut SetupFields) {
+    row(ui, "coordinate", |ui| {
+        committed_text(
+            ui,
+            &mut fields.coordinate,
+            &mut p.coordinate,
+            "driven coordinate",
+        );
+    });
+    // The trunk rig's pad (its nodes are the built-in trunk's): on the
+    // thorax as in the study, or shared by both scapulae.
+    if let Some(mut pad) = TrunkPad::of_node(&p.node) {
+        row(ui, "pad on", |ui| {
+            egui::ComboBox::from_id_salt("trunk_pad")
+                .selected_text(pad.name())
+                .show_ui(ui, |ui| {
+                    for choice in TrunkPad::ALL {
+                        ui.selectable_value(&mut pad, choice, choice.name());
+                    }
+                });
         });
+        if pad.node() != p.node {
+            p.node = pad.node().to_string();
+            fields.node = None;
+        }
+    }
+    row(ui, "load node", |ui| {
+        committed_text(
+            ui,
+            &mut fields.node,
+            &mut p.node,
+            "node the force acts at (several: a+b)",
+        );
+    });
+    row(ui, "rig supports", |ui| {
+        let mut joined = p.supported.join(",");
+        committed_text(
+            ui,
+            &mut fields.supported,
+            &mut joined,
+            "coordinates, comma-separated",
+        );
+        let list: Vec<String> = joined
+            .split(',')
+            .map(str::trim)
+            .filter(|s| !s.is_empty())
+            .map(String::from)
+            .collect();
+        if list != p.supported {
+            p.supported = list;
+        }
+    });
+}
+
+/// How long, which muscle group holds the load, and the maximum torque the
+/// load percentages refer to.
+fn run_rows(ui: &mut Ui, config: &mut SimConfig) {
+    let p = &mut config.protocol;
+    drag_row(
+        ui,
+        "duration",
+        DragValue::new(&mut p.duration_s)
+            .range(0.1..=3600.0)
+            .speed(0.5)
+            .suffix(" s"),
+    );
+    row(ui, "held by", |ui| {
+        ui.selectable_value(&mut p.resist, ResistDirection::Flexion, "flexors");
+        ui.selectable_value(&mut p.resist, ResistDirection::Extension, "extensors");
+    });
+    row(ui, "max torque", |ui| {
+        let mut given = matches!(config.max_torque, MaxTorque::Given { .. });
+        if ui.checkbox(&mut given, "measured").changed() {
+            config.max_torque = if given {
+                MaxTorque::Given { torque_n_m: 60.0 }
+            } else {
+                MaxTorque::Computed
+            };
+        }
+        if let MaxTorque::Given { torque_n_m } = &mut config.max_torque {
+            ui.add(
+                DragValue::new(torque_n_m)
+                    .range(1.0..=1000.0)
+                    .suffix(" N m"),
+            );
+        }
+    });
+}
+
+/// The boundary-condition file field and its Load button; the reason when
+/// the file cannot be read.
+fn bc_file_row(ui: &mut Ui, config: &mut SimConfig, fields: &mut SetupFields) -> Option<String> {
+    let mut error = None;
     ui.horizontal(|ui| {
         ui.add(
             egui::TextEdit::singleline(&mut fields.bc_file)
@@ -487,6 +503,18 @@ fn protocol_ui(ui: &mut Ui, config: &mut SimConfig, fields: &mut SetupFields) ->
         }
     });
     error
+}
+
+fn protocol_ui(ui: &mut Ui, config: &mut SimConfig, fields: &mut SetupFields) -> Option<String> {
+    protocol_kind_choice(ui, &mut config.protocol.kind);
+    egui::Grid::new("protocol_grid")
+        .num_columns(2)
+        .show(ui, |ui| {
+            protocol_kind_rows(ui, &mut config.protocol.kind);
+            rig_rows(ui, &mut config.protocol, fields);
+            run_rows(ui, config);
+        });
+    bc_file_row(ui, config, fields)
 }
 
 /// The set-up panel's state: the set-up being edited and its text fields.
