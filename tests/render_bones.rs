@@ -234,7 +234,7 @@ fn mesh_vertices_scale_with_their_segment() {
     let mut arm = load_builtin("arm").expect("arm");
     let h = arm.segment_index("humerus").expect("humerus");
     let v = arm.segments[h].more_visuals[0].clone();
-    let mesh = myofatigue::scene::mesh_file::load(&myofatigue::scene::mesh_file::resolve_mesh(
+    let mesh = myofatigue::scene::load_mesh_source(&myofatigue::scene::resolve_mesh(
         v.mesh.as_deref().expect("mesh"),
         None,
     ))
@@ -289,9 +289,8 @@ fn opensim_vtp_geometry_is_drawn_and_missing_files_reported() {
         ),
         "a missing mesh is left out, a procedural bone drawn instead"
     );
-    let vtp =
-        myofatigue::scene::mesh_file::load_mesh(v.mesh.as_ref().expect("path")).expect("vtp reads");
-    let stl = myofatigue::scene::mesh_file::load(&myofatigue::scene::mesh_file::resolve_mesh(
+    let vtp = myofatigue::scene::load_mesh(v.mesh.as_ref().expect("path")).expect("vtp reads");
+    let stl = myofatigue::scene::load_mesh_source(&myofatigue::scene::resolve_mesh(
         Path::new("meshes/humerus.stl"),
         None,
     ))

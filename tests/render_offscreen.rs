@@ -7,7 +7,7 @@ mod common;
 use common::{count_near, mean_luma, render, renderer, to_u8};
 use glam::{Mat4, Vec3};
 use myofatigue::render::{CameraPreset, Lighting, OrbitCamera, RenderError, RenderStyle};
-use myofatigue::scene::colormap::OVERLOAD_COLOR;
+use myofatigue::scene::OVERLOAD_COLOR;
 use myofatigue::scene::{demo, shapes, Bounds, ColorMode, MeshInstance, Scene};
 
 const SIZE: (u32, u32) = (320, 240);

@@ -29,7 +29,6 @@ pub struct FramePainter {
     egui: egui_wgpu::Renderer,
     scene: Renderer,
     panes: Vec<PaneTarget>,
-    target_format: wgpu::TextureFormat,
     style: RenderStyle,
 }
 
@@ -90,14 +89,8 @@ impl FramePainter {
             egui,
             scene,
             panes,
-            target_format,
             style,
         }
-    }
-
-    /// Format of the targets [`FramePainter::paint`] draws into.
-    pub fn target_format(&self) -> wgpu::TextureFormat {
-        self.target_format
     }
 
     /// The egui texture ids of the panes, for the workbench.

@@ -6,45 +6,67 @@
 //!   muscles) and the panels. [`Workbench::ui`] draws one frame and steps
 //!   the simulation by that frame's share; the numbers all come from the
 //!   `sim`, `fatigue` and `emg` layers.
-//! - Each panel ([`toolbar`], [`setup`], `inspect_panel`, [`viewport`],
-//!   [`plots`], [`compare`], [`emg_view`]) is a struct with its own state
-//!   implementing [`Panel`]: it draws from a read-only [`FrameCtx`] and
-//!   returns [`Action`]s, which [`Workbench::apply`] carries out in one
-//!   place. Panels use [`widgets`] (shared widgets), [`frame`], and the plain
-//!   data of [`view`], [`playback`] and [`picking`]; never another panel.
+//! - Each panel (`toolbar`, `setup`, `inspect_panel`, `viewport`, `plots`,
+//!   `compare`, `emg_view`) is a struct with its own state implementing
+//!   [`Panel`]: it draws from a read-only [`FrameCtx`] and returns
+//!   [`Action`]s, which [`Workbench::apply`] carries out in one place.
+//!   Panels use `widgets` (shared widgets), `frame`, and the plain data of
+//!   `view`, `playback` and `picking`; never another panel.
 //! - The 3D viewport is drawn by the renderer into textures that egui shows
-//!   ([`gpu::FramePainter`]), the same way in a window ([`window`]) and
-//!   offscreen ([`headless::HeadlessUi`], used by `myofatigue snapshot` and
-//!   the UI tests).
-//! - Picking ([`picking`]) projects muscle polylines with the camera, pure
+//!   (`gpu::FramePainter`), the same way in a window ([`run`]) and
+//!   offscreen ([`HeadlessUi`], used by `myofatigue snapshot` and the UI
+//!   tests).
+//! - Picking (`picking`) projects muscle polylines with the camera, pure
 //!   geometry testable without a GPU.
+//!
+//! The surface (the modules themselves are private):
+//!
+//! - The workbench and its hosts: [`Workbench`]; a window, [`run`] or
+//!   [`run_workbench`] with [`WindowOptions`] and [`SmokeTest`]
+//!   ([`WindowError`]; [`display_available`] says whether one can open);
+//!   offscreen, [`HeadlessUi`] and the [`Widget`]s it finds.
+//! - Sessions on disk: [`Session`], [`SessionError`], [`SESSION_FORMAT`],
+//!   [`SESSION_VERSION`].
+//! - What is shown: [`ViewSettings`] with [`ColorChoice`], [`RunsShown`],
+//!   [`Tab`], [`CameraState`]; [`Playback`] and its [`Speed`].
+//! - One frame's exchange with the panels: [`Panel`], [`FrameCtx`],
+//!   [`Action`], [`Notice`] ([`NoticeKind`]), [`ScreenshotRequest`]
+//!   ([`ScreenshotKind`]), [`CloseRequest`].
+//! - The panel state the workbench lends out: [`ViewportPanel`] (with its
+//!   [`PaneRequest`]s), [`ComparePanel`] ([`CompareRun`]), [`EmgPanel`]
+//!   ([`EmgChoices`], [`PartChoice`], [`TrialRow`]).
 
-pub mod compare;
-pub mod emg_view;
-pub mod frame;
-pub mod gpu;
-pub mod headless;
+mod compare;
+mod emg_view;
+mod frame;
+mod gpu;
+mod headless;
 mod inspect_panel;
 mod layout;
-pub mod picking;
-pub mod playback;
-pub mod plots;
-pub mod session;
-pub mod setup;
-pub mod style;
-pub mod toolbar;
-pub mod view;
-pub mod viewport;
-pub mod widgets;
-pub mod window;
+mod picking;
+mod playback;
+mod plots;
+mod session;
+mod setup;
+mod style;
+mod toolbar;
+mod view;
+mod viewport;
+mod widgets;
+mod window;
 mod workbench;
 
+pub use compare::{ComparePanel, CompareRun};
+pub use emg_view::{EmgChoices, EmgPanel, PartChoice, TrialRow};
 pub use frame::{
     Action, CloseRequest, FrameCtx, Notice, NoticeKind, Panel, ScreenshotKind, ScreenshotRequest,
 };
-pub use headless::HeadlessUi;
-pub use session::{Session, SessionError};
-pub use view::{ColorChoice, RunsShown, Tab, ViewSettings};
+pub use headless::{HeadlessUi, Widget};
+pub use playback::{Playback, Speed};
+pub use session::{Session, SessionError, SESSION_FORMAT, SESSION_VERSION};
+pub use view::{CameraState, ColorChoice, RunsShown, Tab, ViewSettings};
+pub use viewport::{PaneRequest, ViewportPanel};
+pub use window::{display_available, run, run_workbench, SmokeTest, WindowError, WindowOptions};
 pub use workbench::Workbench;
 
 #[cfg(test)]

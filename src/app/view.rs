@@ -3,7 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::playback::Speed;
-use crate::render::{CameraPreset, OrbitCamera};
+use crate::render::OrbitCamera;
 use crate::scene::ColorMode;
 
 /// What the muscle colours show.
@@ -88,11 +88,6 @@ impl CameraState {
             ..OrbitCamera::default()
         }
     }
-}
-
-/// Parses a camera preset name as the render command does.
-pub fn preset_from_name(name: &str) -> Option<CameraPreset> {
-    name.parse().ok()
 }
 
 /// The view settings a session keeps.

@@ -125,6 +125,7 @@ pub mod axis {
     pub const FREQUENCY: &str = "frequency [Hz]";
 
     /// Every title above, for the test that they are words.
+    #[cfg(test)]
     pub const ALL: [&str; 10] = [
         TIME,
         STRENGTH,
@@ -139,11 +140,13 @@ pub mod axis {
     ];
 
     /// Longest y-axis title [characters] that fits beside the smallest plot.
+    #[cfg(test)]
     pub const MAX_Y_TITLE_CHARS: usize = 18;
 
     /// Whether `title` says what it plots in words: it begins with a word of
     /// at least four lower-case letters (not a symbol such as "f/N" or
     /// "SoF"), and is short enough to stand beside a plot.
+    #[cfg(test)]
     pub fn is_words(title: &str) -> bool {
         let first: String = title.chars().take_while(|c| !c.is_whitespace()).collect();
         first.len() >= 4

@@ -6,8 +6,7 @@ use super::args::heading;
 use super::setup::SetupArgs;
 use anyhow::{bail, Context, Result};
 use clap::Parser;
-use myofatigue::app::window::{self, SmokeTest, WindowError, WindowOptions};
-use myofatigue::app::{Session, Workbench};
+use myofatigue::app::{self, Session, SmokeTest, WindowError, WindowOptions, Workbench};
 use std::path::PathBuf;
 
 /// Open the interactive workbench.
@@ -43,9 +42,9 @@ pub fn run(args: Args, smoke: Option<(usize, PathBuf)>) -> Result<()> {
     let opened = match &args.session {
         Some(path) => {
             let (session, sim) = Session::load(path)?;
-            window::run_workbench(Workbench::from_session(session, sim), options)
+            app::run_workbench(Workbench::from_session(session, sim), options)
         }
-        None => window::run(args.setup.to_config()?, options),
+        None => app::run(args.setup.to_config()?, options),
     };
     match opened {
         Ok(()) => Ok(()),

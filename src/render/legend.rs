@@ -191,7 +191,7 @@ mod tests {
         };
         let top = find(legend.colormap.sample(1.0));
         let bottom = find(legend.colormap.sample(0.0));
-        let over = find(crate::scene::colormap::OVERLOAD_COLOR);
+        let over = find(crate::scene::OVERLOAD_COLOR);
         assert!(!top.is_empty() && !bottom.is_empty() && !over.is_empty());
         let mean = |v: &Vec<u32>| v.iter().map(|&y| y as f32).sum::<f32>() / v.len() as f32;
         assert!(mean(&over) < mean(&top) && mean(&top) < mean(&bottom));

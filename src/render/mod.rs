@@ -32,7 +32,7 @@ pub use renderer::Renderer;
 
 use std::path::PathBuf;
 
-use crate::scene::mesh::MeshError;
+use crate::scene::MeshError;
 
 /// Errors of the render layer.
 #[derive(Debug, thiserror::Error)]

@@ -8,25 +8,45 @@
 //! Frames and units: world coordinates are metres, in the model's own world:
 //! a scene's [`ViewFrame`] says which way is up and which way the subject
 //! faces (+Y up and +X anterior unless the model says otherwise, e.g. +Z up
-//! for an imported MuJoCo model); the subject's right is anterior x up. Colours are sRGB with
-//! straight alpha, each channel in 0..1.
+//! for an imported MuJoCo model); the subject's right is anterior x up.
+//! Colours are sRGB with straight alpha, each channel in 0..1.
+//!
+//! The surface (everything else is private to the layer):
+//!
+//! - The draw data: [`Scene`], [`MeshInstance`], [`MuscleDraw`], [`Arrow`],
+//!   [`Grid`], [`Legend`], [`LegendTick`], [`Bounds`], [`ViewFrame`] and
+//!   [`Mesh`] (with [`MeshError`]).
+//! - Scenes from a model: [`build`] with [`BuildOptions`] and [`BoneStyle`]
+//!   ([`SceneError`]); from a recorded step: [`build_from_record`],
+//!   [`record_values`], [`recorded_loads`].
+//! - Colours: [`ColorMode`], [`Colormap`], [`LegendSpec`] and the colours
+//!   of values out of range ([`OVERLOAD_COLOR`], [`INVALID_COLOR`]).
+//! - Mesh files: [`resolve_mesh`] to a [`MeshSource`] (the embedded bone
+//!   meshes of the built-in models, [`builtin_mesh`], or a file), read by
+//!   [`load_mesh_source`] or [`load_mesh`]; VTK PolyData by [`read_vtp`].
+//! - Two modules of functions: [`shapes`] (meshes of primitives and
+//!   procedural bones) and [`demo`] (scenes without a model, for tests and
+//!   benchmarks).
 
-pub mod build;
-pub mod builtin_meshes;
-pub mod colormap;
+mod build;
+mod builtin_meshes;
+mod colormap;
 pub mod demo;
-pub mod from_sim;
-pub mod legend;
-pub mod mesh;
-pub mod mesh_file;
+mod from_sim;
+mod legend;
+mod mesh;
+mod mesh_file;
 pub mod shapes;
-pub mod vtp;
+mod vtp;
 
 pub use build::{build, BoneStyle, BuildOptions, SceneError};
-pub use colormap::{ColorMode, Colormap, LegendSpec};
+pub use builtin_meshes::{builtin_mesh, builtin_mesh_names};
+pub use colormap::{ColorMode, Colormap, LegendSpec, INVALID_COLOR, OVERLOAD_COLOR};
 pub use from_sim::{build_from_record, record_values, recorded_loads};
 pub use legend::LegendTick;
-pub use mesh::Mesh;
+pub use mesh::{Mesh, MeshError};
+pub use mesh_file::{load as load_mesh_source, load_mesh, resolve_mesh, MeshSource};
+pub use vtp::{read_vtp, VtpError};
 
 use glam::{Mat4, Vec3};
 
