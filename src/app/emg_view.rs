@@ -72,7 +72,7 @@ pub struct TrialRow {
 pub struct EmgPanel {
     /// Path typed by the user.
     pub path: String,
-    /// Sampling rate for text files without a time column [Hz].
+    /// Sampling rate for text files without a time column \[Hz\].
     pub rate_hz: f64,
     /// The open recording.
     pub recording: Option<Recording>,

@@ -84,7 +84,7 @@ pub struct FrameCtx<'a> {
     pub playback: &'a Playback,
     /// Bumped whenever the simulation is rebuilt, so caches start over.
     pub generation: u64,
-    /// Wall-clock time of the last rebuild [s].
+    /// Wall-clock time of the last rebuild \[s\].
     pub last_rebuild_s: f64,
     /// The newest message for the user.
     pub notice: Option<&'a Notice>,

@@ -24,7 +24,7 @@ const FRAME_DT_S: f64 = 1.0 / 30.0;
 pub struct Widget {
     /// Its accessibility label (or value, for plain labels).
     pub label: String,
-    /// Where it is [points].
+    /// Where it is \[points\].
     pub rect: Rect,
 }
 
@@ -108,7 +108,7 @@ impl HeadlessUi {
         self.events.push(event);
     }
 
-    /// Moves the pointer to `pos` [points].
+    /// Moves the pointer to `pos` \[points\].
     pub fn move_pointer(&mut self, pos: Pos2) {
         self.pointer = Some(pos);
         self.events.push(Event::PointerMoved(pos));

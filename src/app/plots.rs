@@ -15,7 +15,7 @@ use crate::sim::{History, Quantity, RunKind, RunRecord};
 /// region's are left out of the region plot.
 pub const REGION_MIN_SHARE: f64 = 0.05;
 
-/// Smallest plot height [points]; shorter panels scroll.
+/// Smallest plot height \[points\]; shorter panels scroll.
 pub const MIN_PLOT_HEIGHT: f32 = 110.0;
 
 /// Muscles plotted when the user picked none.

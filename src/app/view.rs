@@ -56,13 +56,13 @@ pub enum Tab {
 /// The orbit camera as plain numbers.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct CameraState {
-    /// Point looked at [m].
+    /// Point looked at \[m\].
     pub target: [f32; 3],
-    /// Eye distance [m].
+    /// Eye distance \[m\].
     pub distance_m: f32,
-    /// Yaw [rad].
+    /// Yaw \[rad\].
     pub yaw_rad: f32,
-    /// Pitch [rad].
+    /// Pitch \[rad\].
     pub pitch_rad: f32,
 }
 
@@ -118,7 +118,7 @@ pub struct ViewSettings {
     pub show_inspect: Option<bool>,
 }
 
-/// Window width [points] from which the inspection panel shows by default.
+/// Window width \[points\] from which the inspection panel shows by default.
 pub const INSPECT_AUTO_WIDTH: f32 = 1200.0;
 
 impl ViewSettings {

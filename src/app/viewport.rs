@@ -21,7 +21,7 @@ use crate::sim::RunKind;
 pub struct PaneRequest {
     /// Index into [`ViewportPanel::textures`].
     pub slot: usize,
-    /// Texture size [px].
+    /// Texture size \[px\].
     pub size_px: [u32; 2],
     /// What to draw.
     pub scene: Scene,

@@ -139,7 +139,7 @@ pub mod axis {
         FREQUENCY,
     ];
 
-    /// Longest y-axis title [characters] that fits beside the smallest plot.
+    /// Longest y-axis title \[characters\] that fits beside the smallest plot.
     #[cfg(test)]
     pub const MAX_Y_TITLE_CHARS: usize = 18;
 
@@ -213,7 +213,7 @@ pub fn to_color32(c: [f32; 4]) -> Color32 {
     Color32::from_rgba_unmultiplied(b(c[0]), b(c[1]), b(c[2]), b(c[3]))
 }
 
-/// Width of the legend strip at the right of the viewport [points].
+/// Width of the legend strip at the right of the viewport \[points\].
 pub const LEGEND_STRIP_W: f32 = 112.0;
 
 /// The colour legend (ticks and labels from [`Legend::ticks`], as the

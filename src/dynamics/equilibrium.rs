@@ -10,7 +10,7 @@ use super::inverse::{inverse_dynamics, MotionState};
 use crate::model::{projected_moment_arm_matrix, Model, ModelError, NodeLoad, Pose};
 
 /// Equilibrium of the muscles at one instant: row j says
-/// sum_i C[j][i] f_i = r_j for balanced coordinate `coordinates[j]`
+/// sum_i C\[j\]\[i\] f_i = r_j for balanced coordinate `coordinates[j]`
 /// (projected through constraint-mode couplings onto that coordinate).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Equilibrium {

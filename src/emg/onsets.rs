@@ -40,19 +40,19 @@ pub const DYNAMIC_J_FACTOR: f64 = 2.0;
 /// A time interval in seconds from the first sample of a signal.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct TimeRange {
-    /// Start [s].
+    /// Start \[s\].
     pub from_s: f64,
-    /// End [s] (exclusive).
+    /// End \[s\] (exclusive).
     pub to_s: f64,
 }
 
 /// Post-processing of the thresholded energy.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct OnsetParams {
-    /// Length of the closing element [s]: gaps shorter than this inside a
+    /// Length of the closing element \[s\]: gaps shorter than this inside a
     /// burst are filled. 0 disables the closing.
     pub closing_s: f64,
-    /// Length of the opening element [s]: bursts shorter than this are
+    /// Length of the opening element \[s\]: bursts shorter than this are
     /// removed after the closing. 0 (default) disables the opening.
     pub min_burst_s: f64,
 }
@@ -87,9 +87,9 @@ pub struct Burst {
     pub onset_index: usize,
     /// Index of the last active sample.
     pub offset_index: usize,
-    /// Onset time [s].
+    /// Onset time \[s\].
     pub onset_s: f64,
-    /// Offset time [s].
+    /// Offset time \[s\].
     pub offset_s: f64,
 }
 
@@ -103,12 +103,12 @@ pub struct OnsetDetection {
 }
 
 impl OnsetDetection {
-    /// Onset times [s].
+    /// Onset times \[s\].
     pub fn onsets_s(&self) -> Vec<f64> {
         self.bursts.iter().map(|b| b.onset_s).collect()
     }
 
-    /// Offset times [s].
+    /// Offset times \[s\].
     pub fn offsets_s(&self) -> Vec<f64> {
         self.bursts.iter().map(|b| b.offset_s).collect()
     }

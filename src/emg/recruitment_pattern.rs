@@ -24,16 +24,16 @@ pub struct MuscleOnsets {
     pub muscle: String,
     /// Region the muscle belongs to (e.g. "back", "abdomen").
     pub region: String,
-    /// Onset times [s], on the same clock as the motion onsets.
+    /// Onset times \[s\], on the same clock as the motion onsets.
     pub onsets_s: Vec<f64>,
 }
 
 /// Window for counting active muscles.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct PatternParams {
-    /// Window start before the motion onset [s].
+    /// Window start before the motion onset \[s\].
     pub window_before_s: f64,
-    /// Window end after the motion onset [s].
+    /// Window end after the motion onset \[s\].
     pub window_after_s: f64,
 }
 
@@ -61,9 +61,9 @@ pub struct RegionCount {
 pub struct CyclePattern {
     /// 0-based cycle number.
     pub cycle: usize,
-    /// Motion onset [s].
+    /// Motion onset \[s\].
     pub motion_onset_s: f64,
-    /// Per muscle (input order): onset minus motion onset [s], `None` when
+    /// Per muscle (input order): onset minus motion onset \[s\], `None` when
     /// the muscle has no onset in this cycle.
     pub delays_s: Vec<Option<f64>>,
     /// Sample SD of the onsets across the muscles that have one; `None`
@@ -108,12 +108,12 @@ pub struct RecruitmentPattern {
 pub struct MotionOnsetParams {
     /// Angular speed that counts as moving [deg/s].
     pub velocity_threshold_deg_s: f64,
-    /// Time the joint must have been below that speed before an onset [s].
+    /// Time the joint must have been below that speed before an onset \[s\].
     pub min_rest_s: f64,
     /// Which direction of motion starts a cycle.
     pub direction: MotionDirection,
     /// Width of the centred moving average applied to the angle before
-    /// differentiating [s] (goniometer noise); 0 = none.
+    /// differentiating \[s\] (goniometer noise); 0 = none.
     pub smoothing_s: f64,
 }
 
@@ -140,7 +140,7 @@ pub enum MotionDirection {
     Either,
 }
 
-/// Motion onsets [s]: each first sample where the angular velocity in the
+/// Motion onsets \[s\]: each first sample where the angular velocity in the
 /// chosen direction exceeds the threshold after at least `min_rest_s`
 /// below it (the start of the recording counts as rest).
 pub fn motion_onsets(

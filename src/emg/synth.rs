@@ -36,9 +36,9 @@ pub struct MotorUnitPool {
     /// Excitation (0..1) at which the last, largest unit is recruited;
     /// above it force grows by rate coding only.
     pub last_recruitment_excitation: f64,
-    /// Discharge rate of a unit at its recruitment threshold [Hz].
+    /// Discharge rate of a unit at its recruitment threshold \[Hz\].
     pub min_rate_hz: f64,
-    /// Discharge rate of every unit at full excitation [Hz].
+    /// Discharge rate of every unit at full excitation \[Hz\].
     pub max_rate_hz: f64,
     /// Coefficient of variation of the inter-spike intervals (jitter).
     pub isi_cv: f64,
@@ -46,9 +46,9 @@ pub struct MotorUnitPool {
     pub amplitude_smallest: f64,
     /// Ratio of the largest to the smallest MUAP amplitude.
     pub amplitude_range: f64,
-    /// Gaussian width parameter of the smallest unit's MUAP [s].
+    /// Gaussian width parameter of the smallest unit's MUAP \[s\].
     pub width_smallest_s: f64,
-    /// Gaussian width parameter of the largest unit's MUAP [s].
+    /// Gaussian width parameter of the largest unit's MUAP \[s\].
     pub width_largest_s: f64,
 }
 
@@ -98,7 +98,7 @@ impl Default for FatigueEffect {
 /// Parameters of the generator.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SynthParams {
-    /// Sampling rate [Hz].
+    /// Sampling rate \[Hz\].
     pub rate_hz: f64,
     /// Seed of the random generator.
     pub seed: u64,
@@ -126,7 +126,7 @@ impl Default for SynthParams {
 /// Level of the additive white Gaussian noise.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum NoiseLevel {
-    /// Signal-to-noise ratio [dB]: RMS of the noise-free signal over the
+    /// Signal-to-noise ratio \[dB\]: RMS of the noise-free signal over the
     /// samples where any unit can fire, to the RMS of the noise.
     /// `f64::INFINITY` adds no noise.
     SnrDb(f64),
@@ -138,29 +138,29 @@ pub enum NoiseLevel {
 /// One trapezoidal contraction of an excitation profile.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Contraction {
-    /// Time the excitation starts to rise [s].
+    /// Time the excitation starts to rise \[s\].
     pub start_s: f64,
-    /// Time from the start of the rise to the end of the fall [s].
+    /// Time from the start of the rise to the end of the fall \[s\].
     pub duration_s: f64,
     /// Plateau excitation (0..1).
     pub level: f64,
-    /// Duration of the rise and of the fall [s].
+    /// Duration of the rise and of the fall \[s\].
     pub ramp_s: f64,
 }
 
 /// A synthetic recording.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SynthEmg {
-    /// Sampling rate [Hz].
+    /// Sampling rate \[Hz\].
     pub rate_hz: f64,
     /// EMG samples.
     pub samples: Vec<f64>,
     /// Excitation at each sample before any fatigue gain (0..1).
     pub excitation: Vec<f64>,
-    /// True onsets [s]: where the (fatigue-scaled) excitation rises above
+    /// True onsets \[s\]: where the (fatigue-scaled) excitation rises above
     /// the smallest recruitment threshold, i.e. the first unit fires.
     pub onsets_s: Vec<f64>,
-    /// True offsets [s]: where it falls below that threshold again.
+    /// True offsets \[s\]: where it falls below that threshold again.
     pub offsets_s: Vec<f64>,
     /// RMS of the added noise (the requested level, not a measurement).
     pub noise_rms: f64,
@@ -170,17 +170,17 @@ pub struct SynthEmg {
 /// contraction, rest.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MvcRecording {
-    /// Rest before the first contraction [s].
+    /// Rest before the first contraction \[s\].
     pub rest_before_s: f64,
-    /// Duration of each contraction including its ramps [s].
+    /// Duration of each contraction including its ramps \[s\].
     pub contraction_s: f64,
-    /// Rest between the contractions [s].
+    /// Rest between the contractions \[s\].
     pub rest_between_s: f64,
-    /// Rest after the second contraction [s].
+    /// Rest after the second contraction \[s\].
     pub rest_after_s: f64,
     /// Plateau excitation.
     pub level: f64,
-    /// Rise and fall time of each contraction [s].
+    /// Rise and fall time of each contraction \[s\].
     pub ramp_s: f64,
 }
 
@@ -216,15 +216,15 @@ pub enum LoadedPhase {
 pub struct DynamicTrial {
     /// Number of flexion-extension cycles.
     pub cycles: usize,
-    /// Extended (start) angle [deg].
+    /// Extended (start) angle \[deg\].
     pub angle_min_deg: f64,
-    /// Flexed angle [deg].
+    /// Flexed angle \[deg\].
     pub angle_max_deg: f64,
     /// Angular speed during motion [deg/s].
     pub angular_velocity_deg_s: f64,
-    /// Pause at the extended angle before each cycle [s].
+    /// Pause at the extended angle before each cycle \[s\].
     pub pause_s: f64,
-    /// Rest after the last cycle [s].
+    /// Rest after the last cycle \[s\].
     pub rest_after_s: f64,
     /// Half of the cycle that carries the load.
     pub loaded_phase: LoadedPhase,
@@ -232,9 +232,9 @@ pub struct DynamicTrial {
     pub loaded_level: f64,
     /// Excitation outside the loaded half (0: silent).
     pub unloaded_level: f64,
-    /// Time by which the EMG burst precedes the start of the loaded half [s].
+    /// Time by which the EMG burst precedes the start of the loaded half \[s\].
     pub emg_lead_s: f64,
-    /// Rise and fall time of each burst [s].
+    /// Rise and fall time of each burst \[s\].
     pub ramp_s: f64,
 }
 
@@ -263,9 +263,9 @@ impl Default for DynamicTrial {
 pub struct SynthDynamic {
     /// The EMG channel with its true burst onsets.
     pub emg: SynthEmg,
-    /// Joint angle at each EMG sample [deg].
+    /// Joint angle at each EMG sample \[deg\].
     pub angle_deg: Vec<f64>,
-    /// True motion onsets (start of each flexion) [s].
+    /// True motion onsets (start of each flexion) \[s\].
     pub motion_onsets_s: Vec<f64>,
 }
 

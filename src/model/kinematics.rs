@@ -117,7 +117,7 @@ pub fn total_moment_arm_numeric(
     Ok(-(lp - lm) / (2.0 * h))
 }
 
-/// Moment-arm matrix C (row-major, `rows.len()` x muscles): C[j][i] is the
+/// Moment-arm matrix C (row-major, `rows.len()` x muscles): C\[j\]\[i\] is the
 /// partial moment arm of muscle i about coordinate `rows[j]`.
 pub fn moment_arm_matrix(model: &Model, pose: &Pose, rows: &[usize]) -> Vec<f64> {
     let n = model.muscles.len();
@@ -132,7 +132,7 @@ pub fn moment_arm_matrix(model: &Model, pose: &Pose, rows: &[usize]) -> Vec<f64>
 }
 
 /// Moment-arm matrix of the equilibrium rows `rows`, each projected as
-/// [`Model::row_projection`] says: C[j][i] = sum_k w_jk r_ik. Equal to
+/// [`Model::row_projection`] says: C\[j\]\[i\] = sum_k w_jk r_ik. Equal to
 /// [`moment_arm_matrix`] for models without constraint-mode couplings.
 pub fn projected_moment_arm_matrix(model: &Model, pose: &Pose, rows: &[usize]) -> Vec<f64> {
     let n = model.muscles.len();

@@ -474,7 +474,7 @@ pub struct Muscle {
     pub region: String,
     /// Joint whose endurance-time model applies (e.g. `elbow`, `trunk`).
     pub endurance_joint: Option<String>,
-    /// Isometric strength at optimal length, F0 [N], after any scaling.
+    /// Isometric strength at optimal length, F0 \[N\], after any scaling.
     pub strength_n: f64,
     /// Per-muscle override of the study fatigue rate a [% per s per % load].
     pub fatigue_rate_per_percent: Option<f64>,

@@ -34,7 +34,7 @@ impl CameraPreset {
         CameraPreset::Top,
     ];
 
-    /// Yaw and pitch of this viewpoint [rad].
+    /// Yaw and pitch of this viewpoint \[rad\].
     pub fn yaw_pitch_rad(self) -> (f32, f32) {
         let elevation = 12f32.to_radians();
         match self {
@@ -69,15 +69,15 @@ impl std::str::FromStr for CameraPreset {
 /// Orbit camera: an eye on a sphere around `target`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OrbitCamera {
-    /// Point looked at [m].
+    /// Point looked at \[m\].
     pub target: Vec3,
-    /// Eye distance from the target [m].
+    /// Eye distance from the target \[m\].
     pub distance_m: f32,
-    /// Rotation of the eye about up, 0 = in front (on anterior) [rad].
+    /// Rotation of the eye about up, 0 = in front (on anterior) \[rad\].
     pub yaw_rad: f32,
-    /// Elevation of the eye, clamped to +-90 degrees [rad].
+    /// Elevation of the eye, clamped to +-90 degrees \[rad\].
     pub pitch_rad: f32,
-    /// Vertical field of view [rad].
+    /// Vertical field of view \[rad\].
     pub fov_y_rad: f32,
     /// Up and front of the world the camera looks at.
     pub frame: ViewFrame,
@@ -175,7 +175,7 @@ impl OrbitCamera {
         self.distance_m = d;
     }
 
-    /// Turns the eye by the given angles [rad]; pitch stays within +-90 deg.
+    /// Turns the eye by the given angles \[rad\]; pitch stays within +-90 deg.
     pub fn orbit(&mut self, d_yaw_rad: f32, d_pitch_rad: f32) {
         self.yaw_rad = (self.yaw_rad + d_yaw_rad).rem_euclid(std::f32::consts::TAU);
         self.pitch_rad = (self.pitch_rad + d_pitch_rad).clamp(-FRAC_PI_2, FRAC_PI_2);
@@ -203,7 +203,7 @@ impl OrbitCamera {
         f.anterior * (cp * cy) + f.up * sp + f.right() * (cp * sy)
     }
 
-    /// Eye position [m].
+    /// Eye position \[m\].
     pub fn eye(&self) -> Vec3 {
         self.target + self.eye_direction() * self.distance_m
     }

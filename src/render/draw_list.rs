@@ -48,7 +48,7 @@ impl InstanceRaw {
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
 pub struct LineVertex {
-    /// World position [m].
+    /// World position \[m\].
     pub position: [f32; 3],
     /// Linear RGBA.
     pub color: [f32; 4],

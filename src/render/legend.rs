@@ -19,7 +19,7 @@ pub fn ui_scale(frame_height_px: u32) -> f32 {
     (frame_height_px as f32 / 720.0).clamp(0.6, 3.0)
 }
 
-/// Margin between the legend and the frame edge [px].
+/// Margin between the legend and the frame edge \[px\].
 pub fn margin_px(frame_height_px: u32) -> u32 {
     (12.0 * ui_scale(frame_height_px)).round() as u32
 }

@@ -71,11 +71,11 @@ pub enum RenderError {
     /// The frame size is zero or beyond the adapter's texture limit.
     #[error("frame size {width}x{height} is not possible (each side 1..={max} pixels)")]
     Size {
-        /// Requested width [px].
+        /// Requested width \[px\].
         width: u32,
-        /// Requested height [px].
+        /// Requested height \[px\].
         height: u32,
-        /// Largest side the adapter allows [px].
+        /// Largest side the adapter allows \[px\].
         max: u32,
     },
     /// A scene mesh breaks the mesh invariants.

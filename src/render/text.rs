@@ -31,7 +31,7 @@ pub fn text_width(font: &FontRef<'_>, px: f32, text: &str) -> f32 {
     width
 }
 
-/// Height above the baseline of capital letters, approximately [px].
+/// Height above the baseline of capital letters, approximately \[px\].
 pub fn ascent(font: &FontRef<'_>, px: f32) -> f32 {
     font.as_scaled(PxScale::from(px)).ascent()
 }

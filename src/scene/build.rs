@@ -26,18 +26,18 @@ use crate::model::{
 /// Choices for [`build`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct BuildOptions {
-    /// Longest arrow [m]: arrows grow with the force as
+    /// Longest arrow \[m\]: arrows grow with the force as
     /// `arrow_max_length_m * F / (F + arrow_half_force_n)`, so small and
     /// large loads both read and no arrow dwarfs the body.
     pub arrow_max_length_m: f32,
-    /// Force drawn at half the longest arrow [N].
+    /// Force drawn at half the longest arrow \[N\].
     pub arrow_half_force_n: f32,
     /// Muscle tube radius per square root of strength [m/sqrt(N)]: area
     /// proportional to F0.
     pub muscle_radius_m_per_sqrt_n: f32,
-    /// Smallest tube radius [m].
+    /// Smallest tube radius \[m\].
     pub muscle_radius_min_m: f32,
-    /// Largest tube radius [m].
+    /// Largest tube radius \[m\].
     pub muscle_radius_max_m: f32,
     /// Draw spheres at joint centres.
     pub joint_markers: bool,

@@ -4,12 +4,12 @@ use glam::{Mat3, Mat4, Vec3};
 
 use super::Bounds;
 
-/// An indexed triangle mesh in its own frame [m]. Triangles wind
+/// An indexed triangle mesh in its own frame \[m\]. Triangles wind
 /// counter-clockwise seen from outside; `normals[i]` belongs to
 /// `positions[i]` and has unit length.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Mesh {
-    /// Vertex positions [m].
+    /// Vertex positions \[m\].
     pub positions: Vec<Vec3>,
     /// Unit vertex normals, one per position.
     pub normals: Vec<Vec3>,

@@ -107,9 +107,9 @@ pub struct MeshInstance {
 pub struct MuscleDraw {
     /// Muscle name from the model, for labels and picking.
     pub name: String,
-    /// Origin, via points and insertion in world coordinates [m].
+    /// Origin, via points and insertion in world coordinates \[m\].
     pub points_world: Vec<Vec3>,
-    /// Tube radius [m].
+    /// Tube radius \[m\].
     pub radius_m: f32,
     /// The value the colour shows: activity (1 = full strength used) or
     /// F_cem/F_max, depending on the scene's [`ColorMode`].
@@ -123,9 +123,9 @@ pub struct MuscleDraw {
 /// A force (or any vector) drawn as an arrow.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Arrow {
-    /// Where the arrow starts (the point of application) [m].
+    /// Where the arrow starts (the point of application) \[m\].
     pub origin: Vec3,
-    /// Arrow from tail to tip in world coordinates [m]; forces are scaled to
+    /// Arrow from tail to tip in world coordinates \[m\]; forces are scaled to
     /// metres by the scene builder.
     pub vector_world: Vec3,
     /// sRGB colour with straight alpha.
@@ -136,14 +136,14 @@ pub struct Arrow {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Grid {
     /// Centre of the grid; the grid lies in the plane through it at right
-    /// angles to `frame.up` [m].
+    /// angles to `frame.up` \[m\].
     pub center: Vec3,
     /// Up (the grid's normal) and the direction of one family of lines
     /// (anterior); the other runs along the subject's right.
     pub frame: ViewFrame,
-    /// Edge length of the square [m].
+    /// Edge length of the square \[m\].
     pub size_m: f32,
-    /// Distance between neighbouring lines [m].
+    /// Distance between neighbouring lines \[m\].
     pub spacing_m: f32,
     /// Every n-th line is drawn stronger (0 = none).
     pub major_every: u32,
@@ -194,7 +194,7 @@ impl Legend {
     }
 }
 
-/// Axis-aligned box in world coordinates [m].
+/// Axis-aligned box in world coordinates \[m\].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Bounds {
     /// Corner with the smallest coordinates.

@@ -19,7 +19,10 @@ use crate::recruitment::Criterion;
 use glam::DVec3;
 
 mod report;
-pub use report::{run_trunk_report, trunk_markdown, TrunkValidation, COACTIVATION_SCAN_DT_S};
+pub use report::{
+    run_trunk_report, trunk_markdown, TrunkValidation, COACTIVATION_SCAN_DT_S, DURATION_SCAN_S,
+    STRENGTH_SCAN_FACTORS, STRENGTH_SCAN_LOAD_PERCENT,
+};
 
 /// Isometric loads of the study (percent of the maximum extension torque).
 pub const TRUNK_ISOMETRIC_LOADS: [f64; 3] = [45.0, 50.0, 55.0];

@@ -30,7 +30,7 @@ pub struct SetupFields {
     pub node: Option<String>,
     /// Rig-supported coordinates being typed, comma-separated.
     pub supported: Option<String>,
-    /// A measured maximum force at the load node [N] to fit the strength
+    /// A measured maximum force at the load node \[N\] to fit the strength
     /// factor to.
     pub mvc_force_n: f64,
 }
@@ -621,5 +621,5 @@ impl Panel for SetupPanel {
     }
 }
 
-/// Longest rebuild [s] for which the set-up is applied while dragging.
+/// Longest rebuild \[s\] for which the set-up is applied while dragging.
 pub const LIVE_REBUILD_S: f64 = 0.04;

@@ -273,7 +273,8 @@ pub struct ReadOptions {
     /// 0-based text column holding time in seconds; `None` = the column whose
     /// header label is `time`, `t`, `time_s`, `time [s]`, `time (s)` or
     /// `seconds`, if any; in a file without a header, the first column when
-    /// it reads as time (see [`text`]'s notes).
+    /// it reads as time in seconds (at least two columns and three rows,
+    /// every value present, steps uniform within 1 % and shorter than 1 s).
     pub time_column: Option<usize>,
     /// How to read a column whose values stop early (see [`ShortColumns`]).
     pub short_columns: ShortColumns,

@@ -15,13 +15,13 @@ use crate::scene::Mesh;
 /// Dimensions of a long bone (humerus, radius, femur, ...).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LongBoneParams {
-    /// Distance between the two joint centres [m].
+    /// Distance between the two joint centres \[m\].
     pub length_m: f32,
-    /// Radius of the shaft at its waist [m].
+    /// Radius of the shaft at its waist \[m\].
     pub shaft_radius_m: f32,
-    /// Radius of the rounded end at y = 0 [m].
+    /// Radius of the rounded end at y = 0 \[m\].
     pub proximal_radius_m: f32,
-    /// Radius of the rounded end at y = length [m].
+    /// Radius of the rounded end at y = length \[m\].
     pub distal_radius_m: f32,
     /// Cross-section depth along X relative to its width along Z (1 = round).
     pub depth_ratio: f32,
@@ -95,11 +95,11 @@ pub fn long_bone(p: &LongBoneParams) -> Mesh {
 /// Dimensions of a ribcage.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ThoraxParams {
-    /// Height of the cage from the top ring to the bottom ring [m].
+    /// Height of the cage from the top ring to the bottom ring \[m\].
     pub height_m: f32,
-    /// Widest side-to-side extent [m].
+    /// Widest side-to-side extent \[m\].
     pub width_m: f32,
-    /// Widest front-to-back extent [m].
+    /// Widest front-to-back extent \[m\].
     pub depth_m: f32,
     /// Number of rib rings.
     pub ribs: u32,
@@ -162,11 +162,11 @@ pub fn thorax(p: &ThoraxParams) -> Mesh {
 /// Dimensions of a pelvis.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PelvisParams {
-    /// Distance between the outer rims of the iliac wings [m].
+    /// Distance between the outer rims of the iliac wings \[m\].
     pub width_m: f32,
-    /// From the pubic ring to the top of the wings [m].
+    /// From the pubic ring to the top of the wings \[m\].
     pub height_m: f32,
-    /// Front-to-back extent [m].
+    /// Front-to-back extent \[m\].
     pub depth_m: f32,
 }
 
@@ -238,9 +238,9 @@ pub fn pelvis(p: &PelvisParams) -> Mesh {
 /// Dimensions of a vertebra.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct VertebraParams {
-    /// Half width of the vertebral body side to side [m].
+    /// Half width of the vertebral body side to side \[m\].
     pub body_radius_m: f32,
-    /// Height of the vertebral body [m].
+    /// Height of the vertebral body \[m\].
     pub body_height_m: f32,
 }
 
@@ -301,11 +301,11 @@ pub fn vertebra(p: &VertebraParams) -> Mesh {
 /// Dimensions of a scapula.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ScapulaParams {
-    /// From the glenoid level to the inferior angle [m].
+    /// From the glenoid level to the inferior angle \[m\].
     pub height_m: f32,
-    /// From the glenoid to the medial border [m].
+    /// From the glenoid to the medial border \[m\].
     pub width_m: f32,
-    /// Plate thickness [m].
+    /// Plate thickness \[m\].
     pub thickness_m: f32,
 }
 
@@ -369,9 +369,9 @@ pub fn scapula(p: &ScapulaParams) -> Mesh {
 /// Dimensions of a clavicle.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ClavicleParams {
-    /// From the sternal to the acromial end [m].
+    /// From the sternal to the acromial end \[m\].
     pub length_m: f32,
-    /// Rod radius [m].
+    /// Rod radius \[m\].
     pub radius_m: f32,
 }
 
@@ -412,9 +412,9 @@ pub fn clavicle(p: &ClavicleParams) -> Mesh {
 /// Dimensions of a hand.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HandParams {
-    /// From the wrist to the finger tips [m].
+    /// From the wrist to the finger tips \[m\].
     pub length_m: f32,
-    /// Palm width [m].
+    /// Palm width \[m\].
     pub width_m: f32,
 }
 
