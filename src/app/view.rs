@@ -3,7 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::playback::Speed;
-use crate::render::{CameraPreset, OrbitCamera};
+use crate::render::OrbitCamera;
 use crate::scene::ColorMode;
 
 /// What the muscle colours show.
@@ -56,13 +56,13 @@ pub enum Tab {
 /// The orbit camera as plain numbers.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct CameraState {
-    /// Point looked at [m].
+    /// Point looked at \[m\].
     pub target: [f32; 3],
-    /// Eye distance [m].
+    /// Eye distance \[m\].
     pub distance_m: f32,
-    /// Yaw [rad].
+    /// Yaw \[rad\].
     pub yaw_rad: f32,
-    /// Pitch [rad].
+    /// Pitch \[rad\].
     pub pitch_rad: f32,
 }
 
@@ -88,11 +88,6 @@ impl CameraState {
             ..OrbitCamera::default()
         }
     }
-}
-
-/// Parses a camera preset name as the render command does.
-pub fn preset_from_name(name: &str) -> Option<CameraPreset> {
-    name.parse().ok()
 }
 
 /// The view settings a session keeps.
@@ -123,7 +118,7 @@ pub struct ViewSettings {
     pub show_inspect: Option<bool>,
 }
 
-/// Window width [points] from which the inspection panel shows by default.
+/// Window width \[points\] from which the inspection panel shows by default.
 pub const INSPECT_AUTO_WIDTH: f32 = 1200.0;
 
 impl ViewSettings {

@@ -1,5 +1,6 @@
-//! Widgets and looks the panels share: grid rows, series colours, plot
-//! thinning and titles, colour keys, error text and the colour legend.
+//! Widgets and looks the panels share: grid rows (also of one dragged
+//! value), series colours, plot thinning and titles, colour keys, error
+//! text and the colour legend.
 
 use egui::{Color32, Pos2, Rect, Stroke, Vec2};
 use egui_plot::{uniform_grid_spacer, AxisHints, GridInput, Plot};
@@ -16,10 +17,19 @@ pub fn error_label(ui: &mut egui::Ui, text: impl Into<egui::RichText>) {
 
 /// Labelled row of a two-column grid (every widget added directly to a
 /// grid would take a column of its own, so the value side is one cell).
-pub fn row(ui: &mut egui::Ui, label: &str, add: impl FnOnce(&mut egui::Ui)) {
+/// Returns what `add` returns.
+pub fn row<R>(ui: &mut egui::Ui, label: &str, add: impl FnOnce(&mut egui::Ui) -> R) -> R {
     ui.label(label);
-    ui.horizontal(add);
+    let inner = ui.horizontal(add).inner;
     ui.end_row();
+    inner
+}
+
+/// The set-up panels' most common [`row`]: a label and one dragged value
+/// (its range, speed and unit set on `value`). Returns the value's response,
+/// for hover text or to see whether it changed.
+pub fn drag_row(ui: &mut egui::Ui, label: &str, value: egui::DragValue<'_>) -> egui::Response {
+    row(ui, label, |ui| ui.add(value))
 }
 
 /// Most points per line handed to a plot; longer series are thinned.
@@ -115,6 +125,7 @@ pub mod axis {
     pub const FREQUENCY: &str = "frequency [Hz]";
 
     /// Every title above, for the test that they are words.
+    #[cfg(test)]
     pub const ALL: [&str; 10] = [
         TIME,
         STRENGTH,
@@ -128,12 +139,14 @@ pub mod axis {
         FREQUENCY,
     ];
 
-    /// Longest y-axis title [characters] that fits beside the smallest plot.
+    /// Longest y-axis title \[characters\] that fits beside the smallest plot.
+    #[cfg(test)]
     pub const MAX_Y_TITLE_CHARS: usize = 18;
 
     /// Whether `title` says what it plots in words: it begins with a word of
     /// at least four lower-case letters (not a symbol such as "f/N" or
     /// "SoF"), and is short enough to stand beside a plot.
+    #[cfg(test)]
     pub fn is_words(title: &str) -> bool {
         let first: String = title.chars().take_while(|c| !c.is_whitespace()).collect();
         first.len() >= 4
@@ -200,7 +213,7 @@ pub fn to_color32(c: [f32; 4]) -> Color32 {
     Color32::from_rgba_unmultiplied(b(c[0]), b(c[1]), b(c[2]), b(c[3]))
 }
 
-/// Width of the legend strip at the right of the viewport [points].
+/// Width of the legend strip at the right of the viewport \[points\].
 pub const LEGEND_STRIP_W: f32 = 112.0;
 
 /// The colour legend (ticks and labels from [`Legend::ticks`], as the

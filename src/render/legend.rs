@@ -19,7 +19,7 @@ pub fn ui_scale(frame_height_px: u32) -> f32 {
     (frame_height_px as f32 / 720.0).clamp(0.6, 3.0)
 }
 
-/// Margin between the legend and the frame edge [px].
+/// Margin between the legend and the frame edge \[px\].
 pub fn margin_px(frame_height_px: u32) -> u32 {
     (12.0 * ui_scale(frame_height_px)).round() as u32
 }
@@ -191,7 +191,7 @@ mod tests {
         };
         let top = find(legend.colormap.sample(1.0));
         let bottom = find(legend.colormap.sample(0.0));
-        let over = find(crate::scene::colormap::OVERLOAD_COLOR);
+        let over = find(crate::scene::OVERLOAD_COLOR);
         assert!(!top.is_empty() && !bottom.is_empty() && !over.is_empty());
         let mean = |v: &Vec<u32>| v.iter().map(|&y| y as f32).sum::<f32>() / v.len() as f32;
         assert!(mean(&over) < mean(&top) && mean(&top) < mean(&bottom));

@@ -20,6 +20,7 @@ pub mod offscreen;
 mod pipelines;
 pub mod renderer;
 pub mod text;
+mod uniforms;
 
 pub use camera::{CameraPreset, OrbitCamera};
 pub use gpu::{AdapterSummary, GpuContext};
@@ -31,7 +32,7 @@ pub use renderer::Renderer;
 
 use std::path::PathBuf;
 
-use crate::scene::mesh::MeshError;
+use crate::scene::MeshError;
 
 /// Errors of the render layer.
 #[derive(Debug, thiserror::Error)]
@@ -70,11 +71,11 @@ pub enum RenderError {
     /// The frame size is zero or beyond the adapter's texture limit.
     #[error("frame size {width}x{height} is not possible (each side 1..={max} pixels)")]
     Size {
-        /// Requested width [px].
+        /// Requested width \[px\].
         width: u32,
-        /// Requested height [px].
+        /// Requested height \[px\].
         height: u32,
-        /// Largest side the adapter allows [px].
+        /// Largest side the adapter allows \[px\].
         max: u32,
     },
     /// A scene mesh breaks the mesh invariants.
