@@ -7,6 +7,7 @@
 //!
 //! Run: `cargo bench --bench history_memory`
 
+use myofatigue::sim::validation::Contraction;
 use myofatigue::sim::validation_trunk::trunk_trial_config;
 use myofatigue::sim::{SimConfig, Simulation, DEFAULT_HISTORY_BUDGET_BYTES};
 use std::time::Instant;
@@ -54,7 +55,7 @@ fn main() {
     // The trunk first, so that the peak resident figure is its own.
     measure(
         "trunk 50 % isometric, 1800 s",
-        trunk_trial_config(false, 50.0, DURATION_S, 0.01),
+        trunk_trial_config(Contraction::Isometric, 50.0, DURATION_S, 0.01),
     );
     measure(
         "arm 50 % isometric, 1800 s",

@@ -17,6 +17,7 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use myofatigue::recruitment::Criterion as Recruitment;
+use myofatigue::sim::validation::Contraction;
 use myofatigue::sim::validation_trunk::trunk_trial_config;
 use myofatigue::sim::{SimConfig, Simulation};
 use std::hint::black_box;
@@ -28,7 +29,7 @@ const GOAL_S: f64 = 10.0;
 const LONG_S: f64 = 1e4;
 
 fn config(criterion: Recruitment, duration_s: f64) -> SimConfig {
-    let mut c = trunk_trial_config(false, 50.0, duration_s, 0.01);
+    let mut c = trunk_trial_config(Contraction::Isometric, 50.0, duration_s, 0.01);
     c.criterion = criterion;
     c
 }

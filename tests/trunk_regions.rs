@@ -3,6 +3,7 @@
 //! short trunk simulation.
 
 use myofatigue::protocol::Protocol;
+use myofatigue::sim::validation::Contraction;
 use myofatigue::sim::validation_trunk::trunk_trial_config;
 use myofatigue::sim::{History, RegionAnalysis, RunRecord, Simulation, StepRecord};
 
@@ -113,7 +114,7 @@ fn watched_groups_report_activation_above_one_percent() {
 /// form carries the window values but not the per-step series.
 #[test]
 fn trunk_simulation_analysis_covers_every_region() {
-    let config = trunk_trial_config(false, 50.0, 1.0, 0.05);
+    let config = trunk_trial_config(Contraction::Isometric, 50.0, 1.0, 0.05);
     assert_eq!(config.protocol, Protocol::trunk_isometric(50.0, 1.0));
     let mut sim = Simulation::new(config).unwrap();
     sim.run_to_end().unwrap();

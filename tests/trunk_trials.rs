@@ -4,6 +4,7 @@
 
 use myofatigue::fatigue::StudyParams;
 use myofatigue::protocol::{LoadDemand, Protocol};
+use myofatigue::sim::validation::Contraction;
 use myofatigue::sim::validation_trunk::{
     dynamic_loss_without_recovery, is_erector_spinae, run_trunk_config_on, run_trunk_trial,
     trunk_trial_config, weight_supported_trunk,
@@ -48,7 +49,13 @@ fn dynamic_thirty_and_forty_percent_keep_the_recruitment_of_the_control_run() {
 /// Runs the dynamic trunk trial at `load` percent and checks that both
 /// ratios stay within 5 % of the control run's in the first and last tenth.
 fn assert_control_recruitment(load: f64) -> myofatigue::sim::validation_trunk::TrunkTrialResult {
-    let r = run_trunk_trial(true, load, Protocol::TRUNK_TRIAL_DURATION_S, DT_S).unwrap();
+    let r = run_trunk_trial(
+        Contraction::Dynamic,
+        load,
+        Protocol::TRUNK_TRIAL_DURATION_S,
+        DT_S,
+    )
+    .unwrap();
     for (num, den) in [("upper_back", "lower_back"), ("abdomen", "lower_back")] {
         let ratio = r.analysis.ratio(num, den).expect("ratio");
         for w in [ratio.first_window, ratio.last_window] {
@@ -65,7 +72,13 @@ fn assert_control_recruitment(load: f64) -> myofatigue::sim::validation_trunk::T
 
 /// The isometric trunk trial's findings at `load` percent (see the 50 % test).
 fn assert_isometric_shift(load: f64) {
-    let r = run_trunk_trial(false, load, Protocol::TRUNK_TRIAL_DURATION_S, DT_S).unwrap();
+    let r = run_trunk_trial(
+        Contraction::Isometric,
+        load,
+        Protocol::TRUNK_TRIAL_DURATION_S,
+        DT_S,
+    )
+    .unwrap();
     let trapezius = r.analysis.group("trapezius").expect("trapezius group");
     assert!(
         trapezius.active_control && trapezius.peak_activity_control > 0.01,
@@ -100,7 +113,13 @@ fn assert_isometric_shift(load: f64) {
 #[test]
 fn dynamic_thirty_five_percent_keeps_the_recruitment_of_the_control_run() {
     let dynamic = assert_control_recruitment(35.0);
-    let iso = run_trunk_trial(false, 50.0, Protocol::TRUNK_TRIAL_DURATION_S, DT_S).unwrap();
+    let iso = run_trunk_trial(
+        Contraction::Isometric,
+        50.0,
+        Protocol::TRUNK_TRIAL_DURATION_S,
+        DT_S,
+    )
+    .unwrap();
     assert!(
         dynamic.erector_capacity_loss < iso.erector_capacity_loss,
         "erector spinae: dynamic {:.3} vs isometric {:.3}",
@@ -117,7 +136,12 @@ fn dynamic_thirty_five_percent_keeps_the_recruitment_of_the_control_run() {
 /// (R = 0).
 #[test]
 fn dynamic_thirty_five_percent_recovers_erector_capacity_in_unloaded_phases() {
-    let config = trunk_trial_config(true, 35.0, Protocol::TRUNK_TRIAL_DURATION_S, DT_S);
+    let config = trunk_trial_config(
+        Contraction::Dynamic,
+        35.0,
+        Protocol::TRUNK_TRIAL_DURATION_S,
+        DT_S,
+    );
     let protocol = config.protocol.clone();
     let mut sim = Simulation::new(config).unwrap();
     sim.run_to_end().unwrap();
@@ -179,7 +203,12 @@ fn dynamic_thirty_five_percent_recovers_erector_capacity_in_unloaded_phases() {
 #[test]
 fn dynamic_erector_loss_stays_below_five_percent_when_the_rig_carries_the_body_weight() {
     let base = weight_supported_trunk().unwrap();
-    let config = trunk_trial_config(true, 35.0, Protocol::TRUNK_TRIAL_DURATION_S, DT_S);
+    let config = trunk_trial_config(
+        Contraction::Dynamic,
+        35.0,
+        Protocol::TRUNK_TRIAL_DURATION_S,
+        DT_S,
+    );
     let carried = run_trunk_config_on(config.clone(), &base).unwrap();
     let params = StudyParams::default();
     let (fixed_point, _) =
@@ -212,7 +241,13 @@ fn dynamic_erector_loss_stays_below_five_percent_when_the_rig_carries_the_body_w
         carried.erector_capacity_loss,
         without.erector_capacity_loss
     );
-    let study_rig = run_trunk_trial(true, 35.0, Protocol::TRUNK_TRIAL_DURATION_S, DT_S).unwrap();
+    let study_rig = run_trunk_trial(
+        Contraction::Dynamic,
+        35.0,
+        Protocol::TRUNK_TRIAL_DURATION_S,
+        DT_S,
+    )
+    .unwrap();
     assert!(carried.erector_capacity_loss < study_rig.erector_capacity_loss);
 }
 
@@ -246,7 +281,8 @@ fn trunk_dynamic_protocol_loads_only_the_extension_phase() {
 #[test]
 fn trunk_capacity_does_not_depend_on_the_time_step() {
     let end = |dt: f64| {
-        let mut sim = Simulation::new(trunk_trial_config(false, 50.0, 30.0, dt)).unwrap();
+        let mut sim =
+            Simulation::new(trunk_trial_config(Contraction::Isometric, 50.0, 30.0, dt)).unwrap();
         sim.run_to_end().unwrap();
         let h = sim.history();
         let last = h.last().unwrap();
@@ -271,7 +307,7 @@ fn trunk_capacity_does_not_depend_on_the_time_step() {
 /// analysis sums the same forces.
 #[test]
 fn each_region_force_is_the_sum_of_its_muscles() {
-    let config = trunk_trial_config(false, 50.0, 1.0, 0.05);
+    let config = trunk_trial_config(Contraction::Isometric, 50.0, 1.0, 0.05);
     let mut sim = Simulation::new(config).unwrap();
     sim.run_to_end().unwrap();
     let h = sim.history();
@@ -313,7 +349,7 @@ fn each_region_force_is_the_sum_of_its_muscles() {
 fn the_pad_on_the_scapulae_loads_the_muscles_that_hold_the_scapulae() {
     use myofatigue::protocol::TrunkPad;
     let holders = |pad: TrunkPad| {
-        let mut config = trunk_trial_config(false, 50.0, 2.0, 0.1);
+        let mut config = trunk_trial_config(Contraction::Isometric, 50.0, 2.0, 0.1);
         config.protocol.node = pad.node().into();
         let mut sim = Simulation::new(config).expect("set-up");
         sim.run_to_end().expect("run");
@@ -362,7 +398,12 @@ fn runs_past_exhaustion_on_the_trunk(
     use myofatigue::recruitment::Fallback;
     use myofatigue::sim::RunKind;
     let duration = 2.0 * max_endurance_time_s(JointClass::Trunk, load / 100.0, 1.0);
-    let mut config = trunk_trial_config(false, load, duration, (duration / 1000.0).min(1.0));
+    let mut config = trunk_trial_config(
+        Contraction::Isometric,
+        load,
+        duration,
+        (duration / 1000.0).min(1.0),
+    );
     config.criterion = criterion;
     let what = format!("{load} % {criterion:?}");
     let started = std::time::Instant::now();

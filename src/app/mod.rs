@@ -70,16 +70,24 @@ mod imports {
     /// What a panel may use besides lower layers.
     const PANEL_MAY_USE: [&str; 5] = ["frame", "widgets", "view", "playback", "picking"];
 
+    /// Where a source file sits, which decides what its `super::` names.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+    enum Place {
+        /// A file of `app`, or a folder's `mod.rs`: `super::` is `app`.
+        InApp,
+        /// Any other file inside a folder module: `super::` is the folder.
+        InFolder,
+    }
+
     /// Names of `app` modules a piece of code uses (`super::x`, and
     /// `crate::app::x`); `super::` inside a folder module is the folder's own.
-    fn used_modules(code: &str, in_folder: bool) -> BTreeSet<String> {
+    fn used_modules(code: &str, place: Place) -> BTreeSet<String> {
         let mut out = BTreeSet::new();
         for line in code.lines() {
             let line = line.split("//").next().unwrap_or("");
-            let prefixes: &[&str] = if in_folder {
-                &["crate::app::", "super::super::"]
-            } else {
-                &["crate::app::", "super::"]
+            let prefixes: &[&str] = match place {
+                Place::InFolder => &["crate::app::", "super::super::"],
+                Place::InApp => &["crate::app::", "super::"],
             };
             for prefix in prefixes {
                 for (at, _) in line.match_indices(prefix) {
@@ -101,12 +109,12 @@ mod imports {
     fn import_graph() -> BTreeMap<String, BTreeSet<String>> {
         let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("src/app");
         let mut graph: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
-        let mut visit = |module: String, path: &Path, in_folder: bool| {
+        let mut visit = |module: String, path: &Path, place: Place| {
             let text = std::fs::read_to_string(path).expect("readable source");
             graph
                 .entry(module)
                 .or_default()
-                .extend(used_modules(&text, in_folder));
+                .extend(used_modules(&text, place));
         };
         for entry in std::fs::read_dir(&dir).expect("src/app").flatten() {
             let path = entry.path();
@@ -119,10 +127,15 @@ mod imports {
                 for sub in std::fs::read_dir(&path).expect("folder").flatten() {
                     let sub = sub.path();
                     let is_mod = sub.file_name().is_some_and(|n| n == "mod.rs");
-                    visit(name.clone(), &sub, !is_mod);
+                    let place = if is_mod {
+                        Place::InApp
+                    } else {
+                        Place::InFolder
+                    };
+                    visit(name.clone(), &sub, place);
                 }
             } else if path.extension().is_some_and(|e| e == "rs") {
-                visit(name, &path, false);
+                visit(name, &path, Place::InApp);
             }
         }
         let modules: BTreeSet<String> = graph.keys().cloned().collect();
@@ -157,9 +170,9 @@ mod imports {
     fn the_import_scan_sees_uses_and_skips_comments() {
         let code =
             "use super::viewport::ViewportPanel;\n// super::plots\nx(crate::app::widgets::row)";
-        let found: Vec<String> = used_modules(code, false).into_iter().collect();
+        let found: Vec<String> = used_modules(code, Place::InApp).into_iter().collect();
         assert_eq!(found, ["viewport", "widgets"]);
-        assert!(used_modules("use super::fatigue::x;", true).is_empty());
+        assert!(used_modules("use super::fatigue::x;", Place::InFolder).is_empty());
     }
 
     /// No module of `app` uses itself through others.

@@ -8,7 +8,9 @@ use egui::Color32;
 use egui_plot::{FilledArea, Legend, Line, LineStyle, Plot, PlotPoints, VLine};
 
 use super::frame::{Action, FrameCtx, Panel};
-use super::widgets::{axis, key_item, series_color, thin, time_plot, title, MAX_PLOT_POINTS};
+use super::widgets::{
+    axis, key_item, series_color, thin, time_plot, title, Emphasis, MAX_PLOT_POINTS,
+};
 use crate::sim::{History, Quantity, RunKind, RunRecord};
 
 /// Regions whose peak control force is below this share of the largest
@@ -90,7 +92,7 @@ fn muscle_line(
     run: RunKind,
     q: Quantity,
     color: Color32,
-    bold: bool,
+    emphasis: Emphasis,
 ) -> Option<Line<'static>> {
     let name = h.muscle_names.get(muscle)?;
     let series = h.muscle_series(name, run, q)?;
@@ -99,7 +101,10 @@ fn muscle_line(
         PlotPoints::new(thin(&series, MAX_PLOT_POINTS)),
     )
     .color(color)
-    .width(if bold { 3.0 } else { 1.5 });
+    .width(match emphasis {
+        Emphasis::Strong => 3.0,
+        Emphasis::Plain => 1.5,
+    });
     if run == RunKind::Control {
         line = line.style(LineStyle::Dashed { length: 6.0 });
     }
@@ -119,6 +124,13 @@ fn cursor(t: Option<f64>) -> Option<VLine> {
     })
 }
 
+/// Whether a per-muscle plot draws the control run beside the fatigued one.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum ControlRun {
+    Shown,
+    Hidden,
+}
+
 /// One plot of a per-muscle quantity for the plotted muscles.
 fn muscle_plot(
     ctx: &FrameCtx<'_>,
@@ -126,7 +138,7 @@ fn muscle_plot(
     id: &str,
     y_label: &str,
     q: Quantity,
-    with_control: bool,
+    control: ControlRun,
     height: f32,
 ) {
     let h = ctx.history;
@@ -142,13 +154,13 @@ fn muscle_plot(
     }
     plot.show(ui, |p| {
         for (k, &m) in muscles.iter().enumerate() {
-            let bold = selected == Some(m);
+            let emphasis = Emphasis::for_muscle(selected, m);
             let color = colors.muscle(k);
-            if let Some(l) = muscle_line(h, m, RunKind::Fatigued, q, color, bold) {
+            if let Some(l) = muscle_line(h, m, RunKind::Fatigued, q, color, emphasis) {
                 p.line(l);
             }
-            if with_control {
-                if let Some(l) = muscle_line(h, m, RunKind::Control, q, color, false) {
+            if control == ControlRun::Shown {
+                if let Some(l) = muscle_line(h, m, RunKind::Control, q, color, Emphasis::Plain) {
                     p.line(l);
                 }
             }
@@ -317,17 +329,22 @@ fn keys_ui(ctx: &FrameCtx<'_>, colors: SeriesColors, ui: &mut egui::Ui) {
         ui.label("Muscles:");
         for (k, &m) in plotted_muscles(ctx).iter().enumerate() {
             if let Some(name) = h.muscle_names.get(m) {
-                key_item(ui, colors.muscle(k), name, ctx.selected == Some(m));
+                key_item(
+                    ui,
+                    colors.muscle(k),
+                    name,
+                    Emphasis::for_muscle(ctx.selected, m),
+                );
             }
         }
         ui.weak("(solid: fatigued, dashed: control)");
         ui.separator();
         ui.label("Regions:");
         for (k, r) in shown_regions(h) {
-            key_item(ui, colors.region(k), &r, false);
+            key_item(ui, colors.region(k), &r, Emphasis::Plain);
         }
         for (k, (_, _, label)) in shown_ratios(h).iter().enumerate() {
-            key_item(ui, ratio_color(k), label, false);
+            key_item(ui, ratio_color(k), label, Emphasis::Plain);
         }
     });
 }
@@ -378,7 +395,7 @@ fn plots_ui(ctx: &FrameCtx<'_>, ui: &mut egui::Ui) {
                     "strength_plot",
                     axis::STRENGTH,
                     Quantity::StrengthFraction,
-                    false,
+                    ControlRun::Hidden,
                     height,
                 );
                 title(&mut cols[0], "Region force, normalised to the control run");
@@ -390,7 +407,7 @@ fn plots_ui(ctx: &FrameCtx<'_>, ui: &mut egui::Ui) {
                     "activity_plot",
                     axis::ACTIVITY,
                     Quantity::Activity,
-                    true,
+                    ControlRun::Shown,
                     height,
                 );
                 title(&mut cols[1], "State of fatigue [%]");
@@ -400,7 +417,7 @@ fn plots_ui(ctx: &FrameCtx<'_>, ui: &mut egui::Ui) {
                     "sof_plot",
                     axis::FATIGUE,
                     Quantity::StateOfFatigue,
-                    false,
+                    ControlRun::Hidden,
                     height,
                 );
                 if let Some(coord) = ctx.history.moment_coordinate.as_deref() {

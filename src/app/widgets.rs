@@ -180,12 +180,34 @@ pub fn time_plot(id: &str, y_title: &str) -> Plot<'static> {
         .allow_scroll(false)
 }
 
+/// How heavily a key or a plotted series is drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Emphasis {
+    Plain,
+    /// The selected muscle's: bold text, a thicker line.
+    Strong,
+}
+
+impl Emphasis {
+    /// `Strong` for muscle `muscle` when it is the `selected` one.
+    pub fn for_muscle(selected: Option<usize>, muscle: usize) -> Self {
+        if selected == Some(muscle) {
+            Emphasis::Strong
+        } else {
+            Emphasis::Plain
+        }
+    }
+}
+
 /// A coloured swatch and a name, for the keys above plots.
-pub fn key_item(ui: &mut egui::Ui, color: Color32, name: &str, strong: bool) {
+pub fn key_item(ui: &mut egui::Ui, color: Color32, name: &str, emphasis: Emphasis) {
     let (rect, _) = ui.allocate_exact_size(egui::vec2(16.0, 9.0), egui::Sense::hover());
     ui.painter().rect_filled(rect, 2.0, color);
     let text = egui::RichText::new(name);
-    ui.label(if strong { text.strong() } else { text });
+    ui.label(match emphasis {
+        Emphasis::Strong => text.strong(),
+        Emphasis::Plain => text,
+    });
 }
 
 /// One line of bold text that is cut, not wrapped, when the column is

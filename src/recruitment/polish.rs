@@ -24,6 +24,18 @@ const PASSES: usize = 4;
 /// Residual, relative to the load's norm, at which the passes stop.
 const ROUNDING_FLOOR: f64 = 1e-15;
 
+/// What the polish does with muscles whose activity is not above their
+/// lower-bound dual before it corrects onto the equilibrium.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum SlackMuscles {
+    /// Sets them to zero: complementarity says they are slack, and an
+    /// interior-point method leaves them at small positive activities.
+    Zero,
+    /// Keeps them: the duals are not those of this point (a refined or a
+    /// least-squares point), so only the projection runs.
+    Keep,
+}
+
 /// Work buffers of the polish, reused between calls.
 #[derive(Debug, Default, Clone)]
 pub(super) struct Polisher {
@@ -53,7 +65,7 @@ fn subtract_product(matrix: &Columns, u: &[f64], out: &mut [f64]) {
 
 impl Polisher {
     /// Polishes `u` in place: sets muscles whose activity is not above their
-    /// lower-bound dual to zero (when `zero_inactive`), then corrects onto
+    /// lower-bound dual to zero (with `SlackMuscles::Zero`), then corrects onto
     /// `M u = load` within `0 <= u_k <= upper - floors_k` (`u` being the
     /// activities above the floors of the minimum activations; `floors`
     /// empty for none).
@@ -66,7 +78,7 @@ impl Polisher {
         lower_duals: &[f64],
         upper: Option<f64>,
         floors: &[f64],
-        zero_inactive: bool,
+        slack: SlackMuscles,
     ) {
         let n_u = u.len();
         let m_e = load.len();
@@ -79,7 +91,7 @@ impl Polisher {
             .extend((0..n_u).map(|k| (upper - floors.get(k).copied().unwrap_or(0.0)).max(0.0)));
         for (k, value) in u.iter_mut().enumerate() {
             let dual = lower_duals.get(k).copied().unwrap_or(0.0);
-            if *value <= 0.0 || (zero_inactive && *value <= dual) {
+            if *value <= 0.0 || (slack == SlackMuscles::Zero && *value <= dual) {
                 *value = 0.0;
             }
             *value = value.min(self.limits[k]);
@@ -230,7 +242,15 @@ mod tests {
         let duals = [0.0, 0.0, 0.5];
         let matrix = Columns::from_dense(&matrix, 1, 3);
         let mut polisher = Polisher::default();
-        polisher.polish(&matrix, &load, &mut u, &duals, None, &[], true);
+        polisher.polish(
+            &matrix,
+            &load,
+            &mut u,
+            &duals,
+            None,
+            &[],
+            SlackMuscles::Zero,
+        );
         assert_eq!(u[2], 0.0);
         assert!(residual_norm(&matrix, &load, &u) < 1e-14);
         assert!((u[0] - 0.6).abs() < 1e-7 && (u[1] - 0.8).abs() < 1e-7);

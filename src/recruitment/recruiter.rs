@@ -8,7 +8,7 @@ use super::error::RecruitmentError;
 use super::formulation::{fallback_settings, Formulation, Kind};
 use super::options::{Criterion, RecruitmentOptions};
 use super::phase1;
-use super::polish::{residual_norm, Polisher};
+use super::polish::{residual_norm, Polisher, SlackMuscles};
 use super::problem::{Fallback, RecruitmentProblem, RecruitmentSolution, SolveStatus};
 use super::reduce::{Outcome, Reduction};
 use super::refine::Refiner;
@@ -27,6 +27,15 @@ const TIE_BREAK_MARGINS: [f64; 3] = [1e-7, 1e-5, 1e-3];
 /// Interior-point tolerance of the retry when the polynomial refinement
 /// could not read the active set from the first solve.
 const RETRY_TOLERANCE: f64 = 1e-11;
+
+/// What a point handed to `polish_and_accept` is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Optimality {
+    /// A KKT-checked optimum of the criterion (the dual ascent).
+    Refined,
+    /// Only a feasible point (the least-squares balance).
+    FeasibleOnly,
+}
 
 /// A recruitment solver that keeps its set-up between calls.
 ///
@@ -351,7 +360,7 @@ impl Recruiter {
             &[],
             bound,
             &reduction.lower,
-            false,
+            SlackMuscles::Keep,
         );
         true
     }
@@ -469,8 +478,13 @@ impl Recruiter {
                 bound,
                 &reduction.lower,
                 p,
-            ) && self.polish_and_accept(problem, solution, bound, true, Fallback::DualAscent)
-            {
+            ) && self.polish_and_accept(
+                problem,
+                solution,
+                bound,
+                Optimality::Refined,
+                Fallback::DualAscent,
+            ) {
                 return Ok(true);
             }
         }
@@ -518,7 +532,13 @@ impl Recruiter {
             {
                 self.u.clear();
                 self.u.extend(u.iter().map(|v| v.max(0.0)));
-                if self.polish_and_accept(problem, solution, bound, false, Fallback::LeastSquares) {
+                if self.polish_and_accept(
+                    problem,
+                    solution,
+                    bound,
+                    Optimality::FeasibleOnly,
+                    Fallback::LeastSquares,
+                ) {
                     return Ok(true);
                 }
             }
@@ -527,14 +547,14 @@ impl Recruiter {
     }
 
     /// Projects `self.u` onto the equilibrium (the feasibility polish, no
-    /// muscle zeroed), then `accept`s it as `path`; `refined` says whether
-    /// `self.u` is a KKT-checked optimum.
+    /// muscle zeroed), then `accept`s it as `path`; `optimality` says
+    /// whether `self.u` is a KKT-checked optimum.
     fn polish_and_accept(
         &mut self,
         problem: &RecruitmentProblem,
         solution: &mut RecruitmentSolution,
         bound: Option<f64>,
-        refined: bool,
+        optimality: Optimality,
         path: Fallback,
     ) -> bool {
         self.polisher.polish(
@@ -544,9 +564,9 @@ impl Recruiter {
             &[],
             bound,
             &self.reduction.lower,
-            false,
+            SlackMuscles::Keep,
         );
-        solution.refined = refined;
+        solution.refined = optimality == Optimality::Refined;
         self.accept(problem, solution, path)
     }
 
@@ -610,7 +630,11 @@ impl Recruiter {
             &self.duals,
             activity_bound,
             &reduction.lower,
-            !refined,
+            if refined {
+                SlackMuscles::Keep
+            } else {
+                SlackMuscles::Zero
+            },
         );
         let first_residual = residual_norm(&reduction.columns, &reduction.load, &self.u);
         if !refined && first_residual > POLISH_RETRY_RESIDUAL {
@@ -624,7 +648,7 @@ impl Recruiter {
                 &self.duals,
                 activity_bound,
                 &reduction.lower,
-                false,
+                SlackMuscles::Keep,
             );
             if residual_norm(&reduction.columns, &reduction.load, &self.u) > first_residual {
                 self.u = zeroed;

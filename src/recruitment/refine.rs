@@ -46,6 +46,18 @@ enum Set {
     Saturated,
 }
 
+/// What the active-set loop does when the Newton system of its sets has no
+/// solution.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum OnInconsistentSets {
+    /// Frees the bounded muscles, then every muscle, and starts again: sets
+    /// read from interior-point duals are often inconsistent near a bound.
+    Release,
+    /// Gives up: the sets came from a previous step or an ascent, and the
+    /// caller has another way to solve.
+    Fail,
+}
+
 /// Work buffers of the refinement, reused between calls.
 #[derive(Debug, Default, Clone)]
 pub(super) struct Refiner {
@@ -106,7 +118,7 @@ impl Refiner {
         }));
 
         self.initial_multipliers(matrix, u, m_e, p);
-        self.iterate(matrix, load, u, u_max, p, true)
+        self.iterate(matrix, load, u, u_max, p, OnInconsistentSets::Release)
     }
 
     /// Solves the problem from the sets and multipliers of the last
@@ -137,7 +149,14 @@ impl Refiner {
             return false;
         }
         self.set_floors(floors, n_u);
-        self.iterate(matrix, load, u, upper.unwrap_or(f64::INFINITY), p, false)
+        self.iterate(
+            matrix,
+            load,
+            u,
+            upper.unwrap_or(f64::INFINITY),
+            p,
+            OnInconsistentSets::Fail,
+        )
     }
 
     /// Solves the problem without an active set to start from, by damped
@@ -245,7 +264,7 @@ impl Refiner {
         // `ascent_tolerance` left the sets of the final `u` in `self.sets`:
         // the exact solution on that active set, when it settles.
         let ascended = u.to_vec();
-        if !self.iterate(matrix, load, u, u_max, p, false) {
+        if !self.iterate(matrix, load, u, u_max, p, OnInconsistentSets::Fail) {
             u.copy_from_slice(&ascended);
         }
         self.warm = true;
@@ -341,7 +360,7 @@ impl Refiner {
         u: &mut [f64],
         u_max: f64,
         p: f64,
-        allow_release: bool,
+        on_inconsistent: OnInconsistentSets,
     ) -> bool {
         let n_u = u.len();
         let m_e = load.len();
@@ -355,7 +374,7 @@ impl Refiner {
                 // with the bounded muscles free, then with every muscle free;
                 // the corrections below add the bounds back one at a time.
                 let release_all = releases > 0 || !self.sets.contains(&Set::Saturated);
-                if !allow_release
+                if on_inconsistent == OnInconsistentSets::Fail
                     || releases >= 2
                     || (release_all && self.sets.iter().all(|s| *s == Set::Free))
                 {

@@ -134,8 +134,8 @@ impl DrawList {
             }
         }
         for (mesh, [plain, mirrored]) in per_mesh.into_iter().enumerate() {
-            list.push_batch(MeshRef::Scene(mesh), plain, false);
-            list.push_batch(MeshRef::Scene(mesh), mirrored, true);
+            list.push_batch(MeshRef::Scene(mesh), plain, Handedness::AsModelled);
+            list.push_batch(MeshRef::Scene(mesh), mirrored, Handedness::Mirrored);
         }
 
         let mut spheres = Vec::new();
@@ -183,17 +183,17 @@ impl DrawList {
                 cones.push(InstanceRaw::new(model, a.color, 0.0));
             }
         }
-        list.push_batch(MeshRef::Sphere, spheres, false);
-        list.push_batch(MeshRef::Tube, tubes, false);
-        list.push_batch(MeshRef::Cylinder, cylinders, false);
-        list.push_batch(MeshRef::Cone, cones, false);
+        list.push_batch(MeshRef::Sphere, spheres, Handedness::AsModelled);
+        list.push_batch(MeshRef::Tube, tubes, Handedness::AsModelled);
+        list.push_batch(MeshRef::Cylinder, cylinders, Handedness::AsModelled);
+        list.push_batch(MeshRef::Cone, cones, Handedness::AsModelled);
         if let Some(grid) = &scene.grid {
             list.lines = grid_lines(grid);
         }
         list
     }
 
-    fn push_batch(&mut self, mesh: MeshRef, group: Vec<InstanceRaw>, mirrored: bool) {
+    fn push_batch(&mut self, mesh: MeshRef, group: Vec<InstanceRaw>, handedness: Handedness) {
         if group.is_empty() {
             return;
         }
@@ -204,9 +204,17 @@ impl DrawList {
             mesh,
             first,
             count,
-            mirrored,
+            mirrored: handedness == Handedness::Mirrored,
         });
     }
+}
+
+/// Whether a batch's instances keep the mesh's handedness or mirror it (a
+/// negative determinant turns the triangles' winding around).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Handedness {
+    AsModelled,
+    Mirrored,
 }
 
 /// Most grid lines on each side of the centre, per direction.

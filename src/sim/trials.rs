@@ -89,8 +89,12 @@ impl StudyTrial {
                 elbow_s,
                 dt_s,
             ),
-            StudyTrial::TrunkIsometric => trunk_trial_config(false, 50.0, trunk_s, dt_s),
-            StudyTrial::TrunkDynamic => trunk_trial_config(true, 35.0, trunk_s, dt_s),
+            StudyTrial::TrunkIsometric => {
+                trunk_trial_config(Contraction::Isometric, 50.0, trunk_s, dt_s)
+            }
+            StudyTrial::TrunkDynamic => {
+                trunk_trial_config(Contraction::Dynamic, 35.0, trunk_s, dt_s)
+            }
         }
     }
 

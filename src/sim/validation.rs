@@ -99,7 +99,8 @@ pub fn study_subject(strength_factor: f64) -> Subject {
     }
 }
 
-/// How a trial moves the elbow.
+/// How a trial moves the joint (the elbow, or the trunk in
+/// `validation_trunk`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Contraction {
     /// Held at one angle.

@@ -10,6 +10,7 @@ use super::loads::LoadGeometry;
 use super::regions::RegionAnalysis;
 use super::simulation::Simulation;
 use super::summary::RunSummary;
+use super::validation::Contraction;
 use crate::dynamics::{inverse_dynamics, MotionState};
 use crate::fatigue::{FatigueModelKind, StudyParams};
 use crate::import::resolve_model;
@@ -45,7 +46,7 @@ pub fn trunk_study_subject() -> Subject {
 /// A study trunk trial on the built-in trunk model (polynomial p = 3, study
 /// fatigue model, computed maximum torque).
 pub fn trunk_trial_config(
-    dynamic: bool,
+    contraction: Contraction,
     load_percent: f64,
     duration_s: f64,
     dt_s: f64,
@@ -53,10 +54,9 @@ pub fn trunk_trial_config(
     SimConfig {
         model: "trunk".into(),
         subject: trunk_study_subject(),
-        protocol: if dynamic {
-            Protocol::trunk_dynamic(load_percent, duration_s)
-        } else {
-            Protocol::trunk_isometric(load_percent, duration_s)
+        protocol: match contraction {
+            Contraction::Dynamic => Protocol::trunk_dynamic(load_percent, duration_s),
+            Contraction::Isometric => Protocol::trunk_isometric(load_percent, duration_s),
         },
         fatigue: FatigueModelKind::default(),
         criterion: Criterion::default(),
@@ -156,12 +156,17 @@ fn erector_indices(h: &History) -> Vec<usize> {
 
 /// Run one trunk trial and measure it.
 pub fn run_trunk_trial(
-    dynamic: bool,
+    contraction: Contraction,
     load_percent: f64,
     duration_s: f64,
     dt_s: f64,
 ) -> Result<TrunkTrialResult, SimError> {
-    run_trunk_config(trunk_trial_config(dynamic, load_percent, duration_s, dt_s))
+    run_trunk_config(trunk_trial_config(
+        contraction,
+        load_percent,
+        duration_s,
+        dt_s,
+    ))
 }
 
 /// Run a trunk trial from a full configuration (any criterion or fatigue
@@ -381,7 +386,7 @@ pub fn run_trunk_validation(dt_s: f64) -> Result<Vec<TrunkTrialResult>, SimError
     let mut out = Vec::new();
     for load in TRUNK_ISOMETRIC_LOADS {
         out.push(run_trunk_trial(
-            false,
+            Contraction::Isometric,
             load,
             Protocol::TRUNK_TRIAL_DURATION_S,
             dt_s,
@@ -389,7 +394,7 @@ pub fn run_trunk_validation(dt_s: f64) -> Result<Vec<TrunkTrialResult>, SimError
     }
     for load in TRUNK_DYNAMIC_LOADS {
         out.push(run_trunk_trial(
-            true,
+            Contraction::Dynamic,
             load,
             Protocol::TRUNK_TRIAL_DURATION_S,
             dt_s,
@@ -405,7 +410,7 @@ pub fn dynamic_loss_without_recovery(
     duration_s: f64,
     dt_s: f64,
 ) -> Result<f64, SimError> {
-    let mut c = trunk_trial_config(true, load_percent, duration_s, dt_s);
+    let mut c = trunk_trial_config(Contraction::Dynamic, load_percent, duration_s, dt_s);
     c.fatigue = FatigueModelKind::Study(StudyParams {
         recovery_rate_per_s: 0.0,
         ..StudyParams::default()
@@ -452,7 +457,7 @@ pub fn run_coactivation_scan(
 ) -> Result<Vec<CoactivationResult>, SimError> {
     let mut out = Vec::new();
     for (criterion, upper_bound) in coactivation_criteria() {
-        let mut c = trunk_trial_config(false, load_percent, duration_s, dt_s);
+        let mut c = trunk_trial_config(Contraction::Isometric, load_percent, duration_s, dt_s);
         c.criterion = criterion;
         c.upper_bound = upper_bound;
         let r = run_trunk_config(c)?;

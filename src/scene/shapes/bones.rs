@@ -9,7 +9,7 @@ use std::f32::consts::{PI, TAU};
 
 use glam::{Mat4, Quat, Vec2, Vec3};
 
-use super::{box_mesh, capsule, lathe, sphere, tube};
+use super::{box_mesh, capsule, lathe, sphere, tube, TubeEnds};
 use crate::scene::Mesh;
 
 /// Dimensions of a long bone (humerus, radius, femur, ...).
@@ -141,7 +141,7 @@ pub fn thorax(p: &ThoraxParams) -> Mesh {
                 Vec3::new(b * c, y_back - drop * 0.5 * (1.0 + c), a * s)
             })
             .collect();
-        mesh.append(&tube(&pts, &vec![rib_r; n], 12, true));
+        mesh.append(&tube(&pts, &vec![rib_r; n], 12, TubeEnds::Closed));
     }
     let spine_r = 0.07 * p.width_m;
     let spine = capsule(p.height_m * 0.9, spine_r, 20, 6);
@@ -231,7 +231,12 @@ pub fn pelvis(p: &PelvisParams) -> Mesh {
             )
         })
         .collect();
-    mesh.append(&tube(&pts, &vec![0.035 * p.height_m; n], 12, true));
+    mesh.append(&tube(
+        &pts,
+        &vec![0.035 * p.height_m; n],
+        12,
+        TubeEnds::Closed,
+    ));
     mesh
 }
 
@@ -353,7 +358,7 @@ pub fn scapula(p: &ScapulaParams) -> Mesh {
     let radii: Vec<f32> = (0..=8)
         .map(|i| p.thickness_m * (1.2 - 0.6 * i as f32 / 8.0))
         .collect();
-    mesh.append(&tube(&pts, &radii, 10, false));
+    mesh.append(&tube(&pts, &radii, 10, TubeEnds::Rounded));
     // Glenoid fossa: a flattened disc-like knob at the origin.
     mesh.append_transformed(
         &sphere(16, 8),
@@ -406,7 +411,7 @@ pub fn clavicle(p: &ClavicleParams) -> Mesh {
             p.radius_m * (1.25 - 0.4 * t)
         })
         .collect();
-    tube(&pts, &radii, 14, false)
+    tube(&pts, &radii, 14, TubeEnds::Rounded)
 }
 
 /// Dimensions of a hand.

@@ -111,8 +111,8 @@ pub fn cylinder(slices: u32) -> Mesh {
         Vec2::ONE,
     );
     // The lathe of a straight profile has radial normals; add the caps.
-    add_disc(&mut mesh, 0.0, 1.0, slices, false);
-    add_disc(&mut mesh, 1.0, 1.0, slices, true);
+    add_disc(&mut mesh, 0.0, 1.0, slices, Facing::Down);
+    add_disc(&mut mesh, 1.0, 1.0, slices, Facing::Up);
     mesh
 }
 
@@ -148,7 +148,7 @@ pub fn cone(slices: u32) -> Mesh {
         let b1 = b0 + 2;
         mesh.indices.extend_from_slice(&[b0, apex, b1]);
     }
-    add_disc(&mut mesh, 0.0, 1.0, slices, false);
+    add_disc(&mut mesh, 0.0, 1.0, slices, Facing::Down);
     mesh
 }
 
@@ -176,8 +176,18 @@ pub fn box_mesh(half: Vec3) -> Mesh {
     mesh
 }
 
-/// A disc of `radius` at height `y` facing +Y (`up`) or -Y.
-fn add_disc(mesh: &mut Mesh, y: f32, radius: f32, slices: u32, up: bool) {
+/// Which way a cap disc faces.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Facing {
+    /// +Y.
+    Up,
+    /// -Y.
+    Down,
+}
+
+/// A disc of `radius` at height `y` facing `facing`.
+fn add_disc(mesh: &mut Mesh, y: f32, radius: f32, slices: u32, facing: Facing) {
+    let up = facing == Facing::Up;
     let normal = if up { Vec3::Y } else { Vec3::NEG_Y };
     let center = mesh.positions.len() as u32;
     mesh.positions.push(Vec3::new(0.0, y, 0.0));
@@ -199,11 +209,21 @@ fn add_disc(mesh: &mut Mesh, y: f32, radius: f32, slices: u32, up: bool) {
     }
 }
 
+/// How a [`tube`] ends.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TubeEnds {
+    /// Rounded (hemispherical) ends at the first and last point.
+    Rounded,
+    /// The last point joined back to the first (a ring).
+    Closed,
+}
+
 /// A tube of circular cross-section swept along `points` with one radius per
 /// point. Frames are carried along the curve by parallel transport, so the
 /// tube does not twist. An open tube gets rounded (hemispherical) ends; a
-/// `closed` tube joins its last point back to the first.
-pub fn tube(points: &[Vec3], radii: &[f32], slices: u32, closed: bool) -> Mesh {
+/// closed tube joins its last point back to the first.
+pub fn tube(points: &[Vec3], radii: &[f32], slices: u32, ends: TubeEnds) -> Mesh {
+    let closed = ends == TubeEnds::Closed;
     let mut mesh = Mesh::default();
     let n = points.len().min(radii.len());
     if n < 2 {
@@ -370,7 +390,12 @@ mod tests {
             .collect();
         let radii = vec![r; pts.len()];
         let expected = PI * r * r * l + 4.0 / 3.0 * PI * r.powi(3);
-        assert_valid_closed(&tube(&pts, &radii, 48, false), expected, 0.03, "tube");
+        assert_valid_closed(
+            &tube(&pts, &radii, 48, TubeEnds::Rounded),
+            expected,
+            0.03,
+            "tube",
+        );
     }
 
     /// A closed tube around a circle (a torus) encloses 2 pi^2 R r^2 within 2 %.
@@ -385,7 +410,12 @@ mod tests {
             .collect();
         let radii = vec![r; pts.len()];
         let expected = 2.0 * PI * PI * big_r * r * r;
-        assert_valid_closed(&tube(&pts, &radii, 32, true), expected, 0.02, "torus");
+        assert_valid_closed(
+            &tube(&pts, &radii, 32, TubeEnds::Closed),
+            expected,
+            0.02,
+            "torus",
+        );
     }
 
     /// The segment placement maps the +Y unit axis onto the given end points.

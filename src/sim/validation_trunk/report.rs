@@ -13,6 +13,7 @@ use crate::protocol::{Protocol, TrunkPad};
 use crate::recruitment::Criterion;
 use crate::sim::error::SimError;
 use crate::sim::regions::RegionAnalysis;
+use crate::sim::validation::Contraction;
 
 /// Everything the trunk report shows.
 #[derive(Debug, Clone, PartialEq)]
@@ -76,7 +77,7 @@ pub fn run_trunk_report(dt_s: f64) -> Result<TrunkValidation, SimError> {
     let mut strength_scan = Vec::new();
     for factor in STRENGTH_SCAN_FACTORS {
         let mut config = trunk_trial_config(
-            true,
+            Contraction::Dynamic,
             STRENGTH_SCAN_LOAD_PERCENT,
             Protocol::TRUNK_TRIAL_DURATION_S,
             dt_s,
@@ -87,7 +88,7 @@ pub fn run_trunk_report(dt_s: f64) -> Result<TrunkValidation, SimError> {
     let mut duration_scan = Vec::new();
     for duration_s in DURATION_SCAN_S {
         duration_scan.push(run_trunk_config(trunk_trial_config(
-            true,
+            Contraction::Dynamic,
             STRENGTH_SCAN_LOAD_PERCENT,
             duration_s,
             dt_s,
@@ -95,7 +96,7 @@ pub fn run_trunk_report(dt_s: f64) -> Result<TrunkValidation, SimError> {
     }
     let weight_supported = Some(run_trunk_config_on(
         trunk_trial_config(
-            true,
+            Contraction::Dynamic,
             STRENGTH_SCAN_LOAD_PERCENT,
             Protocol::TRUNK_TRIAL_DURATION_S,
             dt_s,
@@ -104,7 +105,12 @@ pub fn run_trunk_report(dt_s: f64) -> Result<TrunkValidation, SimError> {
     )?);
     let mut pad_on_scapulae = Vec::new();
     for load in TRUNK_ISOMETRIC_LOADS {
-        let mut config = trunk_trial_config(false, load, Protocol::TRUNK_TRIAL_DURATION_S, dt_s);
+        let mut config = trunk_trial_config(
+            Contraction::Isometric,
+            load,
+            Protocol::TRUNK_TRIAL_DURATION_S,
+            dt_s,
+        );
         config.protocol.node = TrunkPad::Scapulae.node().to_string();
         pad_on_scapulae.push(run_trunk_config(config)?);
     }
