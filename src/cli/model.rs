@@ -4,7 +4,7 @@
 use super::args::{heading, parse_pose};
 use anyhow::{Context, Result};
 use clap::{Args as ClapArgs, Subcommand};
-use myofatigue::import::{resolve_with, ImportOptions, Imported, RegionMap};
+use myofatigue::import::{resolve_with, ImportOptions, ImportReport, Imported, RegionMap};
 use myofatigue::model::{
     kinematics::total_moment_arms, muscle_length, write_model_file, CoordinateKind, CouplingMode,
     Model, Pose, ScalarFunction,
@@ -112,6 +112,67 @@ fn value_text(model: &Model, i: usize, v: f64) -> String {
     }
 }
 
+/// What `info` reports about a model at a pose, worked out once for the
+/// text and the JSON output.
+struct InfoFacts<'a> {
+    model: &'a Model,
+    report: &'a ImportReport,
+    q: Vec<f64>,
+    independent: Vec<usize>,
+    /// Per muscle: its length at the pose (m).
+    lengths: Vec<f64>,
+    /// Per muscle: (coordinate, total moment arm) at the pose.
+    arms: Vec<Vec<(usize, f64)>>,
+    /// Independent coordinates no muscle spans at the pose.
+    unspanned: Vec<&'a str>,
+    locked_names: Vec<&'a str>,
+    node_names: Vec<&'a str>,
+}
+
+impl<'a> InfoFacts<'a> {
+    fn new(imported: &'a Imported, q: Vec<f64>) -> Result<Self> {
+        let model = &imported.model;
+        let pose = Pose::new(model, &q)?;
+        let independent = model.independent_coordinates();
+        let lengths: Vec<f64> = (0..model.muscles.len())
+            .map(|i| muscle_length(model, &pose, i))
+            .collect();
+        let arms: Vec<Vec<(usize, f64)>> = (0..model.muscles.len())
+            .map(|i| total_moment_arms(model, &pose, i))
+            .collect();
+        // Independent coordinates with no muscle's moment arm at the pose: a
+        // load there needs the rig (--supported); locked ones hold themselves.
+        let unspanned: Vec<&str> = independent
+            .iter()
+            .filter(|&&c| {
+                !arms
+                    .iter()
+                    .flatten()
+                    .any(|(k, r)| *k == c && r.abs() > 1e-7)
+            })
+            .map(|&c| model.coordinates[c].name.as_str())
+            .collect();
+        let locked_names: Vec<&str> = model
+            .coordinates
+            .iter()
+            .filter(|c| c.locked)
+            .map(|c| c.name.as_str())
+            .collect();
+        let node_names: Vec<&str> = model.nodes.iter().map(|n| n.name.as_str()).collect();
+        Ok(InfoFacts {
+            model,
+            report: &imported.report,
+            q,
+            independent,
+            lengths,
+            arms,
+            unspanned,
+            locked_names,
+            node_names,
+        })
+    }
+}
+
 fn info(args: InfoArgs) -> Result<()> {
     let imported = load(&args.model, &args.regions)?;
     let model = &imported.model;
@@ -119,137 +180,138 @@ fn info(args: InfoArgs) -> Result<()> {
     for note in model.range_notes(&q) {
         eprintln!("note: {note}");
     }
-    let pose = Pose::new(model, &q)?;
-    let independent = model.independent_coordinates();
-    let lengths: Vec<f64> = (0..model.muscles.len())
-        .map(|i| muscle_length(model, &pose, i))
-        .collect();
-    let arms: Vec<Vec<(usize, f64)>> = (0..model.muscles.len())
-        .map(|i| total_moment_arms(model, &pose, i))
-        .collect();
-    let report = &imported.report;
-    // Independent coordinates with no muscle's moment arm at the pose: a
-    // load there needs the rig (--supported); locked ones hold themselves.
-    let unspanned: Vec<&str> = independent
-        .iter()
-        .filter(|&&c| {
-            !arms
-                .iter()
-                .flatten()
-                .any(|(k, r)| *k == c && r.abs() > 1e-7)
-        })
-        .map(|&c| model.coordinates[c].name.as_str())
-        .collect();
-    let locked_names: Vec<&str> = model
-        .coordinates
-        .iter()
-        .filter(|c| c.locked)
-        .map(|c| c.name.as_str())
-        .collect();
-    let node_names: Vec<&str> = model.nodes.iter().map(|n| n.name.as_str()).collect();
+    let facts = InfoFacts::new(&imported, q)?;
     if args.json {
-        let segments: Vec<_> = model
-            .segments
-            .iter()
-            .skip(1)
-            .map(|s| {
-                serde_json::json!({
-                    "name": s.name,
-                    "parent": s.parent.and_then(|p| model.segments.get(p)).map(|p| p.name.clone()),
-                    "joint": format!("{:?}", s.joint.kind).to_lowercase(),
-                    "mass_kg": s.mass_kg,
-                    "mesh": s.visual.as_ref().and_then(|v| v.mesh.as_ref()).map(|m| m.display().to_string()),
-                })
-            })
-            .collect();
-        let coordinates: Vec<_> = model
-            .coordinates
-            .iter()
-            .enumerate()
-            .map(|(i, c)| {
-                let role = if c.locked {
-                    "locked"
-                } else if c.coupling.is_some() {
-                    "coupled"
-                } else {
-                    "independent"
-                };
-                serde_json::json!({
-                    "name": c.name,
-                    "kind": format!("{:?}", c.kind).to_lowercase(),
-                    "role": role,
-                    "value": q[i],
-                    "range": c.range_rad.map(|(lo, hi)| [lo, hi]),
-                    "driver": c.coupling.as_ref().map(|k| model.coordinates[k.driver].name.clone()),
-                    "coupling_mode": c.coupling.as_ref().map(|k| format!("{:?}", k.mode).to_lowercase()),
-                    "function": c.coupling.as_ref().map(|k| describe_function(&k.function, &model.coordinates[k.driver].name)),
-                })
-            })
-            .collect();
-        let muscles: Vec<_> = model
-            .muscles
-            .iter()
-            .enumerate()
-            .map(|(i, m)| {
-                let arms: serde_json::Map<String, serde_json::Value> = arms[i]
-                    .iter()
-                    .map(|(c, r)| (model.coordinates[*c].name.clone(), serde_json::json!(r)))
-                    .collect();
-                serde_json::json!({
-                    "name": m.name,
-                    "strength_n": m.strength_n,
-                    "region": m.region,
-                    "side": format!("{:?}", m.side).to_lowercase(),
-                    "length_m": lengths[i],
-                    "wraps": m.wraps.iter().map(|w| model.wraps[w.wrap].name.clone()).collect::<Vec<_>>(),
-                    "moment_arms_m": arms,
-                })
-            })
-            .collect();
-        let regions: Vec<_> = model
-            .regions()
-            .into_iter()
-            .map(|r| {
-                let members: Vec<&str> = model
-                    .muscles
-                    .iter()
-                    .filter(|m| m.region == r)
-                    .map(|m| m.name.as_str())
-                    .collect();
-                serde_json::json!({"name": r, "muscles": members.len()})
-            })
-            .collect();
-        let out = serde_json::json!({
-            "name": model.name,
-            "source": model.source_path.as_ref().map(|p| p.display().to_string()),
-            "segments": segments,
-            "coordinates": coordinates,
-            "independent_coordinates": independent.iter().map(|&i| model.coordinates[i].name.clone()).collect::<Vec<_>>(),
-            "unspanned_coordinates": unspanned,
-            "locked_coordinates": locked_names,
-            "nodes": node_names,
-            "up": model.up.to_array(),
-            "anterior": model.anterior.to_array(),
-            "default_protocol": model.default_protocol.as_ref().map(|p| serde_json::json!({
-                "coordinate": p.coordinate,
-                "node": p.node,
-                "resist": p.resist.name(),
-                "angle_deg": p.angle_deg,
-                "load_percent": p.load_percent,
-                "supported": p.supported,
-                "duration_s": p.duration_s,
-                "trial": p.trial,
-            })),
-            "regions": regions,
-            "muscles": muscles,
-            "wraps": model.wraps.len(),
-            "unsupported": report.unsupported,
-            "notes": report.notes,
-        });
-        println!("{}", serde_json::to_string_pretty(&out)?);
+        println!("{}", serde_json::to_string_pretty(&info_json(&facts))?);
         return Ok(());
     }
+    print_counts_and_segments(&facts);
+    print_coordinates(&facts);
+    print_frame_nodes_and_protocol(&facts);
+    print_regions_and_muscles(&facts);
+    print_import_report(facts.report);
+    Ok(())
+}
 
+/// The whole `info --json` document.
+fn info_json(f: &InfoFacts) -> serde_json::Value {
+    let model = f.model;
+    serde_json::json!({
+        "name": model.name,
+        "source": model.source_path.as_ref().map(|p| p.display().to_string()),
+        "segments": json_segments(model),
+        "coordinates": json_coordinates(model, &f.q),
+        "independent_coordinates": f.independent.iter().map(|&i| model.coordinates[i].name.clone()).collect::<Vec<_>>(),
+        "unspanned_coordinates": f.unspanned,
+        "locked_coordinates": f.locked_names,
+        "nodes": f.node_names,
+        "up": model.up.to_array(),
+        "anterior": model.anterior.to_array(),
+        "default_protocol": model.default_protocol.as_ref().map(|p| serde_json::json!({
+            "coordinate": p.coordinate,
+            "node": p.node,
+            "resist": p.resist.name(),
+            "angle_deg": p.angle_deg,
+            "load_percent": p.load_percent,
+            "supported": p.supported,
+            "duration_s": p.duration_s,
+            "trial": p.trial,
+        })),
+        "regions": json_regions(model),
+        "muscles": json_muscles(f),
+        "wraps": model.wraps.len(),
+        "unsupported": f.report.unsupported,
+        "notes": f.report.notes,
+    })
+}
+
+fn json_segments(model: &Model) -> Vec<serde_json::Value> {
+    model
+        .segments
+        .iter()
+        .skip(1)
+        .map(|s| {
+            serde_json::json!({
+                "name": s.name,
+                "parent": s.parent.and_then(|p| model.segments.get(p)).map(|p| p.name.clone()),
+                "joint": format!("{:?}", s.joint.kind).to_lowercase(),
+                "mass_kg": s.mass_kg,
+                "mesh": s.visual.as_ref().and_then(|v| v.mesh.as_ref()).map(|m| m.display().to_string()),
+            })
+        })
+        .collect()
+}
+
+fn json_coordinates(model: &Model, q: &[f64]) -> Vec<serde_json::Value> {
+    model
+        .coordinates
+        .iter()
+        .enumerate()
+        .map(|(i, c)| {
+            let role = if c.locked {
+                "locked"
+            } else if c.coupling.is_some() {
+                "coupled"
+            } else {
+                "independent"
+            };
+            serde_json::json!({
+                "name": c.name,
+                "kind": format!("{:?}", c.kind).to_lowercase(),
+                "role": role,
+                "value": q[i],
+                "range": c.range_rad.map(|(lo, hi)| [lo, hi]),
+                "driver": c.coupling.as_ref().map(|k| model.coordinates[k.driver].name.clone()),
+                "coupling_mode": c.coupling.as_ref().map(|k| format!("{:?}", k.mode).to_lowercase()),
+                "function": c.coupling.as_ref().map(|k| describe_function(&k.function, &model.coordinates[k.driver].name)),
+            })
+        })
+        .collect()
+}
+
+fn json_muscles(f: &InfoFacts) -> Vec<serde_json::Value> {
+    let model = f.model;
+    model
+        .muscles
+        .iter()
+        .enumerate()
+        .map(|(i, m)| {
+            let arms: serde_json::Map<String, serde_json::Value> = f.arms[i]
+                .iter()
+                .map(|(c, r)| (model.coordinates[*c].name.clone(), serde_json::json!(r)))
+                .collect();
+            serde_json::json!({
+                "name": m.name,
+                "strength_n": m.strength_n,
+                "region": m.region,
+                "side": format!("{:?}", m.side).to_lowercase(),
+                "length_m": f.lengths[i],
+                "wraps": m.wraps.iter().map(|w| model.wraps[w.wrap].name.clone()).collect::<Vec<_>>(),
+                "moment_arms_m": arms,
+            })
+        })
+        .collect()
+}
+
+fn json_regions(model: &Model) -> Vec<serde_json::Value> {
+    model
+        .regions()
+        .into_iter()
+        .map(|r| {
+            let members: Vec<&str> = model
+                .muscles
+                .iter()
+                .filter(|m| m.region == r)
+                .map(|m| m.name.as_str())
+                .collect();
+            serde_json::json!({"name": r, "muscles": members.len()})
+        })
+        .collect()
+}
+
+/// The first line (what the model has), its source and the segments.
+fn print_counts_and_segments(f: &InfoFacts) {
+    let model = f.model;
     let coupled = model
         .coordinates
         .iter()
@@ -261,7 +323,7 @@ fn info(args: InfoArgs) -> Result<()> {
         model.name,
         model.segments.len() - 1,
         model.coordinates.len(),
-        independent.len(),
+        f.independent.len(),
         coupled,
         locked,
         model.muscles.len(),
@@ -291,6 +353,12 @@ fn info(args: InfoArgs) -> Result<()> {
             s.mass_kg
         );
     }
+}
+
+/// Each coordinate (locked, coupled or independent at the pose), then the
+/// unspanned and the locked ones.
+fn print_coordinates(f: &InfoFacts) {
+    let model = f.model;
     println!("\ncoordinates:");
     for (i, c) in model.coordinates.iter().enumerate() {
         let range = c
@@ -325,24 +393,29 @@ fn info(args: InfoArgs) -> Result<()> {
             println!(
                 "  {:<22} independent, at {}{range}",
                 c.name,
-                value_text(model, i, q[i])
+                value_text(model, i, f.q[i])
             );
         }
     }
-    if !unspanned.is_empty() {
+    if !f.unspanned.is_empty() {
         println!(
             "\ncoordinates no muscle spans at the pose ({}; a load there needs --supported): {}",
-            unspanned.len(),
-            unspanned.join(", ")
+            f.unspanned.len(),
+            f.unspanned.join(", ")
         );
     }
-    if !locked_names.is_empty() {
+    if !f.locked_names.is_empty() {
         println!(
             "locked coordinates ({}; they hold themselves): {}",
-            locked_names.len(),
-            locked_names.join(", ")
+            f.locked_names.len(),
+            f.locked_names.join(", ")
         );
     }
+}
+
+/// The model's up and front, its load nodes and its default protocol.
+fn print_frame_nodes_and_protocol(f: &InfoFacts) {
+    let model = f.model;
     println!(
         "\nup {:?}, anterior {:?}",
         model.up.to_array(),
@@ -350,8 +423,8 @@ fn info(args: InfoArgs) -> Result<()> {
     );
     println!(
         "\nnodes ({}; --node NAME): {}",
-        node_names.len(),
-        node_names.join(", ")
+        f.node_names.len(),
+        f.node_names.join(", ")
     );
     match &model.default_protocol {
         Some(p) => println!(
@@ -372,6 +445,12 @@ fn info(args: InfoArgs) -> Result<()> {
             "\ndefault protocol: none (simulate, snapshot and render --time need --coordinate and --node)"
         ),
     }
+}
+
+/// Strength per region, then each muscle's length and moment arms at the
+/// pose.
+fn print_regions_and_muscles(f: &InfoFacts) {
+    let model = f.model;
     println!("\nregions:");
     for r in model.regions() {
         let (n, total) = model
@@ -389,7 +468,7 @@ fn info(args: InfoArgs) -> Result<()> {
         "name", "F0 N", "region", "length mm"
     );
     for (i, m) in model.muscles.iter().enumerate() {
-        let list: Vec<String> = arms[i]
+        let list: Vec<String> = f.arms[i]
             .iter()
             .filter(|(_, r)| r.abs() > 1e-7)
             .map(|(c, r)| format!("{}={:+.1}", model.coordinates[*c].name, r * 1000.0))
@@ -399,10 +478,14 @@ fn info(args: InfoArgs) -> Result<()> {
             m.name,
             m.strength_n,
             m.region,
-            lengths[i] * 1000.0,
+            f.lengths[i] * 1000.0,
             list.join(" ")
         );
     }
+}
+
+/// What the import did not carry over, and its notes.
+fn print_import_report(report: &ImportReport) {
     if !report.unsupported.is_empty() {
         println!("\nnot supported ({}):", report.unsupported.len());
         for u in &report.unsupported {
@@ -415,7 +498,6 @@ fn info(args: InfoArgs) -> Result<()> {
             println!("  - {n}");
         }
     }
-    Ok(())
 }
 
 fn convert(args: ConvertArgs) -> Result<()> {

@@ -150,115 +150,7 @@ fn stages_of(
             trans(DVec3::Y, need(2)?, "ty"),
             rot(DVec3::Z, need(0)?, "rz"),
         ],
-        "CustomJoint" => {
-            let st = j.child("SpatialTransform").ok_or_else(|| {
-                err_at(
-                    ctx.files,
-                    j,
-                    format!("joint '{jname}'"),
-                    "CustomJoint without SpatialTransform",
-                )
-            })?;
-            let mut by_name: HashMap<&str, &Elem> = HashMap::new();
-            for t in st.children_named("TransformAxis") {
-                by_name.insert(t.attr("name").unwrap_or(""), t);
-            }
-            let mut out = Vec::new();
-            for label in [
-                "translation1",
-                "translation2",
-                "translation3",
-                "rotation1",
-                "rotation2",
-                "rotation3",
-            ] {
-                let Some(t) = by_name.get(label) else {
-                    continue;
-                };
-                let item = format!("joint '{jname}' {label}");
-                let kind = if label.starts_with("rotation") {
-                    CoordinateKind::Rotational
-                } else {
-                    CoordinateKind::Translational
-                };
-                let axis = child_numbers(ctx.files, t, &item, "axis", 3)?
-                    .map(|v| DVec3::new(v[0], v[1], v[2]))
-                    .unwrap_or(DVec3::Z);
-                let names: Vec<String> = t
-                    .child_text("coordinates")
-                    .unwrap_or("")
-                    .split_whitespace()
-                    .map(str::to_string)
-                    .collect();
-                // A zero axis that a coordinate turns has no direction
-                // (Simbody normalises the axes of a CustomJoint's
-                // mobilizer): an error, not a coordinate dropped. An axis
-                // no coordinate drives moves nothing and is skipped.
-                let Some(axis) = axis.try_normalize() else {
-                    if names.is_empty() {
-                        continue;
-                    }
-                    return Err(err_at(
-                        ctx.files,
-                        t.child("axis").unwrap_or(t),
-                        &item,
-                        format!(
-                            "axis has zero length, but coordinate(s) {} turn it",
-                            names.join(", ")
-                        ),
-                    ));
-                };
-                let f = match function_child(t) {
-                    Some(fe) => {
-                        let mut notes = Vec::new();
-                        let f = convert(ctx.files, fe, &item, &mut notes)?;
-                        ctx.notes.extend(notes);
-                        match f {
-                            Some(f) => Some(f),
-                            None => {
-                                ctx.report.unsupported(format!("{item}: function {} (the axis follows its coordinate one to one)", fe.tag));
-                                None
-                            }
-                        }
-                    }
-                    None => None,
-                };
-                let source = match (names.as_slice(), f) {
-                    ([], Some(ScalarFunction::Polynomial(c))) if c.len() == 1 => {
-                        if c[0] == 0.0 {
-                            continue;
-                        }
-                        Source::Constant(c[0])
-                    }
-                    ([], _) => continue,
-                    ([name], None) => Source::Direct(name.clone()),
-                    ([name], Some(f)) if f.is_identity() => Source::Direct(name.clone()),
-                    ([_], Some(ScalarFunction::Polynomial(c))) if c.len() == 1 => {
-                        // A constant function of a coordinate: a fixed offset.
-                        if c[0] == 0.0 {
-                            continue;
-                        }
-                        Source::Constant(c[0])
-                    }
-                    ([name], Some(f)) => Source::Function(name.clone(), f),
-                    (many, _) => {
-                        ctx.report.unsupported(format!(
-                            "{item}: a function of {} coordinates ({}); axis left out",
-                            many.len(),
-                            many.join(", ")
-                        ));
-                        continue;
-                    }
-                };
-                out.push(Stage {
-                    kind,
-                    axis,
-                    label: label.to_string(),
-                    source,
-                });
-            }
-            out
-        }
+        "CustomJoint" => custom_joint_stages(ctx, j, jname)?,
         other => {
             ctx.report.unsupported(format!(
                 "joint '{jname}': {other} (welded at its default pose)"
@@ -269,6 +161,200 @@ fn stages_of(
     Ok(Some(stages))
 }
 
+/// The stages of a `CustomJoint`: its `SpatialTransform`'s axes,
+/// translations first.
+fn custom_joint_stages(ctx: &mut Ctx, j: &Elem, jname: &str) -> Result<Vec<Stage>, ModelError> {
+    let st = j.child("SpatialTransform").ok_or_else(|| {
+        err_at(
+            ctx.files,
+            j,
+            format!("joint '{jname}'"),
+            "CustomJoint without SpatialTransform",
+        )
+    })?;
+    let mut by_name: HashMap<&str, &Elem> = HashMap::new();
+    for t in st.children_named("TransformAxis") {
+        by_name.insert(t.attr("name").unwrap_or(""), t);
+    }
+    let mut out = Vec::new();
+    for label in [
+        "translation1",
+        "translation2",
+        "translation3",
+        "rotation1",
+        "rotation2",
+        "rotation3",
+    ] {
+        let Some(t) = by_name.get(label) else {
+            continue;
+        };
+        if let Some(stage) = transform_axis_stage(ctx, t, jname, label)? {
+            out.push(stage);
+        }
+    }
+    Ok(out)
+}
+
+/// One `TransformAxis` as a stage, or `None` for an axis that moves nothing
+/// (no coordinate, a zero constant) or is left out (reported).
+fn transform_axis_stage(
+    ctx: &mut Ctx,
+    t: &Elem,
+    jname: &str,
+    label: &str,
+) -> Result<Option<Stage>, ModelError> {
+    let item = format!("joint '{jname}' {label}");
+    let kind = if label.starts_with("rotation") {
+        CoordinateKind::Rotational
+    } else {
+        CoordinateKind::Translational
+    };
+    let axis = child_numbers(ctx.files, t, &item, "axis", 3)?
+        .map(|v| DVec3::new(v[0], v[1], v[2]))
+        .unwrap_or(DVec3::Z);
+    let names: Vec<String> = t
+        .child_text("coordinates")
+        .unwrap_or("")
+        .split_whitespace()
+        .map(str::to_string)
+        .collect();
+    // A zero axis that a coordinate turns has no direction (Simbody
+    // normalises the axes of a CustomJoint's mobilizer): an error, not a
+    // coordinate dropped. An axis no coordinate drives moves nothing and is
+    // skipped.
+    let Some(axis) = axis.try_normalize() else {
+        if names.is_empty() {
+            return Ok(None);
+        }
+        return Err(err_at(
+            ctx.files,
+            t.child("axis").unwrap_or(t),
+            &item,
+            format!(
+                "axis has zero length, but coordinate(s) {} turn it",
+                names.join(", ")
+            ),
+        ));
+    };
+    let f = axis_function(ctx, t, &item)?;
+    let Some(source) = axis_source(ctx, &item, &names, f) else {
+        return Ok(None);
+    };
+    Ok(Some(Stage {
+        kind,
+        axis,
+        label: label.to_string(),
+        source,
+    }))
+}
+
+/// The axis's function of its coordinate, `None` for none or one we do not
+/// read (reported; the axis then follows its coordinate one to one).
+fn axis_function(
+    ctx: &mut Ctx,
+    t: &Elem,
+    item: &str,
+) -> Result<Option<ScalarFunction>, ModelError> {
+    let Some(fe) = function_child(t) else {
+        return Ok(None);
+    };
+    let mut notes = Vec::new();
+    let f = convert(ctx.files, fe, item, &mut notes)?;
+    ctx.notes.extend(notes);
+    if f.is_none() {
+        ctx.report.unsupported(format!(
+            "{item}: function {} (the axis follows its coordinate one to one)",
+            fe.tag
+        ));
+    }
+    Ok(f)
+}
+
+/// What drives an axis turned by the coordinates `names` through `f`;
+/// `None` when it moves nothing or is left out (reported).
+fn axis_source(
+    ctx: &mut Ctx,
+    item: &str,
+    names: &[String],
+    f: Option<ScalarFunction>,
+) -> Option<Source> {
+    let source = match (names, f) {
+        ([], Some(ScalarFunction::Polynomial(c))) if c.len() == 1 => {
+            if c[0] == 0.0 {
+                return None;
+            }
+            Source::Constant(c[0])
+        }
+        ([], _) => return None,
+        ([name], None) => Source::Direct(name.clone()),
+        ([name], Some(f)) if f.is_identity() => Source::Direct(name.clone()),
+        ([_], Some(ScalarFunction::Polynomial(c))) if c.len() == 1 => {
+            // A constant function of a coordinate: a fixed offset.
+            if c[0] == 0.0 {
+                return None;
+            }
+            Source::Constant(c[0])
+        }
+        ([name], Some(f)) => Source::Function(name.clone(), f),
+        (many, _) => {
+            ctx.report.unsupported(format!(
+                "{item}: a function of {} coordinates ({}); axis left out",
+                many.len(),
+                many.join(", ")
+            ));
+            return None;
+        }
+    };
+    Some(source)
+}
+
+/// A joint of the file with its resolved parent and child frames, waiting
+/// to be placed.
+struct Pending<'e> {
+    elem: &'e Elem,
+    name: String,
+    parent: (String, Frame),
+    child: (String, Frame),
+}
+
+/// The coordinates made so far, across joints.
+#[derive(Default)]
+struct CoordinateBook {
+    /// (follower coordinate, driver name, function, joint name), resolved
+    /// once every joint is placed.
+    couplings: Vec<(usize, String, ScalarFunction, String)>,
+    /// Declared coordinate name -> its index in the model.
+    index: HashMap<String, usize>,
+    /// Every coordinate name given, ours included.
+    names: HashSet<String>,
+    /// Declared coordinate name -> the joint declaring it.
+    owner: HashMap<String, String>,
+}
+
+impl CoordinateBook {
+    /// Records joint `p` as the owner of its `declared` coordinates.
+    ///
+    /// Coordinate names are one namespace in OpenSim models (the
+    /// CoordinateSet, coupler constraints and muscles' moving path points
+    /// name them): a name declared by two joints is an error naming both,
+    /// not the second joint's coordinate becoming a follower of the first.
+    fn claim(&mut self, ctx: &Ctx, p: &Pending, declared: &[Declared]) -> Result<(), ModelError> {
+        for d in declared {
+            if let Some(other) = self.owner.insert(d.name.clone(), p.name.clone()) {
+                return Err(err_at(
+                    ctx.files,
+                    d.elem,
+                    format!("coordinate '{}' of joint '{}'", d.name, p.name),
+                    format!(
+                        "joint '{other}' declares a coordinate of the same name; coordinate names must be unique"
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
 /// Segments and coordinates from the joints, parents first.
 pub fn build_tree(
     ctx: &mut Ctx,
@@ -276,16 +362,43 @@ pub fn build_tree(
     bodies: &[&Elem],
     joints: &[&Elem],
 ) -> Result<(), ModelError> {
-    let files = ctx.files;
-    struct Pending<'e> {
-        elem: &'e Elem,
-        name: String,
-        parent: (String, Frame),
-        child: (String, Frame),
+    let pending = pending_joints(ctx, joints)?;
+    let mut book = CoordinateBook::default();
+    // Joints are placed parents first, the earliest in the file among those
+    // whose parent is placed; joints wait by parent body name (one lookup
+    // per joint, not a scan of the waiting ones per joint placed).
+    let mut waiting: HashMap<&str, Vec<usize>> = HashMap::new();
+    let mut ready = BinaryHeap::new();
+    for (k, p) in pending.iter().enumerate() {
+        if ctx.bodies.contains_key(&p.parent.0) {
+            ready.push(Reverse(k));
+        } else {
+            waiting.entry(p.parent.0.as_str()).or_default().push(k);
+        }
     }
+    let mut placed = vec![false; pending.len()];
+    while let Some(Reverse(k)) = ready.pop() {
+        if std::mem::replace(&mut placed[k], true) {
+            continue;
+        }
+        let p = &pending[k];
+        if let Some(next) = waiting.remove(p.child.0.as_str()) {
+            ready.extend(next.into_iter().map(Reverse));
+        }
+        place_joint(ctx, model, p, &mut book)?;
+    }
+    report_unplaced(ctx, &pending, &placed, bodies);
+    resolve_couplings(ctx, model, book);
+    Ok(())
+}
+
+/// The joints with their frames resolved, in file order; a second joint
+/// onto the same child body (a closed loop) is reported and left out.
+fn pending_joints<'e>(ctx: &mut Ctx, joints: &[&'e Elem]) -> Result<Vec<Pending<'e>>, ModelError> {
+    let files = ctx.files;
     let mut pending = Vec::new();
     let mut child_of: HashMap<String, String> = HashMap::new();
-    for j in joints {
+    for &j in joints {
         let jname = j.attr("name").unwrap_or("").to_string();
         let item = format!("joint '{jname}'");
         let ps = j
@@ -317,184 +430,187 @@ pub fn build_tree(
             child,
         });
     }
-    let mut couplings: Vec<(usize, String, ScalarFunction, String)> = Vec::new();
-    let mut coord_index: HashMap<String, usize> = HashMap::new();
-    let mut coord_names: HashSet<String> = HashSet::new();
-    let mut coord_owner: HashMap<String, String> = HashMap::new();
-    // Joints are placed parents first, the earliest in the file among those
-    // whose parent is placed; joints wait by parent body name (one lookup
-    // per joint, not a scan of the waiting ones per joint placed).
-    let mut waiting: HashMap<&str, Vec<usize>> = HashMap::new();
-    let mut ready = BinaryHeap::new();
-    for (k, p) in pending.iter().enumerate() {
-        if ctx.bodies.contains_key(&p.parent.0) {
-            ready.push(Reverse(k));
-        } else {
-            waiting.entry(p.parent.0.as_str()).or_default().push(k);
+    Ok(pending)
+}
+
+/// Adds the segment of joint `p` (its parent placed) with the coordinates
+/// of its axes.
+fn place_joint(
+    ctx: &mut Ctx,
+    model: &mut Model,
+    p: &Pending,
+    book: &mut CoordinateBook,
+) -> Result<(), ModelError> {
+    let parent_info = ctx.bodies[&p.parent.0].clone();
+    let frame_in_parent = parent_info.seg_from_body.then(p.parent.1);
+    let seg_index = model.segments.len();
+    let declared = declared_coordinates(ctx, p.elem, &p.name)?;
+    book.claim(ctx, p, &declared)?;
+    let stages = stages_of(ctx, p.elem, &p.name, &declared)?.unwrap_or_default();
+    let promote = promoted_stages(ctx, p, &declared, &stages);
+    let mut axes = Vec::new();
+    let (mut n_rot, mut n_trans) = (0, 0);
+    for (si, s) in stages.into_iter().enumerate() {
+        let source = match s.source {
+            Source::Function(n, _) if promote.contains(&si) => Source::Direct(n),
+            other => other,
+        };
+        let (kind, axis) = (s.kind, s.axis);
+        let index = model.coordinates.len();
+        let s = Stage { source, ..s };
+        let coord = stage_coordinate(ctx, p, &declared, book, s, index, seg_index);
+        if !book.names.insert(coord.name.clone()) {
+            return Err(err_at(
+                ctx.files,
+                p.elem,
+                format!("joint '{}'", p.name),
+                format!("coordinate name '{}' used twice", coord.name),
+            ));
         }
+        match kind {
+            CoordinateKind::Rotational => n_rot += 1,
+            CoordinateKind::Translational => n_trans += 1,
+        }
+        model.coordinates.push(coord);
+        axes.push((index, axis));
     }
-    let mut placed = vec![false; pending.len()];
-    while let Some(Reverse(k)) = ready.pop() {
-        if std::mem::replace(&mut placed[k], true) {
+    let kind = match (n_rot, n_trans) {
+        (0, 0) => JointKind::Fixed,
+        (1, 0) => JointKind::Revolute,
+        (2, 0) => JointKind::Universal,
+        (3, 0) => JointKind::Spherical,
+        (0, 1) => JointKind::Prismatic,
+        _ => JointKind::Custom,
+    };
+    model.segments.push(Segment {
+        name: p.child.0.clone(),
+        parent: Some(parent_info.segment),
+        joint: Joint {
+            kind,
+            position_in_parent_m: frame_in_parent.pos,
+            orientation_in_parent: frame_in_parent.rot,
+            axes,
+        },
+        mass_kg: 1e-6,
+        com_m: DVec3::ZERO,
+        inertia_kg_m2: DMat3::from_diagonal(DVec3::splat(1e-9)),
+        length_m: 0.01,
+        long_axis: Axis::Y,
+        length_group: None,
+        visual: None,
+        more_visuals: Vec::new(),
+    });
+    ctx.bodies.insert(
+        p.child.0.clone(),
+        BodyInfo {
+            segment: seg_index,
+            seg_from_body: p.child.1.inverse(),
+        },
+    );
+    Ok(())
+}
+
+/// Stages whose function of a declared coordinate becomes that
+/// coordinate's own axis: coordinates only reached through functions use
+/// their first axis directly (our coordinates each turn one joint axis).
+fn promoted_stages(
+    ctx: &mut Ctx,
+    p: &Pending,
+    declared: &[Declared],
+    stages: &[Stage],
+) -> Vec<usize> {
+    let direct: Vec<&str> = stages
+        .iter()
+        .filter_map(|s| match &s.source {
+            Source::Direct(n) => Some(n.as_str()),
+            _ => None,
+        })
+        .collect();
+    let mut promote: Vec<usize> = Vec::new();
+    for d in declared {
+        if direct.contains(&d.name.as_str()) {
             continue;
         }
-        let p = &pending[k];
-        if let Some(next) = waiting.remove(p.child.0.as_str()) {
-            ready.extend(next.into_iter().map(Reverse));
-        }
-        let parent_info = ctx.bodies[&p.parent.0].clone();
-        let frame_in_parent = parent_info.seg_from_body.then(p.parent.1);
-        let seg_index = model.segments.len();
-        let declared = declared_coordinates(ctx, p.elem, &p.name)?;
-        // Coordinate names are one namespace in OpenSim models (the
-        // CoordinateSet, coupler constraints and muscles' moving path points
-        // name them): a name declared by two joints is an error naming both,
-        // not the second joint's coordinate becoming a follower of the first.
-        for d in &declared {
-            if let Some(other) = coord_owner.insert(d.name.clone(), p.name.clone()) {
-                return Err(err_at(
-                    files,
-                    d.elem,
-                    format!("coordinate '{}' of joint '{}'", d.name, p.name),
-                    format!(
-                        "joint '{other}' declares a coordinate of the same name; coordinate names must be unique"
-                    ),
-                ));
-            }
-        }
-        let stages = stages_of(ctx, p.elem, &p.name, &declared)?.unwrap_or_default();
-        // Coordinates only reached through functions: their first axis uses
-        // them directly (our coordinates each turn one joint axis).
-        let direct: Vec<&str> = stages
+        if let Some(i) = stages
             .iter()
-            .filter_map(|s| match &s.source {
-                Source::Direct(n) => Some(n.as_str()),
-                _ => None,
-            })
-            .collect();
-        let mut promote: Vec<usize> = Vec::new();
-        for d in &declared {
-            if direct.contains(&d.name.as_str()) {
-                continue;
-            }
-            if let Some(i) = stages
-                .iter()
-                .position(|s| matches!(&s.source, Source::Function(n, _) if *n == d.name))
-            {
-                promote.push(i);
-                ctx.report.unsupported(format!(
-                    "joint '{}': coordinate '{}' moves {} only through a function; that axis follows it one to one",
-                    p.name, d.name, stages[i].label
-                ));
-            }
+            .position(|s| matches!(&s.source, Source::Function(n, _) if *n == d.name))
+        {
+            promote.push(i);
+            ctx.report.unsupported(format!(
+                "joint '{}': coordinate '{}' moves {} only through a function; that axis follows it one to one",
+                p.name, d.name, stages[i].label
+            ));
         }
-        let mut axes = Vec::new();
-        let (mut n_rot, mut n_trans) = (0, 0);
-        for (si, s) in stages.into_iter().enumerate() {
-            let source = match s.source {
-                Source::Function(n, _) if promote.contains(&si) => Source::Direct(n),
-                other => other,
-            };
-            let index = model.coordinates.len();
-            let mut coord = Coordinate {
-                name: String::new(),
-                kind: s.kind,
-                default_rad: 0.0,
-                range_rad: None,
-                locked: false,
-                coupling: None,
-                segment: seg_index,
-            };
-            match source {
-                Source::Direct(name) => match coord_index.entry(name.clone()) {
-                    std::collections::hash_map::Entry::Occupied(_) => {
-                        // Used on a second axis: a one-to-one follower.
-                        coord.name = format!("{}_{}", p.name, s.label);
-                        couplings.push((
-                            index,
-                            name,
-                            ScalarFunction::Polynomial(vec![0.0, 1.0]),
-                            p.name.clone(),
-                        ));
-                    }
-                    std::collections::hash_map::Entry::Vacant(slot) => {
-                        let d = declared.iter().find(|d| d.name == name);
-                        coord.name = name.clone();
-                        if let Some(d) = d {
-                            coord.default_rad = d.default;
-                            coord.range_rad = d.range;
-                            coord.locked = d.locked;
-                        } else {
-                            ctx.report.note(format!(
-                                "joint '{}': axis {} names coordinate '{name}' not declared in the joint",
-                                p.name, s.label
-                            ));
-                        }
-                        slot.insert(index);
-                    }
-                },
-                Source::Function(name, f) => {
-                    coord.name = format!("{}_{}", p.name, s.label);
-                    couplings.push((index, name, f, p.name.clone()));
-                }
-                Source::Constant(v) => {
-                    coord.name = format!("{}_{}", p.name, s.label);
-                    coord.locked = true;
-                    coord.default_rad = v;
-                }
-            }
-            if !coord_names.insert(coord.name.clone()) {
-                return Err(err_at(
-                    files,
-                    p.elem,
-                    format!("joint '{}'", p.name),
-                    format!("coordinate name '{}' used twice", coord.name),
-                ));
-            }
-            match s.kind {
-                CoordinateKind::Rotational => n_rot += 1,
-                CoordinateKind::Translational => n_trans += 1,
-            }
-            model.coordinates.push(coord);
-            axes.push((index, s.axis));
-        }
-        let kind = match (n_rot, n_trans) {
-            (0, 0) => JointKind::Fixed,
-            (1, 0) => JointKind::Revolute,
-            (2, 0) => JointKind::Universal,
-            (3, 0) => JointKind::Spherical,
-            (0, 1) => JointKind::Prismatic,
-            _ => JointKind::Custom,
-        };
-        model.segments.push(Segment {
-            name: p.child.0.clone(),
-            parent: Some(parent_info.segment),
-            joint: Joint {
-                kind,
-                position_in_parent_m: frame_in_parent.pos,
-                orientation_in_parent: frame_in_parent.rot,
-                axes,
-            },
-            mass_kg: 1e-6,
-            com_m: DVec3::ZERO,
-            inertia_kg_m2: DMat3::from_diagonal(DVec3::splat(1e-9)),
-            length_m: 0.01,
-            long_axis: Axis::Y,
-            length_group: None,
-            visual: None,
-            more_visuals: Vec::new(),
-        });
-        ctx.bodies.insert(
-            p.child.0.clone(),
-            BodyInfo {
-                segment: seg_index,
-                seg_from_body: p.child.1.inverse(),
-            },
-        );
     }
+    promote
+}
+
+/// The coordinate of stage `s` of joint `p`, at model index `index`, on
+/// segment `seg_index`; a follower's coupling is booked for later.
+fn stage_coordinate(
+    ctx: &mut Ctx,
+    p: &Pending,
+    declared: &[Declared],
+    book: &mut CoordinateBook,
+    s: Stage,
+    index: usize,
+    seg_index: usize,
+) -> Coordinate {
+    let mut coord = Coordinate {
+        name: String::new(),
+        kind: s.kind,
+        default_rad: 0.0,
+        range_rad: None,
+        locked: false,
+        coupling: None,
+        segment: seg_index,
+    };
+    match s.source {
+        Source::Direct(name) => match book.index.entry(name.clone()) {
+            std::collections::hash_map::Entry::Occupied(_) => {
+                // Used on a second axis: a one-to-one follower.
+                coord.name = format!("{}_{}", p.name, s.label);
+                book.couplings.push((
+                    index,
+                    name,
+                    ScalarFunction::Polynomial(vec![0.0, 1.0]),
+                    p.name.clone(),
+                ));
+            }
+            std::collections::hash_map::Entry::Vacant(slot) => {
+                let d = declared.iter().find(|d| d.name == name);
+                coord.name = name.clone();
+                if let Some(d) = d {
+                    coord.default_rad = d.default;
+                    coord.range_rad = d.range;
+                    coord.locked = d.locked;
+                } else {
+                    ctx.report.note(format!(
+                        "joint '{}': axis {} names coordinate '{name}' not declared in the joint",
+                        p.name, s.label
+                    ));
+                }
+                slot.insert(index);
+            }
+        },
+        Source::Function(name, f) => {
+            coord.name = format!("{}_{}", p.name, s.label);
+            book.couplings.push((index, name, f, p.name.clone()));
+        }
+        Source::Constant(v) => {
+            coord.name = format!("{}_{}", p.name, s.label);
+            coord.locked = true;
+            coord.default_rad = v;
+        }
+    }
+    coord
+}
+
+/// Reports the joints never placed and the bodies no joint reached.
+fn report_unplaced(ctx: &mut Ctx, pending: &[Pending], placed: &[bool], bodies: &[&Elem]) {
     for p in pending
         .iter()
-        .zip(&placed)
+        .zip(placed)
         .filter(|(_, d)| !**d)
         .map(|(p, _)| p)
     {
@@ -511,8 +627,13 @@ pub fn build_tree(
             ));
         }
     }
-    for (index, driver, f, joint) in couplings {
-        let Some(&d) = coord_index.get(&driver) else {
+}
+
+/// Couples the booked followers to their drivers; a follower of an
+/// unknown coordinate is locked at its default (reported).
+fn resolve_couplings(ctx: &mut Ctx, model: &mut Model, book: CoordinateBook) {
+    for (index, driver, f, joint) in book.couplings {
+        let Some(&d) = book.index.get(&driver) else {
             ctx.report.unsupported(format!(
                 "joint '{joint}': axis coordinate '{}' follows unknown coordinate '{driver}'; it stays at its default",
                 model.coordinates[index].name
@@ -526,7 +647,6 @@ pub fn build_tree(
             mode: CouplingMode::Constraint,
         });
     }
-    Ok(())
 }
 
 /// `CoordinateCouplerConstraint`s into couplings; other constraints reported.

@@ -124,10 +124,64 @@ pub fn import_osim_text(
     let mut missing = Vec::new();
     let doc = parse_tree(text, name, &mut xfiles, None, &mut missing, 0)?;
     let files = &xfiles;
+    let m = model_element(files, &doc)?;
+    let model_name = m.attr("name").unwrap_or("opensim").to_string();
+    let gravity = units_and_gravity(files, m, &model_name)?;
+    let mut model = empty_model(model_name, name, gravity);
+    let mut ctx = Ctx {
+        files,
+        frames: Frames::default(),
+        bodies: HashMap::new(),
+        report: ImportReport::default(),
+        notes: Vec::new(),
+        model_dir: name.parent().map(Path::to_path_buf).unwrap_or_default(),
+        sides: HashMap::new(),
+    };
+    ctx.bodies.insert(
+        GROUND_BODY.to_string(),
+        BodyInfo {
+            segment: GROUND,
+            seg_from_body: Frame::IDENTITY,
+        },
+    );
+    let (body_elems, joint_elems) = add_frames(&mut ctx, m)?;
+
+    joints::build_tree(&mut ctx, &mut model, &body_elems, &joint_elems)?;
+    bodies_mass_and_geometry(&mut ctx, &mut model, &body_elems, m.child("Ground"))?;
+    joints::coupler_constraints(&mut ctx, &mut model, m, options.coupling_mode)?;
+    forces::read_forces(&mut ctx, &mut model, m)?;
+
+    markers_as_nodes(&mut ctx, &mut model, m)?;
+    note_ignored_sets(&mut ctx, m);
+    let mut report = std::mem::take(&mut ctx.report);
+    for n in ctx.notes.drain(..) {
+        report.note(n);
+    }
+    let locate = |b: &str| {
+        ctx.bodies
+            .get(b)
+            .map(|i| (i.segment, i.seg_from_body.pos, i.seg_from_body.rot))
+    };
+    add_nodes(&mut model, &options.nodes, &locate, &mut report);
+    report.note("muscle strength: max_isometric_force; the static recruitment does not use force-length-velocity curves, tendon slack or pennation");
+    finish_model(&mut model, options, &mut report);
+
+    let a = attribution(m, &xfiles, &ctx.model_dir);
+    model.license = a.license_field();
+    model.sources = vec![format!("OpenSim import of {}", name.display())];
+    Ok(Imported {
+        model,
+        report,
+        attribution: a.lines,
+    })
+}
+
+/// The `<Model>` of an OpenSim 4 document.
+fn model_element<'d>(files: &XmlFiles, doc: &'d Elem) -> Result<&'d Elem, ModelError> {
     if doc.tag != "OpenSimDocument" {
         return Err(err_at(
             files,
-            &doc,
+            doc,
             "root element",
             format!("<{}> is not an OpenSim document", doc.tag),
         ));
@@ -139,15 +193,18 @@ pub fn import_osim_text(
     if version < 40000 {
         return Err(err_at(
             files,
-            &doc,
+            doc,
             "OpenSimDocument",
             format!("Version {version}: only the OpenSim 4.x format (Version >= 40000) is read; open and save the model in OpenSim 4 first"),
         ));
     }
-    let m = doc
-        .child("Model")
-        .ok_or_else(|| err_at(files, &doc, "OpenSimDocument", "no <Model>"))?;
-    let model_name = m.attr("name").unwrap_or("opensim").to_string();
+    doc.child("Model")
+        .ok_or_else(|| err_at(files, doc, "OpenSimDocument", "no <Model>"))
+}
+
+/// The model's gravity, after checking that its units are the ones we read
+/// (metres and newtons).
+fn units_and_gravity(files: &XmlFiles, m: &Elem, model_name: &str) -> Result<DVec3, ModelError> {
     let item = format!("model '{model_name}'");
     for (tag, want) in [("length_units", "meters"), ("force_units", "N")] {
         if let Some(u) = m.child_text(tag) {
@@ -161,12 +218,15 @@ pub fn import_osim_text(
             }
         }
     }
-    let gravity = child_numbers(files, m, &item, "gravity", 3)?
+    Ok(child_numbers(files, m, &item, "gravity", 3)?
         .map(|v| vec3_of(&v))
-        .unwrap_or(DVec3::new(0.0, -9.80665, 0.0));
+        .unwrap_or(DVec3::new(0.0, -9.80665, 0.0)))
+}
 
-    let mut model = Model {
-        name: model_name.clone(),
+/// A model with only ground, named `model_name`, read from `name`.
+fn empty_model(model_name: String, name: &Path, gravity: DVec3) -> Model {
+    Model {
+        name: model_name,
         description: format!("Imported from OpenSim ({})", name.display()),
         sources: Vec::new(),
         license: None,
@@ -186,25 +246,17 @@ pub fn import_osim_text(
         wraps: Vec::new(),
         default_loads: Vec::new(),
         default_protocol: None,
-    };
-    let mut ctx = Ctx {
-        files,
-        frames: Frames::default(),
-        bodies: HashMap::new(),
-        report: ImportReport::default(),
-        notes: Vec::new(),
-        model_dir: name.parent().map(Path::to_path_buf).unwrap_or_default(),
-        sides: HashMap::new(),
-    };
-    ctx.bodies.insert(
-        GROUND_BODY.to_string(),
-        BodyInfo {
-            segment: GROUND,
-            seg_from_body: Frame::IDENTITY,
-        },
-    );
+    }
+}
 
-    // Frames: bodies, their components, ground's, the model's, the joints'.
+/// Adds every frame of the file to `ctx.frames` (bodies, their components,
+/// ground's, the model's, the joints'); returns the body and joint
+/// elements.
+fn add_frames<'d>(
+    ctx: &mut Ctx,
+    m: &'d Elem,
+) -> Result<(Vec<&'d Elem>, Vec<&'d Elem>), ModelError> {
+    let files = ctx.files;
     let body_elems: Vec<&Elem> = m
         .child("BodySet")
         .and_then(|b| b.child("objects"))
@@ -238,13 +290,11 @@ pub fn import_osim_text(
                 .add_list(files, &format!("/jointset/{jname}"), Some(jname), fl)?;
         }
     }
+    Ok((body_elems, joint_elems))
+}
 
-    joints::build_tree(&mut ctx, &mut model, &body_elems, &joint_elems)?;
-    bodies_mass_and_geometry(&mut ctx, &mut model, &body_elems, m.child("Ground"))?;
-    joints::coupler_constraints(&mut ctx, &mut model, m, options.coupling_mode)?;
-    forces::read_forces(&mut ctx, &mut model, m)?;
-
-    markers_as_nodes(&mut ctx, &mut model, m)?;
+/// Notes the sets the static analysis has no use for.
+fn note_ignored_sets(ctx: &mut Ctx, m: &Elem) {
     for (tag, what) in [
         ("ContactGeometrySet", "contact geometry"),
         ("ProbeSet", "probes"),
@@ -261,19 +311,11 @@ pub fn import_osim_text(
             ));
         }
     }
-    let mut report = std::mem::take(&mut ctx.report);
-    for n in ctx.notes.drain(..) {
-        report.note(n);
-    }
-    let locate = |b: &str| {
-        ctx.bodies
-            .get(b)
-            .map(|i| (i.segment, i.seg_from_body.pos, i.seg_from_body.rot))
-    };
-    add_nodes(&mut model, &options.nodes, &locate, &mut report);
-    report.note("muscle strength: max_isometric_force; the static recruitment does not use force-length-velocity curves, tendon slack or pennation");
-    finish_model(&mut model, options, &mut report);
+}
 
+/// Credits, publications, the file's licence comments and a licence file
+/// beside it.
+fn attribution(m: &Elem, xfiles: &XmlFiles, model_dir: &Path) -> license::Attribution {
     let mut a = license::Attribution::default();
     for tag in ["credits", "publications"] {
         if let Some(t) = m.child_text(tag).filter(|t| !t.is_empty()) {
@@ -284,14 +326,8 @@ pub fn import_osim_text(
         xfiles.comments.first().map(Vec::as_slice).unwrap_or(&[]),
         &mut a,
     );
-    license::find_license(&ctx.model_dir, &mut a);
-    model.license = a.license_field();
-    model.sources = vec![format!("OpenSim import of {}", name.display())];
-    Ok(Imported {
-        model,
-        report,
-        attribution: a.lines,
-    })
+    license::find_license(model_dir, &mut a);
+    a
 }
 
 /// Mass properties, meshes and wrap objects of every placed body.
