@@ -32,9 +32,7 @@ use myofatigue::import::{
     import_mjcf, import_osim_text, resolve, resolve_with, ImportOptions, NodeSpec,
 };
 use myofatigue::model::{LoadFrame, NodeLoad};
-use myofatigue::recruitment::{
-    Criterion, Recruiter, RecruitmentOptions, RecruitmentProblem, RecruitmentSolution,
-};
+use myofatigue::recruitment::{Criterion, Recruiter, RecruitmentOptions, RecruitmentSolution};
 
 const TORSO: &str = "../shared/data/mjcf/torso";
 /// Budget for importing and preparing a model (s).
@@ -116,14 +114,7 @@ fn import(c: &mut Bench) {
         for (s, b) in strengths.iter_mut().zip(&base) {
             *s = b * f;
         }
-        let problem = RecruitmentProblem {
-            coordinate_names: &eq.coordinate_names,
-            muscle_names: &eq.muscle_names,
-            moment_arms_m: &eq.moment_arms_m,
-            required_n_m: &eq.required_n_m,
-            strengths_n: strengths,
-            min_activities: &[],
-        };
+        let problem = eq.problem(strengths, &[]);
         if let Err(e) = recruiter.solve_into(&problem, &mut solution) {
             panic!("{e}");
         }

@@ -100,14 +100,7 @@ fn cases() -> Vec<Case> {
 }
 
 fn problem<'a>(c: &'a Case, strengths: &'a [f64]) -> RecruitmentProblem<'a> {
-    RecruitmentProblem {
-        coordinate_names: &c.eq.coordinate_names,
-        muscle_names: &c.eq.muscle_names,
-        moment_arms_m: &c.eq.moment_arms_m,
-        required_n_m: &c.eq.required_n_m,
-        strengths_n: strengths,
-        min_activities: &[],
-    }
+    c.eq.problem(strengths, &[])
 }
 
 /// Seconds per solve, measured over `n` calls (median of 5 rounds).

@@ -11,7 +11,7 @@ use myofatigue::model::{
     moment_arms, muscle_length, CouplingMode, CubicSpline, LoadFrame, ModelError, NodeLoad, Pose,
     ScalarFunction, SplineEnds,
 };
-use myofatigue::recruitment::{solve, Criterion, RecruitmentOptions, RecruitmentProblem};
+use myofatigue::recruitment::{solve, Criterion, RecruitmentOptions};
 use std::path::Path;
 
 const DIR: &str = "../shared/data/opensim";
@@ -84,14 +84,7 @@ fn arm2dof_static_optimisation_matches_opensim() {
     };
     let eq = equilibrium(&m, &MotionState::at_rest(q), &[load]).unwrap();
     let strengths: Vec<f64> = m.muscles.iter().map(|mu| mu.strength_n).collect();
-    let problem = RecruitmentProblem {
-        coordinate_names: &eq.coordinate_names,
-        muscle_names: &eq.muscle_names,
-        moment_arms_m: &eq.moment_arms_m,
-        required_n_m: &eq.required_n_m,
-        strengths_n: &strengths,
-        min_activities: &[],
-    };
+    let problem = eq.problem(&strengths, &[]);
     for (p, expected) in [
         (2.0, [78.256, 96.744, 139.455]),
         (3.0, [74.604, 101.844, 141.581]),

@@ -13,8 +13,7 @@ use myofatigue::dynamics::{equilibrium, MotionState};
 use myofatigue::import::resolve_model;
 use myofatigue::model::{model_to_toml, parse_model, Model, WriteOptions};
 use myofatigue::recruitment::{
-    solve, Criterion, Recruiter, RecruitmentError, RecruitmentOptions, RecruitmentProblem,
-    RecruitmentSolution,
+    solve, Criterion, Recruiter, RecruitmentError, RecruitmentOptions, RecruitmentSolution,
 };
 use myofatigue::sim::{SimConfig, Simulation};
 
@@ -41,14 +40,7 @@ fn arm_solution(model: &Model, options: &RecruitmentOptions) -> RecruitmentSolut
     let eq = equilibrium(model, &MotionState::at_rest(q), &model.default_loads).expect("eq");
     let strengths: Vec<f64> = model.muscles.iter().map(|m| m.strength_n).collect();
     let floors = model.min_activations();
-    let problem = RecruitmentProblem {
-        coordinate_names: &eq.coordinate_names,
-        muscle_names: &eq.muscle_names,
-        moment_arms_m: &eq.moment_arms_m,
-        required_n_m: &eq.required_n_m,
-        strengths_n: &strengths,
-        min_activities: &floors,
-    };
+    let problem = eq.problem(&strengths, &floors);
     let s = solve(&problem, options).expect("recruitment");
     assert!(
         s.residual_rel < RESIDUAL_LIMIT,

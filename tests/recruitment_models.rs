@@ -22,12 +22,8 @@ fn solve_with(
     }
     let strengths: Vec<f64> = model.muscles.iter().map(|m| m.strength_n).collect();
     let problem = RecruitmentProblem {
-        coordinate_names: &eq.coordinate_names,
-        muscle_names: &eq.muscle_names,
-        moment_arms_m: &eq.moment_arms_m,
         required_n_m: &required,
-        strengths_n: &strengths,
-        min_activities: &[],
+        ..eq.problem(&strengths, &[])
     };
     solve(
         &problem,

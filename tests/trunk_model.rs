@@ -400,12 +400,8 @@ fn every_coordinate_balances_in_both_directions() {
                 let mut required = eq.required_n_m.clone();
                 required[row] += 5.0 * sign;
                 let problem = RecruitmentProblem {
-                    coordinate_names: &eq.coordinate_names,
-                    muscle_names: &eq.muscle_names,
-                    moment_arms_m: &eq.moment_arms_m,
                     required_n_m: &required,
-                    strengths_n: &strengths,
-                    min_activities: &[],
+                    ..eq.problem(&strengths, &[])
                 };
                 for criterion in [Criterion::Polynomial { p: 3.0 }, Criterion::MinMax] {
                     let options = RecruitmentOptions {
@@ -475,14 +471,7 @@ fn warm_starts_follow_a_fatiguing_trunk_at_high_exponents() {
                 .enumerate()
                 .map(|(i, mu)| mu.strength_n * (1.0 - 0.004 * step as f64 * (1 + i % 3) as f64))
                 .collect();
-            let problem = RecruitmentProblem {
-                coordinate_names: &eq.coordinate_names,
-                muscle_names: &eq.muscle_names,
-                moment_arms_m: &eq.moment_arms_m,
-                required_n_m: &eq.required_n_m,
-                strengths_n: &strengths,
-                min_activities: &[],
-            };
+            let problem = eq.problem(&strengths, &[]);
             recruiter
                 .solve_into(&problem, &mut solution)
                 .unwrap_or_else(|e| panic!("p {p} step {step}: {e}"));

@@ -10,7 +10,7 @@ use myofatigue::dynamics::{equilibrium_over, MotionState};
 use myofatigue::import::resolve_model;
 use myofatigue::model::scaling::scale_model;
 use myofatigue::model::Model;
-use myofatigue::recruitment::{solve, RecruitmentError, RecruitmentProblem};
+use myofatigue::recruitment::{solve, RecruitmentError};
 use myofatigue::render::{OffscreenRenderer, OrbitCamera, RenderStyle};
 use myofatigue::scene::{build, BoneStyle, BuildOptions, ColorMode};
 use myofatigue::scene::{record_values, recorded_loads};
@@ -134,14 +134,7 @@ fn default_load_activities(
     let floors = model.min_activations();
     let recruit = |rows: &[usize]| -> Result<Recruited> {
         let eq = equilibrium_over(model, &state, &model.default_loads, rows)?;
-        let problem = RecruitmentProblem {
-            coordinate_names: &eq.coordinate_names,
-            muscle_names: &eq.muscle_names,
-            moment_arms_m: &eq.moment_arms_m,
-            required_n_m: &eq.required_n_m,
-            strengths_n: &strengths,
-            min_activities: &floors,
-        };
+        let problem = eq.problem(&strengths, &floors);
         Ok(match solve(&problem, &config.recruitment_options()) {
             Ok(sol) => Ok(sol.activities.iter().map(|&a| a as f32).collect()),
             Err(e) => {

@@ -7,7 +7,7 @@ use glam::DVec3;
 use myofatigue::dynamics::{equilibrium, MotionState};
 use myofatigue::import::resolve_model;
 use myofatigue::model::{LoadFrame, NodeLoad};
-use myofatigue::recruitment::{solve, Criterion, RecruitmentOptions, RecruitmentProblem};
+use myofatigue::recruitment::{solve, Criterion, RecruitmentOptions};
 
 /// Solve the muscle recruitment at one static pose under node loads.
 #[derive(ClapArgs, Debug, Clone)]
@@ -94,14 +94,7 @@ pub fn run(args: Args) -> Result<()> {
         ..Default::default()
     };
     let floors = model.min_activations();
-    let problem = RecruitmentProblem {
-        coordinate_names: &eq.coordinate_names,
-        muscle_names: &eq.muscle_names,
-        moment_arms_m: &eq.moment_arms_m,
-        required_n_m: &eq.required_n_m,
-        strengths_n: &strengths,
-        min_activities: &floors,
-    };
+    let problem = eq.problem(&strengths, &floors);
     let sol = solve(&problem, &options)
         .with_context(|| format!("recruitment on model '{}'", model.name))?;
     if args.json {

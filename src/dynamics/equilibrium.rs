@@ -8,6 +8,7 @@
 
 use super::inverse::{inverse_dynamics, MotionState};
 use crate::model::{projected_moment_arm_matrix, Model, ModelError, NodeLoad, Pose};
+use crate::recruitment::RecruitmentProblem;
 
 /// Equilibrium of the muscles at one instant: row j says
 /// sum_i C[j][i] f_i = r_j for balanced coordinate `coordinates[j]`
@@ -28,6 +29,24 @@ pub struct Equilibrium {
 }
 
 impl Equilibrium {
+    /// The recruitment problem of this equilibrium (its rows, muscles,
+    /// moment arms and required forces) for muscles of `strengths_n` with
+    /// minimum activations `min_activities` (empty for none).
+    pub fn problem<'a>(
+        &'a self,
+        strengths_n: &'a [f64],
+        min_activities: &'a [f64],
+    ) -> RecruitmentProblem<'a> {
+        RecruitmentProblem {
+            coordinate_names: &self.coordinate_names,
+            muscle_names: &self.muscle_names,
+            moment_arms_m: &self.moment_arms_m,
+            required_n_m: &self.required_n_m,
+            strengths_n,
+            min_activities,
+        }
+    }
+
     /// Names of the rows whose required generalized force no muscle can
     /// supply on its own: every moment arm there is zero or of the other
     /// sign (muscles only pull). A coordinate no muscle spans (a finger

@@ -10,7 +10,7 @@ use super::error::{SimError, SolveFor};
 use super::loads::LoadGeometry;
 use crate::dynamics::{equilibrium_over, MotionState};
 use crate::model::Model;
-use crate::recruitment::{Criterion, Recruiter, RecruitmentOptions, RecruitmentProblem};
+use crate::recruitment::{Criterion, Recruiter, RecruitmentOptions};
 
 /// Relative precision of the bisection.
 const REL_TOL: f64 = 1e-6;
@@ -44,15 +44,8 @@ pub fn max_external_torque_n_m(
     let mut activity_at = |torque: f64| -> Result<Option<f64>, SimError> {
         let load = geometry.load_for_torque(torque);
         let eq = equilibrium_over(model, &state, &load, rows)?;
-        let problem = RecruitmentProblem {
-            coordinate_names: &eq.coordinate_names,
-            muscle_names: &eq.muscle_names,
-            moment_arms_m: &eq.moment_arms_m,
-            required_n_m: &eq.required_n_m,
-            strengths_n,
-            // The subject's maximum is the model's strength: no floors.
-            min_activities: &[],
-        };
+        // The subject's maximum is the model's strength: no floors.
+        let problem = eq.problem(strengths_n, &[]);
         match recruiter.solve(&problem) {
             Ok(sol) => Ok(Some(sol.activities.iter().cloned().fold(0.0, f64::max))),
             Err(crate::recruitment::RecruitmentError::Unbalanceable { .. }) => Ok(None),

@@ -11,7 +11,7 @@ use crate::fatigue::{FatigueModel, JointClass, MuscleFatigueInput, MuscleFatigue
 use crate::import::resolve_model;
 use crate::model::{scaling::scale_model, Model, NodeLoad, Pose};
 use crate::protocol::{LoadDemand, ProtocolKind};
-use crate::recruitment::{Recruiter, RecruitmentProblem, RecruitmentSolution};
+use crate::recruitment::{Recruiter, RecruitmentSolution};
 
 /// Angle step of the maximum-torque table of dynamic protocols (degrees).
 const MAX_TORQUE_TABLE_STEP_DEG: f64 = 5.0;
@@ -479,14 +479,7 @@ impl Simulation {
         let floors = self.model.min_activations();
         let solve = |run: &mut Run, kind: RunKind| -> Result<(RunRecord, Vec<f64>), SimError> {
             let strengths: Vec<f64> = run.states.iter().map(|s| s.f_cem_n).collect();
-            let problem = RecruitmentProblem {
-                coordinate_names: &eq.coordinate_names,
-                muscle_names: &eq.muscle_names,
-                moment_arms_m: &eq.moment_arms_m,
-                required_n_m: &eq.required_n_m,
-                strengths_n: &strengths,
-                min_activities: &floors,
-            };
+            let problem = eq.problem(&strengths, &floors);
             let sol = match run.last_solved.take() {
                 // The same equilibrium and the same strengths: the same
                 // problem, so the same solution (no solver ran; the
