@@ -9,10 +9,6 @@
 mod builtin;
 mod error;
 mod file;
-pub(crate) use file::line_at;
-mod file_muscles;
-mod file_protocol;
-mod file_segments;
 mod function;
 pub mod kinematics;
 pub mod path;
@@ -25,7 +21,8 @@ mod write;
 pub(crate) use builtin::resolve_native;
 pub use builtin::{builtin_names, is_builtin, load_builtin};
 pub use error::ModelError;
-pub use file::{load_model_file, parse_model, FORMAT_VERSION};
+pub use file::{anterior_for, load_model_file, parse_model, up_from_gravity, FORMAT_VERSION};
+pub(crate) use file::{ground_segment, line_at};
 pub use kinematics::{
     moment_arm_matrix, moment_arms, muscle_length, muscle_path_world, projected_moment_arm_matrix,
     total_moment_arms,
@@ -34,6 +31,3 @@ pub use pose::Pose;
 pub use scaling::{ReferenceBody, Sex, Subject, SubjectLengths};
 pub use types::*;
 pub use write::{model_to_toml, write_model_file, WriteOptions};
-
-pub use file_protocol::{anterior_for, up_from_gravity};
-pub(crate) use file_segments::ground_segment;

@@ -1,24 +1,11 @@
-//! Reading the model file format (TOML, documented in `assets/models/README.md`).
-//!
-//! Parsing is two-stage: serde reads the raw tables (with their byte spans so
-//! every message can name a line), then validation (`file_segments`,
-//! `file_muscles`) resolves names into indices and checks everything a solver
-//! would otherwise trip over.
+//! The model file as serde reads it: raw tables with their byte spans, before
+//! any name is resolved or any number checked (that is the validation's job,
+//! in the sibling modules).
 
-use super::error::ModelError;
-use super::file_muscles::{validate_loads, validate_muscles, validate_nodes, validate_wraps};
-use super::file_segments::{validate_coordinates, validate_reference, validate_segments};
-use super::types::*;
-use glam::DVec3;
+use crate::model::types::*;
 use serde::Deserialize;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use toml::Spanned;
-
-/// Highest format version this build reads. Version 2 added wraps,
-/// translational coordinates, custom joints, coupling modes and functions,
-/// conditional and moving path points and mesh placement; version 1 files
-/// read unchanged.
-pub const FORMAT_VERSION: u32 = 2;
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -57,7 +44,7 @@ pub(super) struct RawModel {
     #[serde(default)]
     pub anterior: Option<Spanned<[f64; 3]>>,
     #[serde(default)]
-    pub default_protocol: Option<Spanned<super::file_protocol::RawDefaultProtocol>>,
+    pub default_protocol: Option<Spanned<RawDefaultProtocol>>,
 }
 
 fn default_gravity() -> Spanned<[f64; 3]> {
@@ -304,198 +291,24 @@ pub(super) struct RawLoad {
     pub frame: LoadFrame,
 }
 
-/// 1-based line of byte `offset` in `text` (clamped to its end); counts
-/// bytes, so an offset inside a multi-byte character cannot panic.
-pub(crate) fn line_at(text: &str, offset: usize) -> usize {
-    let end = offset.min(text.len());
-    text.as_bytes()[..end]
-        .iter()
-        .filter(|&&b| b == b'\n')
-        .count()
-        + 1
+/// `[default_protocol]` as written in the file.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawDefaultProtocol {
+    pub coordinate: String,
+    pub node: String,
+    pub resist: ResistSide,
+    pub angle_deg: f64,
+    #[serde(default = "default_load_percent")]
+    pub load_percent: f64,
+    #[serde(default)]
+    pub supported: Vec<String>,
+    pub duration_s: f64,
+    #[serde(default)]
+    pub trial: Option<String>,
 }
 
-/// Read and validate a model file.
-pub fn load_model_file(path: &Path) -> Result<Model, ModelError> {
-    let text = crate::input::read_text(path).map_err(|source| ModelError::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
-    let mut model = parse_model(&text, &path.display().to_string())?;
-    model.source_path = Some(path.to_path_buf());
-    Ok(model)
-}
-
-/// Parse and validate model text; `file` names the source in messages.
-pub fn parse_model(text: &str, file: &str) -> Result<Model, ModelError> {
-    let ctx = Ctx { text, file };
-    let raw: RawModel = toml::from_str(text).map_err(|e| ModelError::Syntax {
-        file: file.to_string(),
-        line: e.span().map(|s| ctx.line(s.start)).unwrap_or(1),
-        message: e.message().trim().to_string(),
-    })?;
-    validate(raw, &ctx)
-}
-
-pub(super) struct Ctx<'a> {
-    pub text: &'a str,
-    pub file: &'a str,
-}
-
-impl Ctx<'_> {
-    pub fn line(&self, offset: usize) -> usize {
-        line_at(self.text, offset)
-    }
-    pub fn err(
-        &self,
-        span: &std::ops::Range<usize>,
-        item: String,
-        message: impl Into<String>,
-    ) -> ModelError {
-        ModelError::Invalid {
-            file: self.file.to_string(),
-            line: self.line(span.start),
-            item,
-            message: message.into(),
-        }
-    }
-}
-
-pub(super) fn finite3(v: [f64; 3]) -> Option<DVec3> {
-    v.iter()
-        .all(|x| x.is_finite())
-        .then(|| DVec3::from_array(v))
-}
-
-/// `v` scaled to unit length; a vector already of unit length (as written
-/// by [`super::model_to_toml`]) is kept bit for bit so files round-trip.
-pub(super) fn unit(v: DVec3) -> DVec3 {
-    if (v.length() - 1.0).abs() < 1e-14 {
-        v
-    } else {
-        v.normalize()
-    }
-}
-
-/// A function from the mutually exclusive `polynomial`, `spline` and
-/// `piecewise_linear` keys.
-pub(super) fn function_from(
-    polynomial: &Option<Vec<f64>>,
-    spline: &Option<RawKnots>,
-    piecewise: &Option<RawKnots>,
-) -> Result<ScalarFunction, String> {
-    match (polynomial, spline, piecewise) {
-        (Some(c), None, None) => {
-            let f = ScalarFunction::Polynomial(c.clone());
-            if f.is_valid() {
-                Ok(f)
-            } else {
-                Err("polynomial needs at least one finite coefficient".into())
-            }
-        }
-        (None, Some(k), None) => {
-            let ends = match k.ends.as_deref() {
-                None | Some("natural") => SplineEnds::Natural,
-                Some("fmm") => SplineEnds::Fmm,
-                Some(other) => {
-                    return Err(format!("unknown spline ends '{other}' (natural or fmm)"))
-                }
-            };
-            CubicSpline::new(k.x.clone(), k.y.clone(), ends)
-                .map(ScalarFunction::Spline)
-                .map_err(|e| format!("spline: {e}"))
-        }
-        (None, None, Some(k)) => {
-            if k.ends.is_some() {
-                return Err("piecewise_linear takes no `ends`".into());
-            }
-            let f = ScalarFunction::PiecewiseLinear {
-                x: k.x.clone(),
-                y: k.y.clone(),
-            };
-            if f.is_valid() {
-                Ok(f)
-            } else {
-                Err("piecewise_linear needs at least two finite knots, x increasing".into())
-            }
-        }
-        (None, None, None) => Err("give one of polynomial, spline or piecewise_linear".into()),
-        _ => Err("give only one of polynomial, spline or piecewise_linear".into()),
-    }
-}
-
-fn validate(raw: RawModel, ctx: &Ctx) -> Result<Model, ModelError> {
-    let version = *raw.format_version.get_ref();
-    if version == 0 || version > FORMAT_VERSION {
-        return Err(ctx.err(
-            &raw.format_version.span(),
-            "format_version".into(),
-            format!("unsupported format version {version} (this build reads 1..={FORMAT_VERSION})"),
-        ));
-    }
-    let gravity = finite3(*raw.gravity_m_s2.get_ref()).ok_or_else(|| {
-        ctx.err(
-            &raw.gravity_m_s2.span(),
-            "gravity_m_s2".into(),
-            "values must be finite",
-        )
-    })?;
-    let reference = validate_reference(&raw, ctx)?;
-    let seg = validate_segments(&raw, ctx)?;
-    let coordinates = validate_coordinates(&raw, ctx, &seg)?;
-    let names = Names::new(&seg.segments, &coordinates);
-    let nodes = validate_nodes(&raw, ctx, &names)?;
-    let wraps = validate_wraps(&raw, ctx, &names)?;
-    let muscles = validate_muscles(&raw, ctx, &names, &coordinates, &wraps)?;
-    let default_loads = validate_loads(&raw, ctx, &nodes)?;
-    let (up, anterior) = super::file_protocol::validate_up(&raw, ctx)?;
-    let default_protocol =
-        super::file_protocol::validate_default_protocol(&raw, ctx, &coordinates, &nodes)?;
-    Ok(Model {
-        name: raw.name,
-        description: raw.description,
-        sources: raw.sources,
-        license: raw.license,
-        source_path: None,
-        gravity_m_s2: gravity,
-        up,
-        anterior,
-        reference,
-        segments: seg.segments,
-        coordinates,
-        nodes,
-        muscles,
-        wraps,
-        default_loads,
-        default_protocol,
-    })
-}
-
-/// Name lookups shared by the later validation stages.
-pub(super) struct Names {
-    pub segments: std::collections::HashMap<String, usize>,
-    pub coordinates: std::collections::HashMap<String, usize>,
-}
-
-impl Names {
-    fn new(segments: &[Segment], coordinates: &[Coordinate]) -> Self {
-        Names {
-            segments: segments
-                .iter()
-                .enumerate()
-                .map(|(i, s)| (s.name.clone(), i))
-                .collect(),
-            coordinates: coordinates
-                .iter()
-                .enumerate()
-                .map(|(i, c)| (c.name.clone(), i))
-                .collect(),
-        }
-    }
-    pub fn segment(&self, name: &str) -> Option<usize> {
-        self.segments.get(name).copied()
-    }
-    pub fn coordinate(&self, name: &str) -> Option<usize> {
-        self.coordinates.get(name).copied()
-    }
+/// Load of a default protocol that names none (percent): the study's.
+fn default_load_percent() -> f64 {
+    50.0
 }

@@ -2,33 +2,12 @@
 //! `[default_protocol]` table: reading, validating, and the rules that give
 //! imported models an up and a front direction.
 
-use super::error::ModelError;
-use super::file::{finite3, Ctx, RawModel};
-use super::types::{Coordinate, DefaultProtocol, Node, ResistSide};
+use super::context::Ctx;
+use super::raw::RawModel;
+use super::values::{finite3, unit};
+use crate::model::error::ModelError;
+use crate::model::types::{Coordinate, DefaultProtocol, Node};
 use glam::DVec3;
-use serde::Deserialize;
-
-/// `[default_protocol]` as written in the file.
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-pub(crate) struct RawDefaultProtocol {
-    pub coordinate: String,
-    pub node: String,
-    pub resist: ResistSide,
-    pub angle_deg: f64,
-    #[serde(default = "default_load_percent")]
-    pub load_percent: f64,
-    #[serde(default)]
-    pub supported: Vec<String>,
-    pub duration_s: f64,
-    #[serde(default)]
-    pub trial: Option<String>,
-}
-
-/// Load of a default protocol that names none (percent): the study's.
-fn default_load_percent() -> f64 {
-    50.0
-}
 
 /// Up (against gravity) of a model whose gravity is `gravity`; `fallback`
 /// where gravity is zero or not finite.
@@ -64,7 +43,7 @@ fn unit_key(value: &toml::Spanned<[f64; 3]>, ctx: &Ctx, key: &str) -> Result<DVe
 /// right angles to each other.
 pub(super) fn validate_up(raw: &RawModel, ctx: &Ctx) -> Result<(DVec3, DVec3), ModelError> {
     let up = match &raw.up {
-        Some(v) => super::file::unit(unit_key(v, ctx, "up")?),
+        Some(v) => unit(unit_key(v, ctx, "up")?),
         None => DVec3::Y,
     };
     let anterior = match &raw.anterior {
@@ -81,7 +60,7 @@ pub(super) fn validate_up(raw: &RawModel, ctx: &Ctx) -> Result<(DVec3, DVec3), M
                     ),
                 ));
             }
-            super::file::unit(a)
+            unit(a)
         }
         None => anterior_for(up, None),
     };

@@ -1,8 +1,10 @@
 //! Validation of the nodes, wraps, muscles and default loads of a model file.
 
-use super::error::ModelError;
-use super::file::{finite3, function_from, Ctx, Names, RawModel, RawMovingComponent};
-use super::types::*;
+use super::context::{Ctx, Names};
+use super::raw::{RawModel, RawMovingComponent, RawMuscle};
+use super::values::{finite3, function_from, unit};
+use crate::model::error::ModelError;
+use crate::model::types::*;
 use glam::{DQuat, DVec3, EulerRot};
 use std::collections::{HashMap, HashSet};
 
@@ -82,7 +84,7 @@ pub(super) fn validate_wraps(
                 let a = finite3(a).filter(|a| a.length() > 1e-9).ok_or_else(|| {
                     ctx.err(&span, item.clone(), "axis must be finite and non-zero")
                 })?;
-                super::file::unit(a)
+                unit(a)
             }
             (None, Some(o)) => {
                 let o = finite3(o).ok_or_else(|| {
@@ -353,7 +355,7 @@ pub(super) fn validate_loads(
     Ok(default_loads)
 }
 
-fn muscle_strength(m: &super::file::RawMuscle) -> Result<f64, String> {
+fn muscle_strength(m: &RawMuscle) -> Result<f64, String> {
     let scale = m.strength_scale.unwrap_or(1.0);
     if !(scale.is_finite() && scale > 0.0) {
         return Err("strength_scale must be positive".into());

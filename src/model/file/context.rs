@@ -1,0 +1,72 @@
+//! What every validation stage shares: the source text and file name that
+//! messages cite by line, and the name lookups built once the segments and
+//! coordinates are known.
+
+use crate::model::error::ModelError;
+use crate::model::types::{Coordinate, Segment};
+use std::collections::HashMap;
+
+/// 1-based line of byte `offset` in `text` (clamped to its end); counts
+/// bytes, so an offset inside a multi-byte character cannot panic.
+pub(crate) fn line_at(text: &str, offset: usize) -> usize {
+    let end = offset.min(text.len());
+    text.as_bytes()[..end]
+        .iter()
+        .filter(|&&b| b == b'\n')
+        .count()
+        + 1
+}
+
+/// The text being read and the name messages give it.
+pub(super) struct Ctx<'a> {
+    pub text: &'a str,
+    pub file: &'a str,
+}
+
+impl Ctx<'_> {
+    pub fn line(&self, offset: usize) -> usize {
+        line_at(self.text, offset)
+    }
+    pub fn err(
+        &self,
+        span: &std::ops::Range<usize>,
+        item: String,
+        message: impl Into<String>,
+    ) -> ModelError {
+        ModelError::Invalid {
+            file: self.file.to_string(),
+            line: self.line(span.start),
+            item,
+            message: message.into(),
+        }
+    }
+}
+
+/// Name lookups shared by the later validation stages.
+pub(super) struct Names {
+    pub segments: HashMap<String, usize>,
+    pub coordinates: HashMap<String, usize>,
+}
+
+impl Names {
+    pub(super) fn new(segments: &[Segment], coordinates: &[Coordinate]) -> Self {
+        Names {
+            segments: segments
+                .iter()
+                .enumerate()
+                .map(|(i, s)| (s.name.clone(), i))
+                .collect(),
+            coordinates: coordinates
+                .iter()
+                .enumerate()
+                .map(|(i, c)| (c.name.clone(), i))
+                .collect(),
+        }
+    }
+    pub fn segment(&self, name: &str) -> Option<usize> {
+        self.segments.get(name).copied()
+    }
+    pub fn coordinate(&self, name: &str) -> Option<usize> {
+        self.coordinates.get(name).copied()
+    }
+}
