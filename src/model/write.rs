@@ -124,16 +124,41 @@ fn write_visual(out: &mut String, v: &Visual, base: Option<&Path>) {
 
 /// The model as TOML text in our format.
 pub fn model_to_toml(model: &Model, options: &WriteOptions) -> String {
-    let base = options.base_dir.as_deref();
     let mut out = String::new();
-    for line in &options.header {
+    write_top(&mut out, model, &options.header);
+    write_coordinates(&mut out, model);
+    write_segments(&mut out, model, options.base_dir.as_deref());
+    write_nodes_and_wraps(&mut out, model);
+    for m in &model.muscles {
+        write_muscle(&mut out, model, m);
+    }
+    for l in &model.default_loads {
+        let node = model.nodes.get(l.node).map_or("?", |n| n.name.as_str());
+        let _ = writeln!(
+            out,
+            "\n[[default_loads]]\nnode = {}\nforce_n = {}\ntorque_n_m = {}\nframe = {}",
+            string(node),
+            vec3(l.force_n),
+            vec3(l.torque_n_m),
+            enum_name(&l.frame)
+        );
+    }
+    if let Some(p) = &model.default_protocol {
+        write_default_protocol(&mut out, p);
+    }
+    out
+}
+
+/// The header comments, the top-level keys and `[reference]`.
+fn write_top(out: &mut String, model: &Model, header: &[String]) {
+    for line in header {
         if line.is_empty() {
             out.push_str("#\n");
         } else {
             let _ = writeln!(out, "# {line}");
         }
     }
-    if !options.header.is_empty() {
+    if !header.is_empty() {
         out.push('\n');
     }
     let _ = writeln!(out, "format_version = {}", super::file::FORMAT_VERSION);
@@ -163,7 +188,9 @@ pub fn model_to_toml(model: &Model, options: &WriteOptions) -> String {
         num(r.other_fraction),
         num(r.fat_fraction)
     );
+}
 
+fn write_coordinates(out: &mut String, model: &Model) {
     for c in &model.coordinates {
         let _ = writeln!(out, "\n[[coordinates]]\nname = {}", string(&c.name));
         let (unit, conv): (&str, fn(f64) -> f64) = match c.kind {
@@ -184,20 +211,19 @@ pub fn model_to_toml(model: &Model, options: &WriteOptions) -> String {
             let _ = writeln!(out, "locked = true");
         }
         if let Some(k) = &c.coupling {
-            let driver = model
-                .coordinates
-                .get(k.driver)
-                .map_or("?", |d| d.name.as_str());
             let _ = writeln!(
                 out,
                 "coupling = {{ driver = {}, {}, mode = {} }}",
-                string(driver),
+                string(coordinate_name(model, k.driver)),
                 function_keys(&k.function),
                 enum_name(&k.mode)
             );
         }
     }
+}
 
+/// Every segment but ground; mesh paths relative to `base` where given.
+fn write_segments(out: &mut String, model: &Model, base: Option<&Path>) {
     for s in model.segments.iter().skip(1) {
         let parent = s
             .parent
@@ -222,51 +248,57 @@ pub fn model_to_toml(model: &Model, options: &WriteOptions) -> String {
         if let Some(g) = s.length_group {
             let _ = writeln!(out, "length_group = {}", enum_name(&g));
         }
-        let j = &s.joint;
-        let _ = write!(
-            out,
-            "joint = {{ type = {}, position_in_parent_m = {}",
-            enum_name(&j.kind),
-            vec3(j.position_in_parent_m)
-        );
-        if j.orientation_in_parent != DQuat::IDENTITY {
-            let _ = write!(
-                out,
-                ", orientation_in_parent_quat = {}",
-                quat(j.orientation_in_parent)
-            );
-        }
-        if !j.axes.is_empty() {
-            let names: Vec<String> = j
-                .axes
-                .iter()
-                .map(|(c, _)| string(model.coordinates.get(*c).map_or("?", |c| c.name.as_str())))
-                .collect();
-            let axes: Vec<String> = j.axes.iter().map(|(_, a)| vec3(*a)).collect();
-            let _ = write!(
-                out,
-                ", coordinates = [{}], axes = [{}]",
-                names.join(", "),
-                axes.join(", ")
-            );
-        }
-        out.push_str(" }\n");
+        write_joint(out, model, &s.joint);
         if let Some(v) = &s.visual {
             out.push_str("visual = ");
-            write_visual(&mut out, v, base);
+            write_visual(out, v, base);
             out.push('\n');
         }
         if !s.more_visuals.is_empty() {
             out.push_str("more_visuals = [\n");
             for v in &s.more_visuals {
                 out.push_str("  ");
-                write_visual(&mut out, v, base);
+                write_visual(out, v, base);
                 out.push_str(",\n");
             }
             out.push_str("]\n");
         }
     }
+}
 
+/// A segment's `joint` line (one inline table).
+fn write_joint(out: &mut String, model: &Model, j: &Joint) {
+    let _ = write!(
+        out,
+        "joint = {{ type = {}, position_in_parent_m = {}",
+        enum_name(&j.kind),
+        vec3(j.position_in_parent_m)
+    );
+    if j.orientation_in_parent != DQuat::IDENTITY {
+        let _ = write!(
+            out,
+            ", orientation_in_parent_quat = {}",
+            quat(j.orientation_in_parent)
+        );
+    }
+    if !j.axes.is_empty() {
+        let names: Vec<String> = j
+            .axes
+            .iter()
+            .map(|(c, _)| string(coordinate_name(model, *c)))
+            .collect();
+        let axes: Vec<String> = j.axes.iter().map(|(_, a)| vec3(*a)).collect();
+        let _ = write!(
+            out,
+            ", coordinates = [{}], axes = [{}]",
+            names.join(", "),
+            axes.join(", ")
+        );
+    }
+    out.push_str(" }\n");
+}
+
+fn write_nodes_and_wraps(out: &mut String, model: &Model) {
     for n in &model.nodes {
         let _ = writeln!(
             out,
@@ -276,7 +308,6 @@ pub fn model_to_toml(model: &Model, options: &WriteOptions) -> String {
             vec3(n.position_m)
         );
     }
-
     for w in &model.wraps {
         let _ = writeln!(
             out,
@@ -294,95 +325,85 @@ pub fn model_to_toml(model: &Model, options: &WriteOptions) -> String {
             let _ = writeln!(out, "length_m = {}", num(l));
         }
     }
+}
 
-    for m in &model.muscles {
-        let _ = writeln!(
-            out,
-            "\n[[muscles]]\nname = {}\nside = {}\nregion = {}",
-            string(&m.name),
-            enum_name(&m.side),
-            string(&m.region)
-        );
-        if let Some(j) = &m.endurance_joint {
-            let _ = writeln!(out, "endurance_joint = {}", string(j));
-        }
-        let _ = writeln!(out, "f0_n = {}", num(m.strength_n));
-        if let Some(a) = m.fatigue_rate_per_percent {
-            let _ = writeln!(out, "fatigue_rate_per_percent = {}", num(a));
-        }
-        if m.min_activation != 0.0 {
-            let _ = writeln!(out, "min_activation = {}", num(m.min_activation));
-        }
-        out.push_str("path = [\n");
-        for (k, p) in m.path.iter().enumerate() {
-            let _ = write!(
-                out,
-                "  {{ segment = {}, position_m = {}",
-                string(segment_name(model, p.segment)),
-                vec3(p.position_m)
-            );
-            if let Some(a) = &p.active {
-                let coord = model.coordinates.get(a.coordinate);
-                let (key, lo, hi) = match coord.map(|c| c.kind) {
-                    Some(CoordinateKind::Translational) => ("range_m", a.min, a.max),
-                    _ => ("range_deg", a.min.to_degrees(), a.max.to_degrees()),
-                };
+/// A `[[muscles]]` table, its path one inline table per entry.
+fn write_muscle(out: &mut String, model: &Model, m: &Muscle) {
+    let _ = writeln!(
+        out,
+        "\n[[muscles]]\nname = {}\nside = {}\nregion = {}",
+        string(&m.name),
+        enum_name(&m.side),
+        string(&m.region)
+    );
+    if let Some(j) = &m.endurance_joint {
+        let _ = writeln!(out, "endurance_joint = {}", string(j));
+    }
+    let _ = writeln!(out, "f0_n = {}", num(m.strength_n));
+    if let Some(a) = m.fatigue_rate_per_percent {
+        let _ = writeln!(out, "fatigue_rate_per_percent = {}", num(a));
+    }
+    if m.min_activation != 0.0 {
+        let _ = writeln!(out, "min_activation = {}", num(m.min_activation));
+    }
+    out.push_str("path = [\n");
+    for (k, p) in m.path.iter().enumerate() {
+        write_path_point(out, model, p);
+        if let Some(pw) = m.wraps.iter().find(|w| w.after_point == k) {
+            let name = model.wraps.get(pw.wrap).map_or("?", |w| w.name.as_str());
+            let _ = write!(out, "  {{ wrap = {}", string(name));
+            if let Some(s) = &pw.side {
                 let _ = write!(
                     out,
-                    ", active = {{ coordinate = {}, {key} = {} }}",
-                    string(coord.map_or("?", |c| c.name.as_str())),
-                    nums(&[lo, hi])
+                    ", side_segment = {}, side_m = {}",
+                    string(segment_name(model, s.segment)),
+                    vec3(s.position_m)
                 );
             }
-            if let Some(mv) = &p.moving {
-                let parts: Vec<String> = ["x", "y", "z"]
-                    .iter()
-                    .zip(&mv.components)
-                    .filter_map(|(axis, comp)| {
-                        comp.as_ref().map(|(c, f)| {
-                            format!(
-                                "{axis} = {{ coordinate = {}, {} }}",
-                                string(model.coordinates.get(*c).map_or("?", |c| c.name.as_str())),
-                                function_keys(f)
-                            )
-                        })
-                    })
-                    .collect();
-                let _ = write!(out, ", moving = {{ {} }}", parts.join(", "));
-            }
             out.push_str(" },\n");
-            if let Some(pw) = m.wraps.iter().find(|w| w.after_point == k) {
-                let name = model.wraps.get(pw.wrap).map_or("?", |w| w.name.as_str());
-                let _ = write!(out, "  {{ wrap = {}", string(name));
-                if let Some(s) = &pw.side {
-                    let _ = write!(
-                        out,
-                        ", side_segment = {}, side_m = {}",
-                        string(segment_name(model, s.segment)),
-                        vec3(s.position_m)
-                    );
-                }
-                out.push_str(" },\n");
-            }
         }
-        out.push_str("]\n");
     }
+    out.push_str("]\n");
+}
 
-    for l in &model.default_loads {
-        let node = model.nodes.get(l.node).map_or("?", |n| n.name.as_str());
-        let _ = writeln!(
+/// One path point's line, with its `active` range and `moving` functions.
+fn write_path_point(out: &mut String, model: &Model, p: &PathPoint) {
+    let _ = write!(
+        out,
+        "  {{ segment = {}, position_m = {}",
+        string(segment_name(model, p.segment)),
+        vec3(p.position_m)
+    );
+    if let Some(a) = &p.active {
+        let coord = model.coordinates.get(a.coordinate);
+        let (key, lo, hi) = match coord.map(|c| c.kind) {
+            Some(CoordinateKind::Translational) => ("range_m", a.min, a.max),
+            _ => ("range_deg", a.min.to_degrees(), a.max.to_degrees()),
+        };
+        let _ = write!(
             out,
-            "\n[[default_loads]]\nnode = {}\nforce_n = {}\ntorque_n_m = {}\nframe = {}",
-            string(node),
-            vec3(l.force_n),
-            vec3(l.torque_n_m),
-            enum_name(&l.frame)
+            ", active = {{ coordinate = {}, {key} = {} }}",
+            string(coord.map_or("?", |c| c.name.as_str())),
+            nums(&[lo, hi])
         );
     }
-    if let Some(p) = &model.default_protocol {
-        write_default_protocol(&mut out, p);
+    if let Some(mv) = &p.moving {
+        let parts: Vec<String> = ["x", "y", "z"]
+            .iter()
+            .zip(&mv.components)
+            .filter_map(|(axis, comp)| {
+                comp.as_ref().map(|(c, f)| {
+                    format!(
+                        "{axis} = {{ coordinate = {}, {} }}",
+                        string(coordinate_name(model, *c)),
+                        function_keys(f)
+                    )
+                })
+            })
+            .collect();
+        let _ = write!(out, ", moving = {{ {} }}", parts.join(", "));
     }
-    out
+    out.push_str(" },\n");
 }
 
 fn write_default_protocol(out: &mut String, p: &DefaultProtocol) {
@@ -405,6 +426,10 @@ fn write_default_protocol(out: &mut String, p: &DefaultProtocol) {
 
 fn segment_name(model: &Model, i: usize) -> &str {
     model.segments.get(i).map_or("?", |s| s.name.as_str())
+}
+
+fn coordinate_name(model: &Model, i: usize) -> &str {
+    model.coordinates.get(i).map_or("?", |c| c.name.as_str())
 }
 
 /// Write the model to `path` atomically (a temporary file in the same

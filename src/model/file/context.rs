@@ -5,6 +5,7 @@
 use crate::model::error::ModelError;
 use crate::model::types::{Coordinate, Segment};
 use std::collections::HashMap;
+use std::ops::Range;
 
 /// 1-based line of byte `offset` in `text` (clamped to its end); counts
 /// bytes, so an offset inside a multi-byte character cannot panic.
@@ -27,18 +28,38 @@ impl Ctx<'_> {
     pub fn line(&self, offset: usize) -> usize {
         line_at(self.text, offset)
     }
-    pub fn err(
-        &self,
-        span: &std::ops::Range<usize>,
-        item: String,
-        message: impl Into<String>,
-    ) -> ModelError {
+    pub fn err(&self, span: &Range<usize>, item: String, message: impl Into<String>) -> ModelError {
         ModelError::Invalid {
             file: self.file.to_string(),
             line: self.line(span.start),
             item,
             message: message.into(),
         }
+    }
+}
+
+impl Ctx<'_> {
+    /// Where one item's messages will point.
+    pub fn at(&self, span: Range<usize>, item: String) -> At<'_> {
+        At {
+            ctx: self,
+            span,
+            item,
+        }
+    }
+}
+
+/// Where one item's messages point: its table's span and its name.
+pub(super) struct At<'a> {
+    pub ctx: &'a Ctx<'a>,
+    pub span: Range<usize>,
+    pub item: String,
+}
+
+impl At<'_> {
+    /// An error about this item.
+    pub fn err(&self, message: impl Into<String>) -> ModelError {
+        self.ctx.err(&self.span, self.item.clone(), message)
     }
 }
 

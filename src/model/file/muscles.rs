@@ -1,7 +1,7 @@
 //! Validation of the nodes, wraps, muscles and default loads of a model file.
 
-use super::context::{Ctx, Names};
-use super::raw::{RawModel, RawMovingComponent, RawMuscle};
+use super::context::{At, Ctx, Names};
+use super::raw::{RawActive, RawModel, RawMoving, RawMovingComponent, RawMuscle, RawPathPoint};
 use super::values::{finite3, function_from, unit};
 use crate::model::error::ModelError;
 use crate::model::types::*;
@@ -141,172 +141,32 @@ pub(super) fn validate_muscles(
         .enumerate()
         .map(|(i, w)| (w.name.as_str(), i))
         .collect();
+    let paths = Paths {
+        names,
+        coordinates,
+        wraps,
+        wrap_ids: &wrap_ids,
+    };
     let mut muscles = Vec::with_capacity(raw.muscles.len());
     let mut seen: HashSet<&str> = HashSet::new();
     for m in &raw.muscles {
-        let span = m.span();
+        let at = ctx.at(m.span(), format!("muscle '{}'", m.get_ref().name));
         let m = m.get_ref();
-        let item = format!("muscle '{}'", m.name);
         if m.name.trim().is_empty() {
-            return Err(ctx.err(&span, item, "empty name"));
+            return Err(at.err("empty name"));
         }
         if !seen.insert(m.name.as_str()) {
-            return Err(ctx.err(&span, item, "duplicate muscle name"));
+            return Err(at.err("duplicate muscle name"));
         }
-        if m.region.trim().is_empty() {
-            return Err(ctx.err(&span, item, "empty region"));
-        }
-        let n_points = m.path.iter().filter(|p| p.wrap.is_none()).count();
-        if n_points < 2 {
-            return Err(ctx.err(
-                &span,
-                item,
-                format!(
-                    "a muscle needs at least two path points (origin and insertion), got {n_points}"
-                ),
-            ));
-        }
-        let strength_n = muscle_strength(m).map_err(|msg| ctx.err(&span, item.clone(), msg))?;
-        if let Some(a) = m.fatigue_rate_per_percent {
-            if !(a.is_finite() && a >= 0.0) {
-                return Err(ctx.err(
-                    &span,
-                    item,
-                    "fatigue_rate_per_percent must be a non-negative number",
-                ));
-            }
-        }
-        let min_activation = m.min_activation.unwrap_or(0.0);
-        if !(min_activation.is_finite() && (0.0..1.0).contains(&min_activation)) {
-            return Err(ctx.err(
-                &span,
-                item,
-                format!("min_activation {min_activation} must be at least 0 and below 1"),
-            ));
-        }
-        let mut path = Vec::with_capacity(n_points);
-        let mut path_wraps: Vec<PathWrap> = Vec::new();
-        for (k, p) in m.path.iter().enumerate() {
-            let at =
-                |msg: String| ctx.err(&span, item.clone(), format!("path entry {}: {msg}", k + 1));
-            if let Some(wname) = &p.wrap {
-                if p.segment.is_some()
-                    || p.position_m.is_some()
-                    || p.active.is_some()
-                    || p.moving.is_some()
-                {
-                    return Err(at(
-                        "a wrap entry takes only `wrap`, `side_segment` and `side_m`".into(),
-                    ));
-                }
-                let wrap = *wrap_ids
-                    .get(wname.as_str())
-                    .ok_or_else(|| at(format!("unknown wrap '{wname}'")))?;
-                if path.is_empty() || k + 1 == m.path.len() {
-                    return Err(at(format!(
-                        "wrap '{wname}' must lie between two path points"
-                    )));
-                }
-                let after_point = path.len() - 1;
-                if path_wraps.iter().any(|w| w.after_point == after_point) {
-                    return Err(at(
-                        "two wraps between the same path points (at most one per gap)".into(),
-                    ));
-                }
-                let side = match (&p.side_segment, p.side_m) {
-                    (None, None) => None,
-                    (seg, Some(pos)) => {
-                        let segment = match seg {
-                            None => wraps[wrap].segment,
-                            Some(s) => names
-                                .segment(s)
-                                .ok_or_else(|| at(format!("unknown segment '{s}'")))?,
-                        };
-                        let position_m =
-                            finite3(pos).ok_or_else(|| at("side_m must be finite".into()))?;
-                        Some(SidePoint {
-                            segment,
-                            position_m,
-                        })
-                    }
-                    (Some(_), None) => return Err(at("side_segment needs side_m".into())),
-                };
-                path_wraps.push(PathWrap {
-                    after_point,
-                    wrap,
-                    side,
-                });
-                continue;
-            }
-            if p.side_segment.is_some() || p.side_m.is_some() {
-                return Err(at("side_segment and side_m belong to a wrap entry".into()));
-            }
-            let seg_name = p
-                .segment
-                .as_ref()
-                .ok_or_else(|| at("a path point needs `segment` (or the entry `wrap`)".into()))?;
-            let segment = names
-                .segment(seg_name)
-                .ok_or_else(|| at(format!("unknown segment '{seg_name}'")))?;
-            let position_m = match p.position_m {
-                Some(v) => finite3(v).ok_or_else(|| at("position_m must be finite".into()))?,
-                None if p.moving.is_some() => DVec3::ZERO,
-                None => return Err(at("a path point needs position_m".into())),
-            };
-            let active = match &p.active {
-                None => None,
-                Some(a) => {
-                    let coordinate = names
-                        .coordinate(&a.coordinate)
-                        .ok_or_else(|| at(format!("unknown coordinate '{}'", a.coordinate)))?;
-                    let kind = coordinates[coordinate].kind;
-                    let (range, conv): ([f64; 2], fn(f64) -> f64) = match (kind, a.range_deg, a.range_m) {
-                        (CoordinateKind::Rotational, Some(r), None) => (r, f64::to_radians),
-                        (CoordinateKind::Translational, None, Some(r)) => (r, |v| v),
-                        _ => {
-                            return Err(at(
-                                "active needs range_deg (rotational coordinate) or range_m (translational)".into(),
-                            ))
-                        }
-                    };
-                    if !(range[0].is_finite() && range[1].is_finite() && range[0] <= range[1]) {
-                        return Err(at("active range must be finite, lower first".into()));
-                    }
-                    Some(ActiveRange {
-                        coordinate,
-                        min: conv(range[0]),
-                        max: conv(range[1]),
-                    })
-                }
-            };
-            let moving = match &p.moving {
-                None => None,
-                Some(mv) => {
-                    let comps = [
-                        moving_component(&mv.x, names).map_err(|e| at(format!("moving.x: {e}")))?,
-                        moving_component(&mv.y, names).map_err(|e| at(format!("moving.y: {e}")))?,
-                        moving_component(&mv.z, names).map_err(|e| at(format!("moving.z: {e}")))?,
-                    ];
-                    if comps.iter().all(Option::is_none) {
-                        return Err(at("moving needs at least one of x, y, z".into()));
-                    }
-                    Some(MovingPoint { components: comps })
-                }
-            };
-            path.push(PathPoint {
-                segment,
-                position_m,
-                active,
-                moving,
-            });
-        }
+        let (strength_n, min_activation) = muscle_values(m, &at)?;
+        let (path, path_wraps) = paths.of(m, &at)?;
         if path.windows(2).any(|w| {
             w[0].segment == w[1].segment
                 && w[0].moving.is_none()
                 && w[1].moving.is_none()
                 && w[0].position_m.distance(w[1].position_m) < 1e-9
         }) {
-            return Err(ctx.err(&span, item, "two consecutive path points coincide"));
+            return Err(at.err("two consecutive path points coincide"));
         }
         muscles.push(Muscle {
             name: m.name.clone(),
@@ -321,6 +181,209 @@ pub(super) fn validate_muscles(
         });
     }
     Ok(muscles)
+}
+
+/// A muscle's region, point count, strength, fatigue rate and minimum
+/// activation checked; returns the strength (N) and the minimum activation.
+fn muscle_values(m: &RawMuscle, at: &At) -> Result<(f64, f64), ModelError> {
+    if m.region.trim().is_empty() {
+        return Err(at.err("empty region"));
+    }
+    let n_points = m.path.iter().filter(|p| p.wrap.is_none()).count();
+    if n_points < 2 {
+        return Err(at.err(format!(
+            "a muscle needs at least two path points (origin and insertion), got {n_points}"
+        )));
+    }
+    let strength_n = muscle_strength(m).map_err(|msg| at.err(msg))?;
+    if let Some(a) = m.fatigue_rate_per_percent {
+        if !(a.is_finite() && a >= 0.0) {
+            return Err(at.err("fatigue_rate_per_percent must be a non-negative number"));
+        }
+    }
+    let min_activation = m.min_activation.unwrap_or(0.0);
+    if !(min_activation.is_finite() && (0.0..1.0).contains(&min_activation)) {
+        return Err(at.err(format!(
+            "min_activation {min_activation} must be at least 0 and below 1"
+        )));
+    }
+    Ok((strength_n, min_activation))
+}
+
+/// What reading a muscle path resolves names against.
+struct Paths<'a> {
+    names: &'a Names,
+    coordinates: &'a [Coordinate],
+    wraps: &'a [WrapObject],
+    wrap_ids: &'a HashMap<&'a str, usize>,
+}
+
+impl Paths<'_> {
+    /// The path points and the wraps between them, in file order.
+    fn of(&self, m: &RawMuscle, at: &At) -> Result<(Vec<PathPoint>, Vec<PathWrap>), ModelError> {
+        let mut path: Vec<PathPoint> = Vec::with_capacity(m.path.len());
+        let mut path_wraps: Vec<PathWrap> = Vec::new();
+        for (k, p) in m.path.iter().enumerate() {
+            let entry = |msg: String| at.err(format!("path entry {}: {msg}", k + 1));
+            match &p.wrap {
+                Some(wname) => {
+                    let last = k + 1 == m.path.len();
+                    let w = self.wrap_entry(p, wname, path.len(), last, &path_wraps, &entry)?;
+                    path_wraps.push(w);
+                }
+                None => path.push(self.point_entry(p, &entry)?),
+            }
+        }
+        Ok((path, path_wraps))
+    }
+
+    /// A wrap entry after `points` path points; `last`: the path's last
+    /// entry.
+    fn wrap_entry(
+        &self,
+        p: &RawPathPoint,
+        wname: &str,
+        points: usize,
+        last: bool,
+        path_wraps: &[PathWrap],
+        entry: &impl Fn(String) -> ModelError,
+    ) -> Result<PathWrap, ModelError> {
+        if p.segment.is_some() || p.position_m.is_some() || p.active.is_some() || p.moving.is_some()
+        {
+            return Err(entry(
+                "a wrap entry takes only `wrap`, `side_segment` and `side_m`".into(),
+            ));
+        }
+        let wrap = *self
+            .wrap_ids
+            .get(wname)
+            .ok_or_else(|| entry(format!("unknown wrap '{wname}'")))?;
+        if points == 0 || last {
+            return Err(entry(format!(
+                "wrap '{wname}' must lie between two path points"
+            )));
+        }
+        let after_point = points - 1;
+        if path_wraps.iter().any(|w| w.after_point == after_point) {
+            return Err(entry(
+                "two wraps between the same path points (at most one per gap)".into(),
+            ));
+        }
+        let side = match (&p.side_segment, p.side_m) {
+            (None, None) => None,
+            (seg, Some(pos)) => {
+                let segment = match seg {
+                    None => self.wraps[wrap].segment,
+                    Some(s) => self
+                        .names
+                        .segment(s)
+                        .ok_or_else(|| entry(format!("unknown segment '{s}'")))?,
+                };
+                let position_m =
+                    finite3(pos).ok_or_else(|| entry("side_m must be finite".into()))?;
+                Some(SidePoint {
+                    segment,
+                    position_m,
+                })
+            }
+            (Some(_), None) => return Err(entry("side_segment needs side_m".into())),
+        };
+        Ok(PathWrap {
+            after_point,
+            wrap,
+            side,
+        })
+    }
+
+    /// A path point: fixed, conditional (`active`) or moving.
+    fn point_entry(
+        &self,
+        p: &RawPathPoint,
+        entry: &impl Fn(String) -> ModelError,
+    ) -> Result<PathPoint, ModelError> {
+        if p.side_segment.is_some() || p.side_m.is_some() {
+            return Err(entry(
+                "side_segment and side_m belong to a wrap entry".into(),
+            ));
+        }
+        let seg_name = p
+            .segment
+            .as_ref()
+            .ok_or_else(|| entry("a path point needs `segment` (or the entry `wrap`)".into()))?;
+        let segment = self
+            .names
+            .segment(seg_name)
+            .ok_or_else(|| entry(format!("unknown segment '{seg_name}'")))?;
+        let position_m = match p.position_m {
+            Some(v) => finite3(v).ok_or_else(|| entry("position_m must be finite".into()))?,
+            None if p.moving.is_some() => DVec3::ZERO,
+            None => return Err(entry("a path point needs position_m".into())),
+        };
+        let active = match &p.active {
+            None => None,
+            Some(a) => Some(self.active_range(a, entry)?),
+        };
+        let moving = match &p.moving {
+            None => None,
+            Some(mv) => Some(self.moving_point(mv, entry)?),
+        };
+        Ok(PathPoint {
+            segment,
+            position_m,
+            active,
+            moving,
+        })
+    }
+
+    /// The coordinate range (SI units) over which a conditional point is on
+    /// the path.
+    fn active_range(
+        &self,
+        a: &RawActive,
+        entry: &impl Fn(String) -> ModelError,
+    ) -> Result<ActiveRange, ModelError> {
+        let coordinate = self
+            .names
+            .coordinate(&a.coordinate)
+            .ok_or_else(|| entry(format!("unknown coordinate '{}'", a.coordinate)))?;
+        let kind = self.coordinates[coordinate].kind;
+        let (range, conv): ([f64; 2], fn(f64) -> f64) = match (kind, a.range_deg, a.range_m) {
+            (CoordinateKind::Rotational, Some(r), None) => (r, f64::to_radians),
+            (CoordinateKind::Translational, None, Some(r)) => (r, |v| v),
+            _ => {
+                return Err(entry(
+                    "active needs range_deg (rotational coordinate) or range_m (translational)"
+                        .into(),
+                ))
+            }
+        };
+        if !(range[0].is_finite() && range[1].is_finite() && range[0] <= range[1]) {
+            return Err(entry("active range must be finite, lower first".into()));
+        }
+        Ok(ActiveRange {
+            coordinate,
+            min: conv(range[0]),
+            max: conv(range[1]),
+        })
+    }
+
+    /// The functions of coordinates that move a point, per axis.
+    fn moving_point(
+        &self,
+        mv: &RawMoving,
+        entry: &impl Fn(String) -> ModelError,
+    ) -> Result<MovingPoint, ModelError> {
+        let names = self.names;
+        let comps = [
+            moving_component(&mv.x, names).map_err(|e| entry(format!("moving.x: {e}")))?,
+            moving_component(&mv.y, names).map_err(|e| entry(format!("moving.y: {e}")))?,
+            moving_component(&mv.z, names).map_err(|e| entry(format!("moving.z: {e}")))?,
+        ];
+        if comps.iter().all(Option::is_none) {
+            return Err(entry("moving needs at least one of x, y, z".into()));
+        }
+        Ok(MovingPoint { components: comps })
+    }
 }
 
 pub(super) fn validate_loads(
