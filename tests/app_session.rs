@@ -4,6 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use myofatigue::app::{ColorChoice, NoticeKind, RunsShown, Session, SessionError, Workbench};
+use myofatigue::import::ModelSource;
 use myofatigue::sim::SimConfig;
 
 fn temp_dir(name: &str) -> PathBuf {
@@ -345,4 +346,32 @@ fn sessions_are_saved_rerun_and_opened_from_the_command_line() {
     let e = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{e}");
     assert!(e.contains("missing.json"), "{e}");
+}
+
+/// Session files saved while the set-up held its model as plain text (a
+/// built-in name or a file path) load unchanged, and saving them again
+/// writes the same bytes.
+#[test]
+fn sessions_saved_with_the_model_as_text_still_load() {
+    let dir = temp_dir("text-model");
+    for (file, model) in [
+        (
+            "tests/fixtures/sessions/arm.session.json",
+            ModelSource::Builtin("arm".into()),
+        ),
+        (
+            "tests/fixtures/sessions/arm2dof.session.json",
+            ModelSource::File("tests/fixtures/arm2dof.toml".into()),
+        ),
+    ] {
+        let (session, _) = Session::load(Path::new(file)).expect(file);
+        assert_eq!(session.config.model, model, "{file}");
+        let again = dir.join("again.json");
+        session.save(&again).expect("save");
+        assert!(
+            std::fs::read(file).expect("read") == std::fs::read(&again).expect("read"),
+            "{file} saved again differs"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
 }

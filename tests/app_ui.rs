@@ -7,6 +7,7 @@ mod common;
 use common::snapshot::assert_snapshot;
 use image::RgbaImage;
 use myofatigue::app::{ColorChoice, HeadlessUi, NoticeKind, RunsShown, Tab, Workbench};
+use myofatigue::import::ModelSource;
 use myofatigue::sim::SimConfig;
 
 /// Size of the UI snapshots [px]: small, so they stay light in git.
@@ -423,7 +424,7 @@ fn the_trunk_study_trial_is_one_click_away() {
     );
     ui.render(&mut wb, 2).expect("frame");
     assert_eq!(wb.setup_error(), None);
-    assert_eq!(wb.config().model, "trunk");
+    assert_eq!(wb.config().model, ModelSource::Builtin("trunk".into()));
     assert_eq!(wb.config().protocol.coordinate, "trunk_flexion");
     assert_eq!(wb.config().protocol.node, "force_pad");
     assert_eq!(wb.config().subject.strength_factor, 1.22);
@@ -469,7 +470,7 @@ fn switching_to_the_trunk_model_brings_its_protocol() {
     ui.click(&mut wb, trunk.rect.center()).expect("frame");
     ui.render(&mut wb, 2).expect("frame");
     assert_eq!(wb.setup_error(), None);
-    assert_eq!(wb.config().model, "trunk");
+    assert_eq!(wb.config().model, ModelSource::Builtin("trunk".into()));
     assert_eq!(wb.config().protocol.coordinate, "trunk_flexion");
     assert_eq!(wb.config().subject.height_m, 1.85);
 }

@@ -1,6 +1,7 @@
 //! The simulation object: stepping, reset, history queries and export, on
 //! the 6-muscle fixture.
 
+use myofatigue::import::{resolve_source, ModelSource};
 use myofatigue::model::{parse_model, Model};
 use myofatigue::protocol::Protocol;
 use myofatigue::sim::{
@@ -217,4 +218,35 @@ fn a_history_budget_thins_the_records_evenly_and_keeps_the_latest() {
     sim.step().unwrap();
     assert_eq!(sim.history().record_every, 1);
     assert_eq!(sim.history().steps_recorded(), 1);
+}
+
+/// A model source reads as a built-in where the text is a built-in's name
+/// and as a path otherwise, and writes back (as text and as JSON) as the
+/// text it was read from.
+#[test]
+fn model_sources_keep_the_text_they_were_read_from() {
+    for (text, source) in [
+        ("arm", ModelSource::Builtin("arm".into())),
+        ("trunk", ModelSource::Builtin("trunk".into())),
+        (
+            "tests/fixtures/arm2dof.toml",
+            ModelSource::File("tests/fixtures/arm2dof.toml".into()),
+        ),
+        ("Arm", ModelSource::File("Arm".into())),
+        ("armm", ModelSource::File("armm".into())),
+    ] {
+        assert_eq!(ModelSource::from(text), source);
+        assert_eq!(text.parse::<ModelSource>(), Ok(source.clone()));
+        assert_eq!(source.to_string(), text);
+        let json = serde_json::to_string(&source).expect("JSON");
+        assert_eq!(json, serde_json::to_string(text).expect("JSON"));
+        let back: ModelSource = serde_json::from_str(&json).expect("reads");
+        assert_eq!(back, source);
+    }
+    // A misspelt built-in is still named as one.
+    let e = resolve_source(&"armm".into()).unwrap_err().to_string();
+    assert_eq!(
+        e,
+        "unknown built-in model 'armm' (built-in models: arm, trunk)"
+    );
 }

@@ -11,6 +11,7 @@ use super::frame::{Action, FrameCtx, Panel};
 use super::picking::{pick_muscle, PICK_RADIUS_PX};
 use super::view::{ColorChoice, RunsShown};
 use super::widgets::{colour_legend, LEGEND_STRIP_W};
+use crate::import::ModelSource;
 use crate::render::{CameraPreset, OrbitCamera};
 use crate::scene::{build_from_record, BuildOptions, Legend, Scene};
 use crate::sim::RunKind;
@@ -57,7 +58,7 @@ pub struct ViewportPanel {
     /// Preset used when fitting.
     pub(crate) preset: CameraPreset,
     /// Model the camera was fitted to.
-    pub(crate) model_name: String,
+    pub(crate) model: Option<ModelSource>,
     /// egui textures of the panes (registered by the host).
     pub textures: [egui::TextureId; 2],
     /// Muscle under the cursor.
@@ -74,7 +75,7 @@ impl ViewportPanel {
             needs_fit: camera.is_none(),
             camera: camera.unwrap_or_default(),
             preset: CameraPreset::Side,
-            model_name: String::new(),
+            model: None,
             textures: [egui::TextureId::User(0), egui::TextureId::User(1)],
             hovered: None,
             panes: Vec::new(),
@@ -84,8 +85,8 @@ impl ViewportPanel {
     }
 
     /// Fit the camera again (a new model).
-    pub(crate) fn refit(&mut self, model_name: &str) {
-        self.model_name = model_name.to_string();
+    pub(crate) fn refit(&mut self, model: &ModelSource) {
+        self.model = Some(model.clone());
         self.needs_fit = true;
         self.cache = None;
     }
@@ -97,8 +98,8 @@ impl ViewportPanel {
     }
 
     /// The model the camera was last fitted to.
-    pub(crate) fn fitted_model(&self) -> &str {
-        &self.model_name
+    pub(crate) fn fitted_model(&self) -> Option<&ModelSource> {
+        self.model.as_ref()
     }
 
     /// The frames the host must render for this UI frame.
@@ -313,7 +314,7 @@ impl Panel for ViewportPanel {
         if self.needs_fit {
             self.camera = fit_camera(self.preset, scenes.iter().map(|(_, s)| s), aspect);
             self.needs_fit = false;
-            self.model_name = ctx.config.model.clone();
+            self.model = Some(ctx.config.model.clone());
         }
         // The model's up and front (a restored session's camera has none).
         self.camera.frame = scenes[0].1.frame;

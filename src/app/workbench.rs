@@ -444,7 +444,7 @@ impl Workbench {
         core.view
             .plotted_muscles
             .retain(|m| names.iter().any(|n| n == m));
-        if core.config.model != self.viewport.fitted_model() {
+        if self.viewport.fitted_model() != Some(&core.config.model) {
             self.viewport.refit(&core.config.model);
         }
         Ok(())

@@ -7,7 +7,7 @@ use super::args::{check_image_extension, heading, CameraArg, ColorArg};
 use super::setup::SetupArgs;
 use anyhow::{bail, Context, Result};
 use myofatigue::dynamics::{equilibrium_over, MotionState};
-use myofatigue::import::resolve_model;
+use myofatigue::import::resolve_source;
 use myofatigue::model::scaling::scale_model;
 use myofatigue::model::Model;
 use myofatigue::recruitment::{solve, RecruitmentError, RecruitmentProblem};
@@ -255,7 +255,7 @@ pub fn run(args: Args) -> Result<()> {
         }
         None => {
             // The library's error names the file (or the unknown built-in name).
-            let model = resolve_model(&config.model).context("loading the model")?;
+            let model = resolve_source(&config.model).context("loading the model")?;
             let model =
                 scale_model(&model, &config.subject).context("scaling the model to the subject")?;
             let pose: Vec<(String, f64)> = args

@@ -276,7 +276,7 @@ impl SetupArgs {
             let name = trial.name();
             let mut config = trial.config(self.dt);
             if let Some(m) = model {
-                config.model = m;
+                config.model = m.into();
             }
             if let Some(d) = self.duration {
                 config.protocol.duration_s = d;
@@ -286,7 +286,7 @@ impl SetupArgs {
             config.upper_bound = self.upper_bound;
             config.min_activation = self.min_activation.on();
             if let Some(PadArg(pad)) = self.pad {
-                if config.model != "trunk" {
+                if config.model.builtin_name() != Some("trunk") {
                     bail!(
                         "--pad {}: the pad is the trunk rig's; --trial {name} has none",
                         pad.name()
@@ -419,7 +419,7 @@ impl SetupArgs {
             fat_fraction: None,
         };
         Ok(SimConfig {
-            model: self.model.clone(),
+            model: self.model.as_str().into(),
             subject,
             protocol,
             fatigue,

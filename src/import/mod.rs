@@ -16,6 +16,7 @@ pub mod mesh_placement;
 mod mjcf;
 mod osim;
 pub mod regions;
+mod source;
 mod xml;
 
 use crate::model::{CouplingMode, Model, ModelError};
@@ -25,6 +26,7 @@ use std::path::Path;
 pub use acc0::{mass_matrix, muscle_acc0};
 pub use frame::AngleUnit;
 pub use regions::{endurance_joint_of, glob_match, RegionMap, RegionRule, OTHER_REGION};
+pub use source::ModelSource;
 
 /// What an import could not carry over (`unsupported`, by element and name)
 /// and what it approximated or chose (`notes`).
@@ -111,8 +113,12 @@ pub fn source_kind(spec: &str) -> SourceKind {
     if crate::model::is_builtin(spec) {
         return SourceKind::Builtin;
     }
-    let lower = spec.to_ascii_lowercase();
-    let path = Path::new(spec);
+    file_kind(Path::new(spec))
+}
+
+/// Classify a model file by its name (and, for folders, existence).
+fn file_kind(path: &Path) -> SourceKind {
+    let lower = path.to_string_lossy().to_ascii_lowercase();
     if lower.ends_with(".mjcf.toml") {
         SourceKind::MjcfManifest
     } else if lower.ends_with(".toml") {
@@ -146,24 +152,43 @@ pub fn resolve_model(spec: &str) -> Result<Model, ModelError> {
 /// Load any supported model: built-in name, `.toml`, MJCF `.xml`, fragment
 /// folder, `.mjcf.toml` manifest or `.osim`.
 pub fn resolve_with(spec: &str, options: &ImportOptions) -> Result<Imported, ModelError> {
-    match source_kind(spec) {
-        SourceKind::Builtin | SourceKind::Toml => {
-            let model = crate::model::resolve_native(spec)?;
-            let attribution = model
-                .license
-                .as_deref()
-                .map(|l| l.lines().map(str::to_string).collect())
-                .unwrap_or_default();
-            Ok(Imported {
-                model,
-                report: ImportReport::default(),
-                attribution,
-            })
+    resolve_source_with(&ModelSource::from(spec), options)
+}
+
+/// The model a set-up's source names, with default import options and the
+/// import report dropped (see [`resolve_model`]).
+pub fn resolve_source(source: &ModelSource) -> Result<Model, ModelError> {
+    resolve_source_with(source, &ImportOptions::default()).map(|imported| imported.model)
+}
+
+/// Load the model a source names: a built-in, or a file of any supported
+/// kind (see [`resolve_with`]).
+pub fn resolve_source_with(
+    source: &ModelSource,
+    options: &ImportOptions,
+) -> Result<Imported, ModelError> {
+    let native = |model: Model| {
+        let attribution = model
+            .license
+            .as_deref()
+            .map(|l| l.lines().map(str::to_string).collect())
+            .unwrap_or_default();
+        Imported {
+            model,
+            report: ImportReport::default(),
+            attribution,
         }
+    };
+    let path = match source {
+        ModelSource::Builtin(name) => return crate::model::load_builtin(name).map(native),
+        ModelSource::File(path) => path.as_path(),
+    };
+    match file_kind(path) {
+        SourceKind::Builtin | SourceKind::Toml => crate::model::load_native_file(path).map(native),
         SourceKind::Mjcf | SourceKind::MjcfManifest | SourceKind::MjcfFolder => {
-            mjcf::import_mjcf(Path::new(spec), options)
+            mjcf::import_mjcf(path, options)
         }
-        SourceKind::OpenSim => osim::import_osim(Path::new(spec), options),
+        SourceKind::OpenSim => osim::import_osim(path, options),
     }
 }
 

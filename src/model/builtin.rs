@@ -34,15 +34,13 @@ pub fn is_builtin(spec: &str) -> bool {
     BUILTIN.iter().any(|(n, _)| *n == spec)
 }
 
-/// A built-in name, or a path to a model file in our format.
-pub(crate) fn resolve_native(spec: &str) -> Result<Model, ModelError> {
-    if is_builtin(spec) {
-        return load_builtin(spec);
-    }
-    let path = Path::new(spec);
+/// A model file in our format. A path without an extension that does not
+/// exist is taken for a misspelt built-in name, and the error lists the
+/// built-ins.
+pub(crate) fn load_native_file(path: &Path) -> Result<Model, ModelError> {
     if path.extension().is_none() && !path.exists() {
         return Err(ModelError::UnknownBuiltin {
-            name: spec.to_string(),
+            name: path.display().to_string(),
             available: builtin_names().join(", "),
         });
     }

@@ -18,7 +18,7 @@ mod types;
 pub mod wrap;
 mod write;
 
-pub(crate) use builtin::resolve_native;
+pub(crate) use builtin::load_native_file;
 pub use builtin::{builtin_names, is_builtin, load_builtin};
 pub use error::ModelError;
 pub use file::{anterior_for, load_model_file, parse_model, up_from_gravity, FORMAT_VERSION};

@@ -1,4 +1,5 @@
 use crate::fatigue::FatigueModelKind;
+use crate::import::ModelSource;
 use crate::model::Subject;
 use crate::protocol::Protocol;
 use crate::recruitment::{Criterion, RecruitmentOptions};
@@ -19,8 +20,8 @@ pub enum MaxTorque {
 /// Everything a simulation run is made of, as plain data.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SimConfig {
-    /// Built-in model name or model file path.
-    pub model: String,
+    /// Built-in model name or model file path (saved as that text).
+    pub model: ModelSource,
     pub subject: Subject,
     pub protocol: Protocol,
     pub fatigue: FatigueModelKind,

@@ -8,7 +8,7 @@ use super::loads::LoadGeometry;
 use super::max_torque::max_external_torque_n_m;
 use crate::dynamics::{equilibrium_over, Equilibrium, MotionState};
 use crate::fatigue::{FatigueModel, JointClass, MuscleFatigueInput, MuscleFatigueState};
-use crate::import::resolve_model;
+use crate::import::resolve_source;
 use crate::model::{scaling::scale_model, Model, NodeLoad, Pose};
 use crate::protocol::{LoadDemand, ProtocolKind};
 use crate::recruitment::{Recruiter, RecruitmentProblem, RecruitmentSolution};
@@ -94,7 +94,7 @@ impl Simulation {
     /// Load and scale the model, check the protocol against it and prepare
     /// both runs. The model is given by name or path in `config.model`.
     pub fn new(config: SimConfig) -> Result<Simulation, SimError> {
-        let base = resolve_model(&config.model)?;
+        let base = resolve_source(&config.model)?;
         Self::with_model(config, &base)
     }
 

@@ -12,7 +12,7 @@ use super::simulation::Simulation;
 use super::summary::RunSummary;
 use crate::dynamics::{inverse_dynamics, MotionState};
 use crate::fatigue::{FatigueModelKind, StudyParams};
-use crate::import::resolve_model;
+use crate::import::{resolve_model, resolve_source};
 use crate::model::{Model, Sex, Subject};
 use crate::protocol::{LoadDemand, Protocol, ProtocolKind};
 use crate::recruitment::Criterion;
@@ -167,7 +167,7 @@ pub fn run_trunk_trial(
 /// Run a trunk trial from a full configuration (any criterion or fatigue
 /// model) and measure it.
 pub fn run_trunk_config(config: SimConfig) -> Result<TrunkTrialResult, SimError> {
-    let base = resolve_model(&config.model)?;
+    let base = resolve_source(&config.model)?;
     run_trunk_config_on(config, &base)
 }
 

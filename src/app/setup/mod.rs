@@ -10,6 +10,7 @@ use egui::{DragValue, Ui};
 use self::fatigue::{fatigue_ui, recruitment_ui};
 use super::frame::{Action, FrameCtx, Panel};
 use super::widgets::{error_label, row};
+use crate::import::ModelSource;
 use crate::model::{builtin_names, Sex};
 use crate::protocol::{LoadedPhase, MeasuredBoundary, ProtocolKind, ResistDirection, TrunkPad};
 use crate::sim::trials::StudyTrial;
@@ -98,17 +99,20 @@ fn model_ui(ui: &mut Ui, config: &mut SimConfig, fields: &mut SetupFields) {
             });
     });
     let builtins = builtin_names();
-    let is_builtin = builtins.contains(&config.model.as_str());
+    let is_builtin = config
+        .model
+        .builtin_name()
+        .is_some_and(|name| builtins.contains(&name));
     let model_before = config.model.clone();
     egui::ComboBox::from_id_salt("model_choice")
         .selected_text(if is_builtin {
-            config.model.clone()
+            config.model.to_string()
         } else {
             "model file".to_string()
         })
         .show_ui(ui, |ui| {
             for name in &builtins {
-                ui.selectable_value(&mut config.model, (*name).to_string(), *name);
+                ui.selectable_value(&mut config.model, ModelSource::from(*name), *name);
             }
             ui.add_enabled(
                 false,
@@ -119,7 +123,7 @@ fn model_ui(ui: &mut Ui, config: &mut SimConfig, fields: &mut SetupFields) {
         // Another built-in model: its own study protocol (the rig's
         // coordinate, pad node and direction), keeping subject, fatigue
         // model, recruitment and time step.
-        if let Some(trial) = StudyTrial::default_for_model(&config.model) {
+        if let Some(trial) = StudyTrial::default_for_model(&config.model.to_string()) {
             config.protocol = trial.config(config.dt_s).protocol;
         }
     }
@@ -130,7 +134,7 @@ fn model_ui(ui: &mut Ui, config: &mut SimConfig, fields: &mut SetupFields) {
                 .desired_width((ui.available_width() - 80.0).max(60.0)),
         );
         if ui.button("Use file").clicked() && !fields.model_file.trim().is_empty() {
-            config.model = fields.model_file.trim().to_string();
+            config.model = fields.model_file.trim().into();
         }
     });
 }
