@@ -123,7 +123,11 @@ fn model_ui(ui: &mut Ui, config: &mut SimConfig, fields: &mut SetupFields) {
         // Another built-in model: its own study protocol (the rig's
         // coordinate, pad node and direction), keeping subject, fatigue
         // model, recruitment and time step.
-        if let Some(trial) = StudyTrial::default_for_model(&config.model.to_string()) {
+        if let Some(trial) = config
+            .model
+            .builtin_name()
+            .and_then(StudyTrial::default_for_model)
+        {
             config.protocol = trial.config(config.dt_s).protocol;
         }
     }

@@ -36,9 +36,6 @@ impl Ctx<'_> {
             message: message.into(),
         }
     }
-}
-
-impl Ctx<'_> {
     /// Where one item's messages will point.
     pub fn at(&self, span: Range<usize>, item: String) -> At<'_> {
         At {
