@@ -201,14 +201,7 @@ mod layering {
     /// on the list.
     #[test]
     fn files_import_each_other_in_no_circle_but_the_known_ones() {
-        const KNOWN: &[&[&str]] = &[
-            &[
-                "model/file.rs",
-                "model/file_muscles.rs",
-                "model/file_protocol.rs",
-                "model/file_segments.rs",
-            ],
-        ];
+        const KNOWN: &[&[&str]] = &[];
         let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
         let mut files = Vec::new();
         rust_files(&src, &mut files);
