@@ -2,6 +2,12 @@
 """Convert the MyoArm MuJoCo model (MyoSuite, myo-sim 0.2.3, Apache-2.0) into
 the myofatigue model format: writes assets/models/arm.toml.
 
+The built-in assets/models/arm.toml is made by the Rust recipe
+src/import/recipe/arm.rs (`myofatigue model build-builtin`), which
+reproduces this conversion; this script stays because
+scripts/trunk_from_myotorso.py imports its vector maths, MJCF reading and
+wrapping. Running it writes the Python version of the same model.
+
 Usage (from the crate root):
     python3 scripts/arm_from_myoarm.py                 # write assets/models/arm.toml
     python3 scripts/arm_from_myoarm.py --report        # also print moment-arm tables

@@ -1,5 +1,5 @@
 //! The built-in right-arm model (`assets/models/arm.toml`, converted from
-//! MyoArm by `scripts/arm_from_myoarm.py`): structure, sign conventions,
+//! MyoArm by the recipe `import::recipe::arm`): structure, sign conventions,
 //! moment arms against published ranges, and scaling.
 
 mod common;

@@ -24,6 +24,22 @@ pub enum ModelCommand {
     Info(InfoArgs),
     /// Write the model in our TOML format (licence and attribution kept).
     Convert(ConvertArgs),
+    /// Regenerate the built-in models (assets/models/*.toml) from the MyoSuite MJCF files by their recipes (a developer tool).
+    #[command(hide = true)]
+    BuildBuiltin(BuildBuiltinArgs),
+}
+
+#[derive(ClapArgs, Debug)]
+pub struct BuildBuiltinArgs {
+    /// The shared data folder (holding mjcf/).
+    #[arg(long, default_value = "../shared/data")]
+    pub data: PathBuf,
+    /// Folder the files are written to (NAME.toml each).
+    #[arg(long, default_value = "assets/models")]
+    pub out: PathBuf,
+    /// Only these built-in models (default: every one with a recipe).
+    #[arg(value_name = "NAME")]
+    pub names: Vec<String>,
 }
 
 #[derive(ClapArgs, Debug)]
@@ -65,7 +81,30 @@ pub fn run(args: Args) -> Result<()> {
     match args.command {
         ModelCommand::Info(a) => info(a),
         ModelCommand::Convert(a) => convert(a),
+        ModelCommand::BuildBuiltin(a) => build_builtin(a),
     }
+}
+
+fn build_builtin(a: BuildBuiltinArgs) -> Result<()> {
+    let names: Vec<String> = if a.names.is_empty() {
+        myofatigue::import::recipe::RECIPES
+            .iter()
+            .map(|s| s.to_string())
+            .collect()
+    } else {
+        a.names
+    };
+    for name in &names {
+        let text = myofatigue::import::recipe::build_builtin(name, &a.data)
+            .with_context(|| format!("building the built-in model '{name}'"))?;
+        let path = a.out.join(format!("{name}.toml"));
+        myofatigue::atomic::write_atomically(&path, |w| {
+            std::io::Write::write_all(w, text.as_bytes())
+        })
+        .with_context(|| format!("writing {}", path.display()))?;
+        println!("wrote {}", path.display());
+    }
+    Ok(())
 }
 
 fn load(spec: &str, regions: &Option<PathBuf>) -> Result<Imported> {

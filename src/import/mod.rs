@@ -14,6 +14,7 @@ pub mod frame;
 mod license;
 mod mjcf;
 mod osim;
+pub mod recipe;
 pub mod regions;
 mod xml;
 
@@ -170,6 +171,17 @@ pub fn resolve_with(spec: &str, options: &ImportOptions) -> Result<Imported, Mod
 /// `.mjcf.toml` manifest.
 pub fn import_mjcf(path: &Path, options: &ImportOptions) -> Result<Imported, ModelError> {
     mjcf::import_mjcf(path, options)
+}
+
+/// Import the MJCF model a `.mjcf.toml` manifest given as text describes;
+/// `name` names it in messages, the paths it lists are relative to `dir`.
+pub fn import_mjcf_manifest_text(
+    text: &str,
+    name: &Path,
+    dir: &Path,
+    options: &ImportOptions,
+) -> Result<Imported, ModelError> {
+    mjcf::import_mjcf_manifest_text(text, name, dir, options)
 }
 
 /// Import an OpenSim 4.x model (`.osim`).

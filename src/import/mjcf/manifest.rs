@@ -93,16 +93,22 @@ pub fn read_manifest(path: &Path) -> Result<Manifest, ModelError> {
         path: path.to_path_buf(),
         source,
     })?;
+    let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    parse_manifest(&text, path, &dir)
+}
+
+/// A manifest given as text: `path` names it in messages, the paths it
+/// lists are relative to `dir`.
+pub fn parse_manifest(text: &str, path: &Path, dir: &Path) -> Result<Manifest, ModelError> {
     let file = path.display().to_string();
-    let raw: RawManifest = toml::from_str(&text).map_err(|e| ModelError::Syntax {
+    let raw: RawManifest = toml::from_str(text).map_err(|e| ModelError::Syntax {
         file: file.clone(),
         line: e
             .span()
-            .map(|s| crate::model::line_at(&text, s.start))
+            .map(|s| crate::model::line_at(text, s.start))
             .unwrap_or(1),
         message: e.message().trim().to_string(),
     })?;
-    let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
     let mut files = Vec::new();
     for f in &raw.files {
         let p = dir.join(f);

@@ -105,6 +105,41 @@ pub fn import_mjcf(path: &Path, options: &ImportOptions) -> Result<Imported, Mod
     )
 }
 
+/// Import the model a manifest given as text describes (`name` names it in
+/// messages; the paths it lists are relative to `dir`).
+pub fn import_mjcf_manifest_text(
+    text: &str,
+    name: &Path,
+    dir: &Path,
+    options: &ImportOptions,
+) -> Result<Imported, ModelError> {
+    let m = manifest::parse_manifest(text, name, dir)?;
+    let mut xfiles = XmlFiles::default();
+    let mut missing = Vec::new();
+    let mut trees = Vec::with_capacity(m.files.len());
+    for f in &m.files {
+        let fdir = f.parent().map(Path::to_path_buf).unwrap_or_default();
+        trees.push(read_tree(f, &mut xfiles, Some(&fdir), &mut missing)?);
+    }
+    let model_dir = m
+        .files
+        .first()
+        .and_then(|f| f.parent())
+        .map(Path::to_path_buf)
+        .unwrap_or_default();
+    let stem = m.name.clone().unwrap_or_else(|| "mjcf".into());
+    build(
+        trees,
+        xfiles,
+        missing,
+        &model_dir,
+        &stem,
+        Some(&m),
+        options,
+        name,
+    )
+}
+
 pub fn import_mjcf_text(
     text: &str,
     name: &Path,
