@@ -1208,12 +1208,14 @@ fn split_origins(
 /// Broad muscles split into elements along the band of the neighbouring
 /// parts' origins, girdle-side via points fanned (SPLITS, FAN_FACTORS).
 fn splits(s: &mut ArmState) -> Result<(), StepError> {
-    for k in 0..s.info.len() {
-        let name = s.info[k].source.clone();
-        let Some(&(_, n, usite, dsite)) = SPLITS.iter().find(|x| x.0 == name) else {
+    let mut made = Vec::with_capacity(s.info.len());
+    for info in &s.info {
+        let Some(&(_, n, usite, dsite)) = SPLITS.iter().find(|x| x.0 == info.source) else {
+            made.push(None);
             continue;
         };
-        let path = s.info[k].elements[0].1.clone();
+        let name = &info.source;
+        let path = &info.elements[0].1;
         let (oseg, o) = path[0];
         let origin_in = |site_name: Option<&str>| -> Result<Option<DVec3>, StepError> {
             let Some(site_name) = site_name else {
@@ -1225,12 +1227,12 @@ fn splits(s: &mut ArmState) -> Result<(), StepError> {
         };
         let origins = split_origins(o, origin_in(usite)?, origin_in(dsite)?, n)?;
         let coords = crossed(path[0].0, path[path.len() - 1].0);
-        let reference = path_arms(s, &path, &coords)?;
+        let reference = path_arms(s, path, &coords)?;
         let mut fan = 0.0;
         'factors: for f in FAN_FACTORS {
             for o in &origins {
                 let e = worst(
-                    &path_arms(s, &fan_split(s, &path, *o, f)?, &coords)?,
+                    &path_arms(s, &fan_split(s, path, *o, f)?, &coords)?,
                     &reference,
                 );
                 if e > FAN_TOLERANCE_M {
@@ -1242,10 +1244,15 @@ fn splits(s: &mut ArmState) -> Result<(), StepError> {
         }
         let mut elements = Vec::new();
         for (i, o) in origins.iter().enumerate() {
-            elements.push((format!("{name}_{}", i + 1), fan_split(s, &path, *o, fan)?));
+            elements.push((format!("{name}_{}", i + 1), fan_split(s, path, *o, fan)?));
         }
-        s.info[k].fan = Some(fan);
-        s.info[k].elements = elements;
+        made.push(Some((fan, elements)));
+    }
+    for (info, m) in s.info.iter_mut().zip(made) {
+        if let Some((fan, elements)) = m {
+            info.fan = Some(fan);
+            info.elements = elements;
+        }
     }
     Ok(())
 }
@@ -1366,8 +1373,8 @@ fn header(s: &mut ArmState) -> Result<(), StepError> {
                 .replace("{fan}", &format!("{:.0}", 1000.0 * FAN_TOLERANCE_M))
         })
         .collect();
-    for k in 0..s.info.len() {
-        let info = s.info[k].clone();
+    let infos = s.info.clone();
+    for info in &infos {
         let desc = DESCRIPTIONS
             .iter()
             .find(|d| d.0 == info.source)

@@ -48,7 +48,7 @@ pub enum RecipeError {
         recipe: String,
         step: String,
         #[source]
-        source: ModelError,
+        source: Box<ModelError>,
     },
     #[error("no recipe for a built-in model named '{0}' (known: {names})", names = RECIPES.join(", "))]
     Unknown(String),
@@ -91,7 +91,7 @@ pub fn run_steps<S>(recipe: &str, steps: &[Step<S>], state: &mut S) -> Result<()
             StepError::Model(source) => RecipeError::Model {
                 recipe: recipe.into(),
                 step: s.name.into(),
-                source,
+                source: Box::new(source),
             },
         })?;
     }
