@@ -7,11 +7,9 @@
 use egui::Color32;
 use egui_plot::{FilledArea, Legend, Line, LineStyle, Plot, PlotPoints, VLine};
 
-use super::workbench::Workbench;
+use super::frame::{Action, FrameCtx, Panel};
+use super::widgets::{axis, key_item, series_color, thin, time_plot, title, MAX_PLOT_POINTS};
 use crate::sim::{History, Quantity, RunKind, RunRecord};
-
-/// Most points per line handed to the plot; longer series are thinned.
-pub const MAX_PLOT_POINTS: usize = 1500;
 
 /// Regions whose peak control force is below this share of the largest
 /// region's are left out of the region plot.
@@ -23,72 +21,45 @@ pub const MIN_PLOT_HEIGHT: f32 = 110.0;
 /// Muscles plotted when the user picked none.
 pub const AUTO_PLOTTED: usize = 4;
 
-/// Every `k`-th point of `series` (and always the last), so that at most
-/// about `max_points` remain. The curves are smooth at the step size, so
-/// thinning does not hide detail a plot of this width could show.
-pub fn thin(series: &[(f64, f64)], max_points: usize) -> Vec<[f64; 2]> {
-    let max_points = max_points.max(2);
-    let stride = series.len().div_ceil(max_points).max(1);
-    let mut out: Vec<[f64; 2]> = series
-        .iter()
-        .step_by(stride)
-        .map(|&(t, v)| [t, v])
-        .collect();
-    if let Some(&(t, v)) = series.last() {
-        if out.last().is_some_and(|p| p[0] != t) {
-            out.push([t, v]);
-        }
-    }
-    out
-}
-
-/// A distinct colour per plotted muscle (Tableau 10).
-pub fn series_color(k: usize) -> Color32 {
-    const PALETTE: [(u8, u8, u8); 10] = [
-        (31, 119, 180),
-        (255, 127, 14),
-        (44, 160, 44),
-        (214, 39, 40),
-        (148, 103, 189),
-        (140, 86, 75),
-        (227, 119, 194),
-        (127, 127, 127),
-        (188, 189, 34),
-        (23, 190, 207),
-    ];
-    let (r, g, b) = PALETTE[k % PALETTE.len()];
-    Color32::from_rgb(r, g, b)
-}
-
-fn region_color(k: usize) -> Color32 {
-    series_color(k + 4)
-}
+/// Colours of the ratio lines: black and a deep magenta, outside the
+/// series colours.
+const RATIO_COLORS: [Color32; 2] = [
+    Color32::from_rgb(20, 20, 20),
+    Color32::from_rgb(200, 0, 120),
+];
 
 fn ratio_color(k: usize) -> Color32 {
-    [
-        Color32::from_rgb(20, 20, 20),
-        Color32::from_rgb(200, 0, 120),
-    ][k % 2]
+    RATIO_COLORS[k % RATIO_COLORS.len()]
 }
 
-/// A coloured swatch and a name, for the keys above the plots.
-fn key_item(ui: &mut egui::Ui, color: Color32, name: &str, strong: bool) {
-    let (rect, _) = ui.allocate_exact_size(egui::vec2(16.0, 9.0), egui::Sense::hover());
-    ui.painter().rect_filled(rect, 2.0, color);
-    let text = egui::RichText::new(name);
-    ui.label(if strong { text.strong() } else { text });
+/// Colours of the plots' series in one frame, from one sequence: the
+/// plotted muscles first, then every region of the model (by its index in
+/// the history), so a muscle never shares a colour with a region or
+/// another muscle, and a region has the same colour in the region and the
+/// moment plots.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SeriesColors {
+    /// Muscles plotted.
+    pub muscles: usize,
 }
 
-/// One line of text that is cut, not wrapped, when the column is narrow.
-fn title(ui: &mut egui::Ui, text: &str) {
-    ui.add(egui::Label::new(egui::RichText::new(text).strong()).truncate());
+impl SeriesColors {
+    /// Colour of the `k`-th plotted muscle.
+    pub fn muscle(self, k: usize) -> Color32 {
+        series_color(k)
+    }
+
+    /// Colour of the region with index `region` in the history.
+    pub fn region(self, region: usize) -> Color32 {
+        series_color(self.muscles + region)
+    }
 }
 
 /// Muscles the plots show: the user's choice, else the most active ones of
 /// the control run at the newest step (the selected muscle always).
-pub fn plotted_muscles(wb: &Workbench) -> Vec<usize> {
-    let h = wb.history();
-    let mut out: Vec<usize> = wb
+pub fn plotted_muscles(ctx: &FrameCtx<'_>) -> Vec<usize> {
+    let h = ctx.history;
+    let mut out: Vec<usize> = ctx
         .view
         .plotted_muscles
         .iter()
@@ -105,7 +76,7 @@ pub fn plotted_muscles(wb: &Workbench) -> Vec<usize> {
             out.extend(order.into_iter().take(AUTO_PLOTTED));
         }
     }
-    if let Some(s) = wb.selected {
+    if let Some(s) = ctx.selected {
         if !out.contains(&s) {
             out.push(s);
         }
@@ -136,11 +107,7 @@ fn muscle_line(
 }
 
 fn base_plot(id: &str, y_label: &str, height: f32) -> Plot<'static> {
-    Plot::new(id.to_string())
-        .height(height)
-        .x_axis_label(egui::RichText::new("t [s]").size(11.5))
-        .y_axis_label(egui::RichText::new(y_label).size(11.5))
-        .allow_scroll(false)
+    time_plot(id, y_label).height(height)
 }
 
 fn cursor(t: Option<f64>) -> Option<VLine> {
@@ -154,7 +121,7 @@ fn cursor(t: Option<f64>) -> Option<VLine> {
 
 /// One plot of a per-muscle quantity for the plotted muscles.
 fn muscle_plot(
-    wb: &Workbench,
+    ctx: &FrameCtx<'_>,
     ui: &mut egui::Ui,
     id: &str,
     y_label: &str,
@@ -162,10 +129,13 @@ fn muscle_plot(
     with_control: bool,
     height: f32,
 ) {
-    let h = wb.history();
-    let muscles = plotted_muscles(wb);
-    let t = wb.shown_time_s();
-    let selected = wb.selected;
+    let h = ctx.history;
+    let muscles = plotted_muscles(ctx);
+    let t = ctx.shown_time_s();
+    let selected = ctx.selected;
+    let colors = SeriesColors {
+        muscles: muscles.len(),
+    };
     let mut plot = base_plot(id, y_label, height);
     if q == Quantity::StrengthFraction {
         plot = plot.include_y(1.0).include_y(0.9);
@@ -173,11 +143,12 @@ fn muscle_plot(
     plot.show(ui, |p| {
         for (k, &m) in muscles.iter().enumerate() {
             let bold = selected == Some(m);
-            if let Some(l) = muscle_line(h, m, RunKind::Fatigued, q, series_color(k), bold) {
+            let color = colors.muscle(k);
+            if let Some(l) = muscle_line(h, m, RunKind::Fatigued, q, color, bold) {
                 p.line(l);
             }
             if with_control {
-                if let Some(l) = muscle_line(h, m, RunKind::Control, q, series_color(k), false) {
+                if let Some(l) = muscle_line(h, m, RunKind::Control, q, color, false) {
                     p.line(l);
                 }
             }
@@ -211,7 +182,7 @@ fn ratio_series(h: &History, num: &str, den: &str) -> Option<Vec<(f64, f64)>> {
 /// Regions shown in the region plot: those that carry a noticeable share
 /// of the load in the control run (the ratio of two tiny forces says
 /// nothing).
-fn shown_regions(h: &History) -> Vec<String> {
+fn shown_regions(h: &History) -> Vec<(usize, String)> {
     let peak = |k: usize| {
         h.records
             .iter()
@@ -223,7 +194,7 @@ fn shown_regions(h: &History) -> Vec<String> {
         .iter()
         .enumerate()
         .filter(|(k, _)| largest > 0.0 && peak(*k) > REGION_MIN_SHARE * largest)
-        .map(|(_, r)| r.clone())
+        .map(|(k, r)| (k, r.clone()))
         .collect()
 }
 
@@ -239,22 +210,22 @@ fn shown_ratios(h: &History) -> Vec<(&'static str, &'static str, &'static str)> 
 }
 
 /// Region forces normalised to the control run.
-fn region_plot(wb: &Workbench, ui: &mut egui::Ui, height: f32) {
-    let h = wb.history();
-    let t = wb.shown_time_s();
+fn region_plot(ctx: &FrameCtx<'_>, colors: SeriesColors, ui: &mut egui::Ui, height: f32) {
+    let h = ctx.history;
+    let t = ctx.shown_time_s();
     let active = shown_regions(h);
     let ratios = shown_ratios(h);
-    base_plot("region_plot", "ratio", height)
+    base_plot("region_plot", axis::FORCE_RATIO, height)
         .include_y(1.0)
         .show(ui, |p| {
-            for (k, region) in active.iter().enumerate() {
+            for (k, region) in &active {
                 if let Some(s) = normalised(h, region) {
                     p.line(
                         Line::new(
                             region.to_string(),
                             PlotPoints::new(thin(&s, MAX_PLOT_POINTS)),
                         )
-                        .color(region_color(k))
+                        .color(colors.region(*k))
                         .width(1.8),
                     );
                 }
@@ -289,8 +260,15 @@ fn thinned_indices(n: usize, max_points: usize) -> Vec<usize> {
 /// Who holds the joint: the moment each region's muscles supply about the
 /// history's moment coordinate (r_ij f_i summed by region), stacked, one
 /// run; positive parts above zero, negative (antagonist) parts below.
-fn moment_plot(wb: &Workbench, ui: &mut egui::Ui, id: &str, run: RunKind, height: f32) {
-    let h = wb.history();
+fn moment_plot(
+    ctx: &FrameCtx<'_>,
+    colors: SeriesColors,
+    ui: &mut egui::Ui,
+    id: &str,
+    run: RunKind,
+    height: f32,
+) {
+    let h = ctx.history;
     let idx = thinned_indices(h.records.len(), MAX_PLOT_POINTS / 2);
     let record = |i: usize| -> &RunRecord {
         match run {
@@ -299,8 +277,8 @@ fn moment_plot(wb: &Workbench, ui: &mut egui::Ui, id: &str, run: RunKind, height
         }
     };
     let xs: Vec<f64> = idx.iter().map(|&i| h.records[i].t_s).collect();
-    let t = wb.shown_time_s();
-    base_plot(id, "moment [N m]", height)
+    let t = ctx.shown_time_s();
+    base_plot(id, axis::MOMENT, height)
         .legend(Legend::default().background_alpha(0.35))
         .show(ui, |p| {
             let (mut up, mut down) = (vec![0.0; xs.len()], vec![0.0; xs.len()]);
@@ -312,7 +290,7 @@ fn moment_plot(wb: &Workbench, ui: &mut egui::Ui, id: &str, run: RunKind, height
                 if vals.iter().all(|v| v.abs() < 1e-6) {
                     continue;
                 }
-                let color = series_color(k).gamma_multiply(0.75);
+                let color = colors.region(k).gamma_multiply(0.75);
                 let top: Vec<f64> = up.iter().zip(&vals).map(|(b, v)| b + v.max(0.0)).collect();
                 let bottom: Vec<f64> = down
                     .iter()
@@ -333,20 +311,20 @@ fn moment_plot(wb: &Workbench, ui: &mut egui::Ui, id: &str, run: RunKind, height
 }
 
 /// The colour keys of the plotted muscles and of the regions.
-fn keys_ui(wb: &Workbench, ui: &mut egui::Ui) {
-    let h = wb.history();
+fn keys_ui(ctx: &FrameCtx<'_>, colors: SeriesColors, ui: &mut egui::Ui) {
+    let h = ctx.history;
     ui.horizontal_wrapped(|ui| {
         ui.label("Muscles:");
-        for (k, &m) in plotted_muscles(wb).iter().enumerate() {
+        for (k, &m) in plotted_muscles(ctx).iter().enumerate() {
             if let Some(name) = h.muscle_names.get(m) {
-                key_item(ui, series_color(k), name, wb.selected == Some(m));
+                key_item(ui, colors.muscle(k), name, ctx.selected == Some(m));
             }
         }
         ui.weak("(solid: fatigued, dashed: control)");
         ui.separator();
         ui.label("Regions:");
-        for (k, r) in shown_regions(h).iter().enumerate() {
-            key_item(ui, region_color(k), r, false);
+        for (k, r) in shown_regions(h) {
+            key_item(ui, colors.region(k), &r, false);
         }
         for (k, (_, _, label)) in shown_ratios(h).iter().enumerate() {
             key_item(ui, ratio_color(k), label, false);
@@ -354,20 +332,35 @@ fn keys_ui(wb: &Workbench, ui: &mut egui::Ui) {
     });
 }
 
+/// The plots tab; it keeps no state of its own (what is plotted is part
+/// of the view settings a session keeps).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct PlotsPanel;
+
+impl Panel for PlotsPanel {
+    fn ui(&mut self, ctx: &FrameCtx<'_>, ui: &mut egui::Ui) -> Vec<Action> {
+        plots_ui(ctx, ui);
+        Vec::new()
+    }
+}
+
 /// The plots of the simulation, two by two, and below them the moments
 /// about the history's moment coordinate by region, fatigued beside control.
-pub fn plots_ui(wb: &Workbench, ui: &mut egui::Ui) {
-    if wb.history().is_empty() {
+fn plots_ui(ctx: &FrameCtx<'_>, ui: &mut egui::Ui) {
+    if ctx.history.is_empty() {
         ui.label("Nothing recorded yet.");
         return;
     }
-    keys_ui(wb, ui);
+    let colors = SeriesColors {
+        muscles: plotted_muscles(ctx).len(),
+    };
+    keys_ui(ctx, colors, ui);
     // Heights from what is left after the keys, so the panel never grows;
     // in a short panel the plots keep a readable height and scroll.
     let spacing = ui.spacing().item_spacing.y;
     let title_h = ui.text_style_height(&egui::TextStyle::Body);
     // Two rows of plots, three with the moment plots (who holds the joint).
-    let rows = if wb.history().moment_coordinate.is_some() {
+    let rows = if ctx.history.moment_coordinate.is_some() {
         3.0
     } else {
         2.0
@@ -378,39 +371,39 @@ pub fn plots_ui(wb: &Workbench, ui: &mut egui::Ui) {
         .id_salt("plots_scroll")
         .show(ui, |ui| {
             ui.columns(2, |cols| {
-                title(&mut cols[0], "Strength F_cem / F_max");
+                title(&mut cols[0], "Strength (F_cem / F_max)");
                 muscle_plot(
-                    wb,
+                    ctx,
                     &mut cols[0],
                     "strength_plot",
-                    "F_cem/F_max",
+                    axis::STRENGTH,
                     Quantity::StrengthFraction,
                     false,
                     height,
                 );
                 title(&mut cols[0], "Region force, normalised to the control run");
-                region_plot(wb, &mut cols[0], height);
-                title(&mut cols[1], "Activity f / N");
+                region_plot(ctx, colors, &mut cols[0], height);
+                title(&mut cols[1], "Activity (force / current strength)");
                 muscle_plot(
-                    wb,
+                    ctx,
                     &mut cols[1],
                     "activity_plot",
-                    "f/N",
+                    axis::ACTIVITY,
                     Quantity::Activity,
                     true,
                     height,
                 );
-                title(&mut cols[1], "State of fatigue");
+                title(&mut cols[1], "State of fatigue [%]");
                 muscle_plot(
-                    wb,
+                    ctx,
                     &mut cols[1],
                     "sof_plot",
-                    "SoF [%]",
+                    axis::FATIGUE,
                     Quantity::StateOfFatigue,
                     false,
                     height,
                 );
-                if let Some(coord) = wb.history().moment_coordinate.as_deref() {
+                if let Some(coord) = ctx.history.moment_coordinate.as_deref() {
                     for (col, run, label) in [
                         (0, RunKind::Fatigued, "fatigued"),
                         (1, RunKind::Control, "control"),
@@ -420,7 +413,8 @@ pub fn plots_ui(wb: &Workbench, ui: &mut egui::Ui) {
                             &format!("Who holds {coord}: moment by region, {label} run"),
                         );
                         moment_plot(
-                            wb,
+                            ctx,
+                            colors,
                             &mut cols[col],
                             &format!("moment_plot_{label}"),
                             run,
@@ -435,17 +429,38 @@ pub fn plots_ui(wb: &Workbench, ui: &mut egui::Ui) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::sim::trials::StudyTrial;
+    use crate::sim::Simulation;
 
-    /// Thinning keeps the first and last point, at most about the asked
-    /// number of points, and leaves short series alone.
+    /// With every muscle of the trunk plotted beside all its regions (the
+    /// 222 series of the trunk's keys), no two series share a colour, and
+    /// the ratio lines' colours are none of them.
     #[test]
-    fn thinning_keeps_the_ends_and_bounds_the_count() {
-        let series: Vec<(f64, f64)> = (0..10_001).map(|k| (k as f64 * 0.01, k as f64)).collect();
-        let out = thin(&series, 1000);
-        assert!(out.len() <= 1002, "{}", out.len());
-        assert_eq!(out[0], [0.0, 0.0]);
-        assert_eq!(*out.last().expect("points"), [100.0, 10_000.0]);
-        let short = thin(&series[..10], 1000);
-        assert_eq!(short.len(), 10);
+    fn muscles_and_regions_of_the_trunk_never_share_a_colour() {
+        let sim = Simulation::new(StudyTrial::TrunkIsometric.config(0.01)).expect("trunk trial");
+        let h = sim.history();
+        let (muscles, regions) = (h.muscle_names.len(), h.regions.len());
+        assert!(
+            muscles > 100 && regions > 3,
+            "{muscles} muscles, {regions} regions"
+        );
+        let colors = SeriesColors { muscles };
+        let mut all: Vec<[u8; 4]> = (0..muscles)
+            .map(|k| colors.muscle(k))
+            .chain((0..regions).map(|k| colors.region(k)))
+            .chain(RATIO_COLORS)
+            .map(|c| c.to_array())
+            .collect();
+        let n = all.len();
+        all.sort_unstable();
+        all.dedup();
+        assert_eq!(all.len(), n, "{} of {n} colours distinct", all.len());
+        // The default plot: the four most active muscles and the selected one.
+        let few = SeriesColors { muscles: 5 };
+        for m in 0..5 {
+            for r in 0..regions {
+                assert_ne!(few.muscle(m), few.region(r), "muscle {m}, region {r}");
+            }
+        }
     }
 }

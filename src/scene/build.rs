@@ -17,7 +17,7 @@ use glam::{DAffine3, DVec3, Mat4, Quat, Vec3};
 
 use super::demo::{ARROW_COLOR, BONE_COLOR, JOINT_COLOR};
 use super::shapes::{self, bones};
-use super::{Arrow, ColorMode, Grid, Legend, Mesh, MeshInstance, MuscleDraw, Scene};
+use super::{Arrow, ColorMode, Grid, Legend, Mesh, MeshInstance, MuscleDraw, Scene, ViewFrame};
 use crate::model::{
     muscle_path_world, Axis, LoadFrame, Model, ModelError, NodeLoad, Pose, Visual, VisualShape,
     GROUND,
@@ -55,6 +55,20 @@ pub struct BuildOptions {
     pub arrow_color: [f32; 4],
     /// External loads drawn as arrows; `None` draws the model's default loads.
     pub loads: Option<Vec<NodeLoad>>,
+    /// Bone meshes or procedural shapes.
+    pub bones: BoneStyle,
+}
+
+/// How bones are drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum BoneStyle {
+    /// A segment with mesh visuals draws its meshes (and only them);
+    /// segments without draw their procedural shapes.
+    #[default]
+    Meshes,
+    /// Every segment draws its procedural shapes (mesh visuals skipped; a
+    /// segment with meshes only gets the default long bone).
+    Procedural,
 }
 
 impl Default for BuildOptions {
@@ -73,6 +87,7 @@ impl Default for BuildOptions {
             joint_color: JOINT_COLOR,
             arrow_color: ARROW_COLOR,
             loads: None,
+            bones: BoneStyle::Meshes,
         }
     }
 }
@@ -133,6 +148,13 @@ pub fn build(
     let pose = Pose::new(model, q)?;
     let mut scene = Scene::default();
     let mut sphere_mesh = None;
+    let model_has_meshes = options.bones == BoneStyle::Meshes
+        && model.segments.iter().any(|s| {
+            s.visual
+                .iter()
+                .chain(&s.more_visuals)
+                .any(|v| v.shape == VisualShape::Mesh)
+        });
     for (i, seg) in model.segments.iter().enumerate() {
         if i == GROUND {
             continue;
@@ -147,22 +169,7 @@ pub fn build(
             .filter(|s| s.parent == Some(i))
             .map(|s| s.joint.position_in_parent_m)
             .collect();
-        let mut pieces = match &seg.visual {
-            Some(v) if v.shape == VisualShape::Mesh => {
-                vec![mesh_visual(v, model.source_path.as_deref()).map_err(SceneError::MeshFile)?]
-            }
-            Some(v) => visual_meshes(v, &children),
-            None => default_bones(seg, &children),
-        };
-        for v in &seg.more_visuals {
-            if v.shape == VisualShape::Mesh {
-                pieces.push(
-                    mesh_visual(v, model.source_path.as_deref()).map_err(SceneError::MeshFile)?,
-                );
-            } else {
-                pieces.extend(visual_meshes(v, &children));
-            }
-        }
+        let pieces = segment_pieces(seg, &children, model, options.bones, model_has_meshes)?;
         for (mesh, local) in pieces {
             let id = scene.add_mesh(mesh);
             scene.instances.push(MeshInstance {
@@ -218,6 +225,7 @@ pub fn build(
         });
     }
     scene.update_bounds();
+    scene.frame = ViewFrame::new(to_vec3(model.up), to_vec3(model.anterior));
     if options.grid && !scene.bounds.is_empty() {
         scene.grid = Some(grid_under(&scene));
     }
@@ -227,25 +235,72 @@ pub fn build(
     Ok(scene)
 }
 
-/// A grid under the scene: on the floor (y = 0) when the scene reaches
-/// within a tenth of its height of it, else just below its lowest point.
+/// A grid under the scene, at right angles to the scene's up: on the floor
+/// (height 0 along up) when the scene reaches within a tenth of its height
+/// of it, else just below its lowest point.
 fn grid_under(scene: &Scene) -> Grid {
     let b = scene.bounds;
-    let size = b.max - b.min;
-    let height = size.y.max(0.1);
-    let y = if b.min.y.abs() < 0.1 * height || b.min.y < 0.0 {
-        b.min.y.min(0.0)
+    let frame = scene.frame;
+    let right = frame.right();
+    // Extents of the box along up, anterior and right (its corners projected).
+    let (mut lo, mut hi) = (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN));
+    for c in b.corners() {
+        let p = Vec3::new(c.dot(frame.up), c.dot(frame.anterior), c.dot(right));
+        lo = lo.min(p);
+        hi = hi.max(p);
+    }
+    let size = hi - lo;
+    let height = size.x.max(0.1);
+    let floor = if lo.x.abs() < 0.1 * height || lo.x < 0.0 {
+        lo.x.min(0.0)
     } else {
-        b.min.y - 0.03 * height
+        lo.x - 0.03 * height
     };
-    let extent = (2.5 * size.x.max(size.z).max(0.5 * height)).max(0.5);
+    let extent = (2.5 * size.y.max(size.z).max(0.5 * height)).max(0.5);
     let spacing = if extent > 3.0 { 0.1 } else { 0.05 };
+    let mid = b.center();
     Grid {
-        center: Vec3::new(b.center().x, y, b.center().z),
+        center: mid + (floor - mid.dot(frame.up)) * frame.up,
+        frame,
         size_m: (extent / spacing).ceil() * spacing,
         spacing_m: spacing,
         ..Grid::default()
     }
+}
+
+/// A segment's bone meshes in its frame (see [`BoneStyle`]).
+/// The meshes of one segment in its frame: its mesh visuals when bones are
+/// drawn as meshes and it has some, else its procedural visuals, else
+/// procedural bones towards its children. In a model drawn with meshes a
+/// segment without any visual draws nothing, as MuJoCo draws no body
+/// without geometry (MyoTorso's frames and massless bodies would otherwise
+/// grow bones to far-away children).
+fn segment_pieces(
+    seg: &crate::model::Segment,
+    children: &[DVec3],
+    model: &Model,
+    style: BoneStyle,
+    model_has_meshes: bool,
+) -> Result<Vec<(Mesh, Mat4)>, SceneError> {
+    let visuals: Vec<&Visual> = seg.visual.iter().chain(&seg.more_visuals).collect();
+    let is_mesh = |v: &&Visual| v.shape == VisualShape::Mesh;
+    let meshes = style == BoneStyle::Meshes && visuals.iter().any(is_mesh);
+    let mut pieces = Vec::new();
+    for v in &visuals {
+        if meshes && is_mesh(v) {
+            pieces
+                .push(mesh_visual(v, model.source_path.as_deref()).map_err(SceneError::MeshFile)?);
+        } else if !meshes && !is_mesh(v) {
+            pieces.extend(visual_meshes(v, children));
+        }
+    }
+    let bare = visuals.is_empty() && !model_has_meshes;
+    let meshes_only_drawn_procedural =
+        !meshes && !visuals.iter().any(|v| !is_mesh(v)) && style == BoneStyle::Procedural;
+    if bare || meshes_only_drawn_procedural {
+        pieces = default_bones(seg, children);
+    }
+    Ok(pieces)
 }
 
 /// Rigid placement of a mesh whose own axis `from_axis` should point along
@@ -294,16 +349,14 @@ fn default_bones(seg: &crate::model::Segment, children: &[DVec3]) -> Vec<(Mesh, 
         .collect()
 }
 
-/// A mesh visual: the file (relative to the model file's folder) placed in
-/// the segment frame: vertex v at `mesh_position_m + mesh_rotation *
-/// (mesh_scale * v)`.
+/// A mesh visual: the file (relative to the model file's folder, or the
+/// shipped mesh for a built-in model) placed in the segment frame: vertex
+/// v at `mesh_position_m + mesh_rotation * (mesh_scale * v)` (a negative
+/// scale factor mirrors; the renderer flips the winding of such instances).
 fn mesh_visual(v: &Visual, model_file: Option<&std::path::Path>) -> Result<(Mesh, Mat4), String> {
     let rel = v.mesh.as_ref().ok_or("mesh visual without a mesh file")?;
-    let path = match model_file.and_then(|f| f.parent()) {
-        Some(dir) if rel.is_relative() => dir.join(rel),
-        _ => rel.clone(),
-    };
-    let mesh = super::mesh_file::load_mesh(&path)?;
+    let source = super::mesh_file::resolve_mesh(rel, model_file);
+    let mesh = super::mesh_file::load(&source)?;
     let place = Mat4::from_scale_rotation_translation(
         v.mesh_scale.as_vec3(),
         v.mesh_rotation.as_quat(),
