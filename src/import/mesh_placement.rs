@@ -384,29 +384,61 @@ pub fn import_myosuite_sources(
     Ok(vec![torso, arm])
 }
 
-fn num(v: f64) -> String {
-    // Nine decimals: below a nanometre, and short lines.
+/// Nine decimals: below a nanometre, and short lines.
+fn round9(v: f64) -> f64 {
     let r = (v * 1e9).round() / 1e9;
+    // No negative zero in the file.
     if r == 0.0 {
-        "0.0".into()
+        0.0
     } else {
-        format!("{r:?}")
+        r
     }
+}
+
+fn round9v(v: DVec3) -> DVec3 {
+    DVec3::new(round9(v.x), round9(v.y), round9(v.z))
+}
+
+fn num(v: f64) -> String {
+    format!("{:?}", round9(v))
 }
 
 fn vec3(v: DVec3) -> String {
     format!("[{}, {}, {}]", num(v.x), num(v.y), num(v.z))
 }
 
+/// A mesh visual with the numbers a model file keeps: nine decimals, no
+/// rotation below 1e-9 rad and no scale within 1e-12 of one (the
+/// placements carry rounding noise of that size). [`visual_toml`] writes
+/// these; a recipe that writes through `model::write` stores them.
+pub fn file_visual(v: &Visual) -> Visual {
+    let q = v.mesh_rotation;
+    Visual {
+        mesh_position_m: round9v(v.mesh_position_m),
+        mesh_rotation: if q.angle_between(DQuat::IDENTITY) > 1e-9 {
+            DQuat::from_xyzw(round9(q.x), round9(q.y), round9(q.z), round9(q.w))
+        } else {
+            DQuat::IDENTITY
+        },
+        mesh_scale: if (v.mesh_scale - DVec3::ONE).abs().max_element() > 1e-12 {
+            round9v(v.mesh_scale)
+        } else {
+            DVec3::ONE
+        },
+        ..v.clone()
+    }
+}
+
 /// A mesh visual as an inline TOML table of the model-file format.
 pub fn visual_toml(v: &Visual) -> String {
+    let v = file_visual(v);
     let mut s = String::from("{ shape = \"mesh\"");
     if let Some(m) = &v.mesh {
         s += &format!(", mesh = \"{}\"", m.to_string_lossy().replace('\\', "/"));
     }
     s += &format!(", mesh_position_m = {}", vec3(v.mesh_position_m));
     let q = v.mesh_rotation;
-    if q.angle_between(DQuat::IDENTITY) > 1e-9 {
+    if q != DQuat::IDENTITY {
         s += &format!(
             ", mesh_quat = [{}, {}, {}, {}]",
             num(q.w),
@@ -415,7 +447,7 @@ pub fn visual_toml(v: &Visual) -> String {
             num(q.z)
         );
     }
-    if (v.mesh_scale - DVec3::ONE).abs().max_element() > 1e-12 {
+    if v.mesh_scale != DVec3::ONE {
         s += &format!(", mesh_scale = {}", vec3(v.mesh_scale));
     }
     s + " }"

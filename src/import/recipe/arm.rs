@@ -8,6 +8,9 @@
 
 use super::source::{offset_to, range, segment, Elements};
 use super::{round_to, run_steps, Build, RecipeError, Step, StepError};
+use crate::import::mesh_placement::{
+    file_visual, import_myosuite_sources, segment_mesh_visuals, ARM_MESH_MAP,
+};
 use crate::import::{import_mjcf_manifest_text, ImportOptions};
 use crate::model::path::resolve_path;
 use crate::model::*;
@@ -42,6 +45,10 @@ pub const STEPS: &[Step<ArmState>] = &[
         run: nodes,
     },
     Step {
+        name: "default protocol",
+        run: default_protocol,
+    },
+    Step {
         name: "muscle paths with MyoArm's wraps",
         run: wrapped_paths,
     },
@@ -60,6 +67,10 @@ pub const STEPS: &[Step<ArmState>] = &[
     Step {
         name: "round to 1e-9",
         run: round_numbers,
+    },
+    Step {
+        name: "bone-mesh visuals",
+        run: mesh_visuals,
     },
     Step {
         name: "header and comments",
@@ -348,6 +359,9 @@ fn empty_model() -> Model {
         muscles: Vec::new(),
         wraps: Vec::new(),
         default_loads: Vec::new(),
+        up: DVec3::Y,
+        anterior: DVec3::X,
+        default_protocol: None,
     }
 }
 
@@ -822,6 +836,47 @@ fn nodes(s: &mut ArmState) -> Result<(), StepError> {
     Ok(())
 }
 
+/// The study's elbow trial at 50 % of the maximum torque.
+const DEFAULT_LOAD_PERCENT: f64 = 50.0;
+/// The biceps group's mean endurance time at that load (1.53 min), in whole
+/// seconds.
+const DEFAULT_DURATION_S: f64 = 92.0;
+
+/// The protocol the commands run on the arm when no protocol flags are
+/// given: the study's elbow trial, as `Protocol::elbow_isometric` makes it.
+fn default_protocol(s: &mut ArmState) -> Result<(), StepError> {
+    let p = crate::protocol::Protocol::elbow_isometric(DEFAULT_LOAD_PERCENT, DEFAULT_DURATION_S);
+    let (angle_deg, load_percent) = match p.kind {
+        crate::protocol::ProtocolKind::Isometric {
+            angle_deg,
+            load_percent,
+        } => (angle_deg, load_percent),
+        _ => return Err(err("the elbow trial is not isometric")),
+    };
+    s.build.model.default_protocol = Some(DefaultProtocol {
+        coordinate: p.coordinate,
+        node: p.node,
+        resist: match p.resist {
+            crate::protocol::ResistDirection::Flexion => ResistSide::Flexion,
+            crate::protocol::ResistDirection::Extension => ResistSide::Extension,
+        },
+        angle_deg,
+        load_percent,
+        supported: p.supported,
+        duration_s: p.duration_s,
+        trial: None,
+    });
+    s.build.comment(
+        "default_protocol",
+        vec![
+            "The protocol the commands run on this model when no protocol flags are given: the study's".into(),
+            "elbow trial (Protocol::elbow_isometric, 50 % of the maximum torque at 90 deg, the shoulder".into(),
+            "supported by the rig, for the biceps group's mean endurance time of 1.53 min).".into(),
+        ],
+    );
+    Ok(())
+}
+
 /// Our segment (model index) of a source body and the body's origin in it.
 fn map_body(s: &ArmState, body: usize) -> Result<(usize, DVec3), StepError> {
     let mut b = body;
@@ -941,6 +996,7 @@ fn wrapped_paths(s: &mut ArmState) -> Result<(), StepError> {
             endurance_joint: None,
             strength_n: src.strength_n,
             fatigue_rate_per_percent: None,
+            min_activation: 0.0,
             path,
             wraps,
         });
@@ -1002,6 +1058,7 @@ fn path_arms(
         endurance_joint: None,
         strength_n: 1.0,
         fatigue_rate_per_percent: None,
+        min_activation: 0.0,
         path: path.iter().map(|(g, p)| PathPoint::fixed(*g, *p)).collect(),
         wraps: Vec::new(),
     }];
@@ -1298,6 +1355,7 @@ fn strengths_and_regions(s: &mut ArmState) -> Result<(), StepError> {
                 endurance_joint: Some(joint.to_string()),
                 strength_n: round_to(info.f0 / n, 3),
                 fatigue_rate_per_percent: None,
+                min_activation: 0.0,
                 path: path.iter().map(|(g, p)| PathPoint::fixed(*g, *p)).collect(),
                 wraps: Vec::new(),
             });
@@ -1353,6 +1411,28 @@ fn round_numbers(s: &mut ArmState) -> Result<(), StepError> {
         for p in mu.path.iter_mut() {
             p.position_m = r9v(p.position_m);
         }
+    }
+    Ok(())
+}
+
+/// The MyoSuite bone meshes each segment draws, placed by
+/// `import::mesh_placement` on the model as the file holds it (written and
+/// read back, so the placements see the file's rounded numbers), with the
+/// numbers the file keeps.
+fn mesh_visuals(s: &mut ArmState) -> Result<(), StepError> {
+    let text = model_to_toml(&s.build.model, &WriteOptions::default());
+    let filed = parse_model(&text, "arm.toml")?;
+    let sources = import_myosuite_sources(&s.build.data.join("mjcf"), ARM_MESH_MAP)?;
+    let refs: Vec<&Model> = sources.iter().collect();
+    let placements =
+        segment_mesh_visuals(&filed, &refs, ARM_MESH_MAP).map_err(|e| err(e.to_string()))?;
+    for (name, visuals) in placements {
+        let k = s
+            .build
+            .model
+            .segment_index(&name)
+            .ok_or_else(|| err(format!("no segment '{name}' for its meshes")))?;
+        s.build.model.segments[k].more_visuals = visuals.iter().map(file_visual).collect();
     }
     Ok(())
 }
