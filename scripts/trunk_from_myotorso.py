@@ -11,7 +11,7 @@ Only the Python 3 standard library is needed, except for --check-mujoco,
 which imports the `mujoco` package (PyPI) to compare the MyoTorso tendon
 lengths computed here with MuJoCo's own. The vector helpers and the MuJoCo
 wrapping semantics (spheres, cylinders, side sites, 'inside' wraps) are those
-of scripts/arm_from_myoarm.py, imported from it.
+of scripts/myosuite_mjcf.py, imported from it.
 
 What the conversion does (every step is documented again in the TOML header):
   * bodies: MyoTorso's sacrum body (pelvis and sacrum, one rigid body) becomes
@@ -52,7 +52,7 @@ import xml.etree.ElementTree as ET
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
-import arm_from_myoarm as A  # noqa: E402  (vector math, MJCF reading, MuJoCo wrapping)
+import myosuite_mjcf as A  # noqa: E402  (vector math, MJCF reading, MuJoCo wrapping)
 import trunk_girdle as GIRDLE  # noqa: E402  (the moving shoulder girdle and arms)
 
 CRATE = os.path.dirname(HERE)

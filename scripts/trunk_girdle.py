@@ -2,7 +2,7 @@
 mirrored by trunk_from_myotorso.py).
 
 Bones, joints and glenohumeral muscles come from the arm model
-(assets/models/arm.toml, converted from MyoArm by arm_from_myoarm.py: MoBL
+(assets/models/arm.toml, made from MyoArm by the recipe src/import/recipe/arm.rs: MoBL
 frames, thorax = MoBL thorax = MyoTorso's chest_r); the muscles that hold the
 girdle on the thorax (trapezius, rhomboids, levator scapulae, serratus
 anterior, pectoralis minor) come from the thoracoscapular shoulder model of
@@ -16,7 +16,7 @@ import math
 import os
 import tomllib
 
-import arm_from_myoarm as A
+import myosuite_mjcf as A
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ARM_TOML = os.path.join(os.path.dirname(HERE), "assets", "models", "arm.toml")

@@ -10,10 +10,10 @@
 //!   of [`frame_nodes`], which give the frame of every body the map names;
 //! - the map, one [`SegmentMeshes`] per derived segment.
 //!
-//! Rules (those the converters in `scripts/` apply):
+//! Rules (those the built-in models' recipe and converters apply):
 //!
 //! - A derived segment's axes are parallel to its frame body's (the
-//!   converters weld MyoArm's girdle at angles 0 and keep MyoTorso's
+//!   built-in models weld MyoArm's girdle at angles 0 and keep MyoTorso's
 //!   OpenSim axes, +Y up; a derived segment welded at an angle is the body at
 //!   that angle).
 //! - Its origin is the frame body's origin, except where the parent's frame
@@ -304,7 +304,7 @@ const fn seg(
     }
 }
 
-/// The built-in arm (`scripts/arm_from_myoarm.py`): thorax = MyoTorso's
+/// The built-in arm (`import::recipe::arm`): thorax = MyoTorso's
 /// `chest_r` frame drawing the `torso` body's ribs and thoracic vertebrae;
 /// MyoArm's bodies otherwise.
 pub const ARM_MESH_MAP: &[SegmentMeshes] = &[
