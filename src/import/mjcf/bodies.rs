@@ -71,6 +71,33 @@ pub struct BodyOut<'a> {
     pub unnamed: usize,
 }
 
+/// A joint of a body as read: its element, kind, unit axis and anchor.
+struct BodyJoint<'e> {
+    elem: &'e Elem,
+    kind: JointType,
+    axis: DVec3,
+    pos: DVec3,
+}
+
+/// What a joint limits: `ref`, range (file units) and armature.
+struct JointLimits {
+    reference: f64,
+    range: Option<(f64, f64)>,
+    armature: f64,
+}
+
+/// A body that becomes a segment, as the segment's stages need it.
+struct BodySegment<'a> {
+    e: &'a Elem,
+    name: &'a str,
+    childclass: &'a str,
+    joints: &'a [BodyJoint<'a>],
+    /// Mass as MuJoCo's compiler takes it.
+    mass: f64,
+    /// A welded body carries the mass of this massless moving body.
+    carried_by: bool,
+}
+
 /// Stand-in mass of a massless moving body whose welded child carries the
 /// mass (MuJoCo accepts it; our segments need a positive mass).
 const ZERO_MASS_KG: f64 = 1e-9;
@@ -224,8 +251,64 @@ impl BodyOut<'_> {
         let local = self.local_frame(e, None)?;
         let parent_from_body = parent_from_parent_body.then(local);
 
-        // Joints, in order.
-        let mut joints: Vec<(&Elem, JointType, DVec3, DVec3)> = Vec::new();
+        let joints = self.body_joints(e, &name, &childclass)?;
+        let anchor = self.joint_anchor(&name, &joints);
+        let (mass, carried_by) = self.body_mass(e, &name, !joints.is_empty())?;
+        let (owner, seg_from_body) = if !joints.is_empty() || mass > 0.0 {
+            let body = BodySegment {
+                e,
+                name: &name,
+                childclass: &childclass,
+                joints: &joints,
+                mass,
+                carried_by: carried_by.is_some(),
+            };
+            let seg_index = self.model.segments.len();
+            let frame_in_parent = parent_from_body.then(Frame::translation(anchor));
+            let body_in_seg = Frame::translation(-anchor);
+            let (kind, axes) = self.body_coordinates(&body, seg_index)?;
+            let (mass_kg, com, inertia) = self.segment_inertia(&body, body_in_seg)?;
+            self.model.segments.push(Segment {
+                name: name.clone(),
+                parent: Some(parent_segment),
+                joint: Joint {
+                    kind,
+                    position_in_parent_m: frame_in_parent.pos,
+                    orientation_in_parent: frame_in_parent.rot,
+                    axes,
+                },
+                mass_kg,
+                com_m: com,
+                inertia_kg_m2: inertia,
+                length_m: 0.01,
+                long_axis: crate::model::Axis::Y,
+                length_group: None,
+                visual: None,
+                more_visuals: Vec::new(),
+            });
+            (seg_index, body_in_seg)
+        } else {
+            (parent_segment, parent_from_body)
+        };
+        if self
+            .bodies
+            .insert(name.clone(), (owner, seg_from_body))
+            .is_some()
+        {
+            return Err(err_at(self.files, e, &item, "duplicate body name"));
+        }
+        self.body_children(e, &name, &childclass, owner, seg_from_body)
+    }
+
+    /// The body's joints, in order: kind, unit axis and anchor (freejoints
+    /// and free joints are noted and left out: the body is welded).
+    fn body_joints<'e>(
+        &mut self,
+        e: &'e Elem,
+        name: &str,
+        childclass: &str,
+    ) -> Result<Vec<BodyJoint<'e>>, ModelError> {
+        let mut joints = Vec::new();
         for j in &e.children {
             if j.tag == "freejoint" {
                 self.report.unsupported(format!(
@@ -238,7 +321,7 @@ impl BodyOut<'_> {
             if j.tag != "joint" {
                 continue;
             }
-            let cls = class_of(j, &childclass);
+            let cls = class_of(j, childclass);
             let jitem = item_name(j, "joint");
             let kind = match attr(j, self.defaults, cls, "joint", "type").unwrap_or("hinge") {
                 "hinge" => JointType::Hinge,
@@ -270,23 +353,45 @@ impl BodyOut<'_> {
                 Some(v) => vec3_of(&self.numbers(j, &jitem, "pos", v, 3)?),
                 None => DVec3::ZERO,
             };
-            joints.push((j, kind, axis, pos));
+            joints.push(BodyJoint {
+                elem: j,
+                kind,
+                axis,
+                pos,
+            });
         }
+        Ok(joints)
+    }
+
+    /// The point the body turns about: the first rotational joint's anchor
+    /// (noted when the rotational joints disagree).
+    fn joint_anchor(&mut self, name: &str, joints: &[BodyJoint]) -> DVec3 {
         let anchor = joints
             .iter()
-            .find(|(_, k, _, _)| *k != JointType::Slide)
-            .map(|(_, _, _, p)| *p)
+            .find(|j| j.kind != JointType::Slide)
+            .map(|j| j.pos)
             .unwrap_or(DVec3::ZERO);
         if joints
             .iter()
-            .any(|(_, k, _, p)| *k != JointType::Slide && p.distance(anchor) > 1e-12)
+            .any(|j| j.kind != JointType::Slide && j.pos.distance(anchor) > 1e-12)
         {
             self.report.unsupported(format!(
                 "body '{name}': rotational joints with different anchors; all turn about the first joint's anchor"
             ));
         }
+        anchor
+    }
+
+    /// The body's mass as MuJoCo's compiler takes it, and the welded body
+    /// that carries the mass of a massless moving body.
+    fn body_mass(
+        &mut self,
+        e: &Elem,
+        name: &str,
+        moving: bool,
+    ) -> Result<(f64, Option<String>), ModelError> {
         let inertial = e.child("inertial");
-        let mass = match inertial.and_then(|i| i.attr("mass")) {
+        let mut mass = match inertial.and_then(|i| i.attr("mass")) {
             Some(v) => {
                 let ii = item_name(e, "inertial of body");
                 self.numbers(inertial.unwrap_or(e), &ii, "mass", v, 1)?[0]
@@ -301,7 +406,6 @@ impl BodyOut<'_> {
         // ("mass and inertia of moving bodies must be larger than mjMINVAL",
         // an error here too); a massless body without joints is a frame of
         // its parent, which MuJoCo accepts (noted).
-        let mut mass = mass;
         let mut carried_by = None;
         if let Some(i) = inertial {
             let ii = format!("inertial of body '{name}'");
@@ -322,7 +426,7 @@ impl BodyOut<'_> {
                     format!("mass {mass} is negative: MuJoCo refuses negative masses (\"mass and inertia cannot be negative\")"),
                 ));
             }
-            if mass == 0.0 && !joints.is_empty() {
+            if mass == 0.0 && moving {
                 match welded_mass(e) {
                     Some(b) => {
                         self.report.note(format!(
@@ -345,215 +449,234 @@ impl BodyOut<'_> {
                 ));
             }
         }
-        let is_segment = !joints.is_empty() || mass > 0.0;
+        Ok((mass, carried_by))
+    }
 
-        let (owner, seg_from_body) = if is_segment {
-            let seg_index = self.model.segments.len();
-            let mut axes = Vec::new();
-            let (mut n_rot, mut n_trans) = (0, 0);
-            for (j, kind, axis, _) in &joints {
-                let jname = match j.attr("name") {
-                    Some(n) => n.to_string(),
-                    None => {
-                        self.unnamed += 1;
-                        format!("{name}_joint{}", self.unnamed)
-                    }
-                };
-                let cls = class_of(j, &childclass);
-                let jitem = format!("joint '{jname}'");
-                let reference = match attr(j, self.defaults, cls, "joint", "ref") {
-                    Some(v) => self.numbers(j, &jitem, "ref", v, 1)?[0],
-                    None => 0.0,
-                };
-                let limited = attr(j, self.defaults, cls, "joint", "limited").unwrap_or("auto");
-                let range = match attr(j, self.defaults, cls, "joint", "range") {
-                    Some(v) if limited != "false" => {
-                        let r = self.numbers(j, &jitem, "range", v, 2)?;
-                        // MuJoCo (mjCJoint::Compile) refuses a limited joint
-                        // whose range is empty or inverted ("range[0] should be
-                        // smaller than range[1] in joint"); with limited="auto"
-                        // a range "0 0" means no limits.
-                        let unset = limited == "auto" && r[0] == 0.0 && r[1] == 0.0;
-                        if r[0] >= r[1] && !unset {
-                            return Err(err_at(
-                                self.files,
-                                j,
-                                &jitem,
-                                                format!("range=\"{v}\": the lower limit must be below the upper one (MuJoCo refuses it)"),
-                            ));
-                        }
-                        Some((r[0], r[1]))
-                    }
-                    _ => None,
-                };
-                let armature = match attr(j, self.defaults, cls, "joint", "armature") {
-                    Some(v) => self.numbers(j, &jitem, "armature", v, 1)?[0],
-                    None => 0.0,
-                };
-                if self.joints.contains_key(&jname) {
-                    return Err(err_at(self.files, j, &jitem, "duplicate joint name"));
+    /// The coordinates of a segment's joints (registered under the joint
+    /// names), its joint kind and its axes.
+    fn body_coordinates(
+        &mut self,
+        body: &BodySegment,
+        seg_index: usize,
+    ) -> Result<(JointKind, Vec<(usize, DVec3)>), ModelError> {
+        let mut axes = Vec::new();
+        let (mut n_rot, mut n_trans) = (0, 0);
+        for j in body.joints {
+            let jname = match j.elem.attr("name") {
+                Some(n) => n.to_string(),
+                None => {
+                    self.unnamed += 1;
+                    format!("{}_joint{}", body.name, self.unnamed)
                 }
-                let first = self.model.coordinates.len();
-                match kind {
-                    JointType::Hinge | JointType::Slide => {
-                        let rotational = *kind == JointType::Hinge;
-                        let conv = |v: f64| {
-                            if rotational {
-                                self.settings.angle.to_rad(v)
-                            } else {
-                                v
-                            }
-                        };
-                        let refv = conv(reference);
-                        let range_rad = range.and_then(|(lo, hi)| {
-                            let (lo, hi) = (conv(lo) - refv, conv(hi) - refv);
-                            (lo < hi).then_some((lo, hi))
-                        });
+            };
+            let limits = self.joint_limits(j.elem, &jname, body.childclass)?;
+            if self.joints.contains_key(&jname) {
+                return Err(err_at(
+                    self.files,
+                    j.elem,
+                    &format!("joint '{jname}'"),
+                    "duplicate joint name",
+                ));
+            }
+            let first = self.model.coordinates.len();
+            match j.kind {
+                JointType::Hinge | JointType::Slide => {
+                    let rotational = j.kind == JointType::Hinge;
+                    let conv = |v: f64| {
+                        if rotational {
+                            self.settings.angle.to_rad(v)
+                        } else {
+                            v
+                        }
+                    };
+                    let refv = conv(limits.reference);
+                    let range_rad = limits.range.and_then(|(lo, hi)| {
+                        let (lo, hi) = (conv(lo) - refv, conv(hi) - refv);
+                        (lo < hi).then_some((lo, hi))
+                    });
+                    self.model.coordinates.push(Coordinate {
+                        name: jname.clone(),
+                        kind: if rotational {
+                            CoordinateKind::Rotational
+                        } else {
+                            CoordinateKind::Translational
+                        },
+                        default_rad: 0.0,
+                        range_rad,
+                        locked: false,
+                        coupling: None,
+                        segment: seg_index,
+                    });
+                    self.armature.push(limits.armature);
+                    axes.push((first, j.axis));
+                    if rotational {
+                        n_rot += 1;
+                    } else {
+                        n_trans += 1;
+                    }
+                }
+                JointType::Ball => {
+                    self.report.note(format!(
+                        "ball joint '{jname}': three rotations about the body's x, y, z axes (coordinates {jname}_x/_y/_z); moment arms are about these Euler angles, not MuJoCo's angular-velocity DOFs"
+                    ));
+                    for (suffix, a) in [("x", DVec3::X), ("y", DVec3::Y), ("z", DVec3::Z)] {
                         self.model.coordinates.push(Coordinate {
-                            name: jname.clone(),
-                            kind: if rotational {
-                                CoordinateKind::Rotational
-                            } else {
-                                CoordinateKind::Translational
-                            },
+                            name: format!("{jname}_{suffix}"),
+                            kind: CoordinateKind::Rotational,
                             default_rad: 0.0,
-                            range_rad,
+                            range_rad: None,
                             locked: false,
                             coupling: None,
                             segment: seg_index,
                         });
-                        self.armature.push(armature);
-                        axes.push((first, *axis));
-                        if rotational {
-                            n_rot += 1;
-                        } else {
-                            n_trans += 1;
-                        }
+                        self.armature.push(limits.armature);
+                        axes.push((self.model.coordinates.len() - 1, a));
                     }
-                    JointType::Ball => {
-                        self.report.note(format!(
-                            "ball joint '{jname}': three rotations about the body's x, y, z axes (coordinates {jname}_x/_y/_z); moment arms are about these Euler angles, not MuJoCo's angular-velocity DOFs"
-                        ));
-                        for (suffix, a) in [("x", DVec3::X), ("y", DVec3::Y), ("z", DVec3::Z)] {
-                            self.model.coordinates.push(Coordinate {
-                                name: format!("{jname}_{suffix}"),
-                                kind: CoordinateKind::Rotational,
-                                default_rad: 0.0,
-                                range_rad: None,
-                                locked: false,
-                                coupling: None,
-                                segment: seg_index,
-                            });
-                            self.armature.push(armature);
-                            axes.push((self.model.coordinates.len() - 1, a));
-                        }
-                        n_rot += 3;
-                    }
-                }
-                self.joints.insert(
-                    jname,
-                    JointInfo {
-                        coordinate: first,
-                        kind: *kind,
-                    },
-                );
-            }
-            let kind = match (n_rot, n_trans) {
-                (0, 0) => JointKind::Fixed,
-                (1, 0) => JointKind::Revolute,
-                (2, 0) => JointKind::Universal,
-                (3, 0) => JointKind::Spherical,
-                (0, 1) => JointKind::Prismatic,
-                _ => JointKind::Custom,
-            };
-            let frame_in_parent = parent_from_body.then(Frame::translation(anchor));
-            let body_in_seg = Frame::translation(-anchor);
-            let (mut mass_kg, mut com) = (mass, DVec3::ZERO);
-            let inertia;
-            match inertial {
-                Some(i) if mass > 0.0 => {
-                    let ii = format!("inertial of body '{name}'");
-                    let f = self.local_frame(i, None)?;
-                    com = body_in_seg.apply(f.pos);
-                    let principal = if let Some(v) = i.attr("fullinertia") {
-                        let n = self.numbers(i, &ii, "fullinertia", v, 6)?;
-                        DMat3::from_cols(
-                            DVec3::new(n[0], n[3], n[4]),
-                            DVec3::new(n[3], n[1], n[5]),
-                            DVec3::new(n[4], n[5], n[2]),
-                        )
-                    } else if let Some(v) = i.attr("diaginertia") {
-                        DMat3::from_diagonal(vec3_of(&self.numbers(i, &ii, "diaginertia", v, 3)?))
-                    } else {
-                        return Err(err_at(
-                            self.files,
-                            i,
-                            &ii,
-                            "needs diaginertia or fullinertia",
-                        ));
-                    };
-                    let r = DMat3::from_quat(f.rot);
-                    inertia = r * principal * r.transpose();
-                }
-                Some(_) if carried_by.is_some() => {
-                    mass_kg = ZERO_MASS_KG;
-                    inertia = DMat3::from_diagonal(DVec3::splat(ZERO_MASS_KG * 1e-3));
-                }
-                _ => {
-                    mass_kg = if self.settings.boundmass > 0.0 {
-                        self.settings.boundmass
-                    } else {
-                        1e-3
-                    };
-                    let b = if self.settings.boundinertia > 0.0 {
-                        self.settings.boundinertia
-                    } else {
-                        1e-6
-                    };
-                    inertia = DMat3::from_diagonal(DVec3::splat(b));
-                    self.without_inertial.push(name.clone());
+                    n_rot += 3;
                 }
             }
-            let (inertia, changed) = balanced_inertia(inertia);
-            if changed {
-                self.report.note(format!(
-                    "body '{name}': inertia violated the triangle inequality; replaced by the mean of its diagonal (MuJoCo's balanceinertia)"
-                ));
-            }
-            self.model.segments.push(Segment {
-                name: name.clone(),
-                parent: Some(parent_segment),
-                joint: Joint {
-                    kind,
-                    position_in_parent_m: frame_in_parent.pos,
-                    orientation_in_parent: frame_in_parent.rot,
-                    axes,
+            self.joints.insert(
+                jname,
+                JointInfo {
+                    coordinate: first,
+                    kind: j.kind,
                 },
-                mass_kg,
-                com_m: com,
-                inertia_kg_m2: inertia,
-                length_m: 0.01,
-                long_axis: crate::model::Axis::Y,
-                length_group: None,
-                visual: None,
-                more_visuals: Vec::new(),
-            });
-            (seg_index, body_in_seg)
-        } else {
-            (parent_segment, parent_from_body)
-        };
-        if self
-            .bodies
-            .insert(name.clone(), (owner, seg_from_body))
-            .is_some()
-        {
-            return Err(err_at(self.files, e, &item, "duplicate body name"));
+            );
         }
+        let kind = match (n_rot, n_trans) {
+            (0, 0) => JointKind::Fixed,
+            (1, 0) => JointKind::Revolute,
+            (2, 0) => JointKind::Universal,
+            (3, 0) => JointKind::Spherical,
+            (0, 1) => JointKind::Prismatic,
+            _ => JointKind::Custom,
+        };
+        Ok((kind, axes))
+    }
 
+    /// A joint's `ref`, range (in the file's units, `None` when unlimited)
+    /// and armature.
+    fn joint_limits(
+        &self,
+        j: &Elem,
+        jname: &str,
+        childclass: &str,
+    ) -> Result<JointLimits, ModelError> {
+        let cls = class_of(j, childclass);
+        let jitem = format!("joint '{jname}'");
+        let reference = match attr(j, self.defaults, cls, "joint", "ref") {
+            Some(v) => self.numbers(j, &jitem, "ref", v, 1)?[0],
+            None => 0.0,
+        };
+        let limited = attr(j, self.defaults, cls, "joint", "limited").unwrap_or("auto");
+        let range = match attr(j, self.defaults, cls, "joint", "range") {
+            Some(v) if limited != "false" => {
+                let r = self.numbers(j, &jitem, "range", v, 2)?;
+                // MuJoCo (mjCJoint::Compile) refuses a limited joint
+                // whose range is empty or inverted ("range[0] should be
+                // smaller than range[1] in joint"); with limited="auto"
+                // a range "0 0" means no limits.
+                let unset = limited == "auto" && r[0] == 0.0 && r[1] == 0.0;
+                if r[0] >= r[1] && !unset {
+                    return Err(err_at(
+                        self.files,
+                        j,
+                        &jitem,
+                        format!("range=\"{v}\": the lower limit must be below the upper one (MuJoCo refuses it)"),
+                    ));
+                }
+                Some((r[0], r[1]))
+            }
+            _ => None,
+        };
+        let armature = match attr(j, self.defaults, cls, "joint", "armature") {
+            Some(v) => self.numbers(j, &jitem, "armature", v, 1)?[0],
+            None => 0.0,
+        };
+        Ok(JointLimits {
+            reference,
+            range,
+            armature,
+        })
+    }
+
+    /// A segment's mass, centre of mass and inertia (about the centre of
+    /// mass, segment axes) from the body's inertial; stand-ins for a
+    /// massless moving body and for a body without an inertial.
+    fn segment_inertia(
+        &mut self,
+        body: &BodySegment,
+        body_in_seg: Frame,
+    ) -> Result<(f64, DVec3, DMat3), ModelError> {
+        let name = body.name;
+        let (mut mass_kg, mut com) = (body.mass, DVec3::ZERO);
+        let inertia;
+        match body.e.child("inertial") {
+            Some(i) if body.mass > 0.0 => {
+                let ii = format!("inertial of body '{name}'");
+                let f = self.local_frame(i, None)?;
+                com = body_in_seg.apply(f.pos);
+                let principal = if let Some(v) = i.attr("fullinertia") {
+                    let n = self.numbers(i, &ii, "fullinertia", v, 6)?;
+                    DMat3::from_cols(
+                        DVec3::new(n[0], n[3], n[4]),
+                        DVec3::new(n[3], n[1], n[5]),
+                        DVec3::new(n[4], n[5], n[2]),
+                    )
+                } else if let Some(v) = i.attr("diaginertia") {
+                    DMat3::from_diagonal(vec3_of(&self.numbers(i, &ii, "diaginertia", v, 3)?))
+                } else {
+                    return Err(err_at(
+                        self.files,
+                        i,
+                        &ii,
+                        "needs diaginertia or fullinertia",
+                    ));
+                };
+                let r = DMat3::from_quat(f.rot);
+                inertia = r * principal * r.transpose();
+            }
+            Some(_) if body.carried_by => {
+                mass_kg = ZERO_MASS_KG;
+                inertia = DMat3::from_diagonal(DVec3::splat(ZERO_MASS_KG * 1e-3));
+            }
+            _ => {
+                mass_kg = if self.settings.boundmass > 0.0 {
+                    self.settings.boundmass
+                } else {
+                    1e-3
+                };
+                let b = if self.settings.boundinertia > 0.0 {
+                    self.settings.boundinertia
+                } else {
+                    1e-6
+                };
+                inertia = DMat3::from_diagonal(DVec3::splat(b));
+                self.without_inertial.push(name.to_string());
+            }
+        }
+        let (inertia, changed) = balanced_inertia(inertia);
+        if changed {
+            self.report.note(format!(
+                "body '{name}': inertia violated the triangle inequality; replaced by the mean of its diagonal (MuJoCo's balanceinertia)"
+            ));
+        }
+        Ok((mass_kg, com, inertia))
+    }
+
+    /// The body's sites, geoms and child bodies, on segment `owner`.
+    fn body_children(
+        &mut self,
+        e: &Elem,
+        name: &str,
+        childclass: &str,
+        owner: usize,
+        seg_from_body: Frame,
+    ) -> Result<(), ModelError> {
         for c in &e.children {
             match c.tag.as_str() {
                 "site" => {
-                    let cls = class_of(c, &childclass);
+                    let cls = class_of(c, childclass);
                     let f = self.local_frame(c, Some((cls, "site")))?;
                     if let Some(n) = c.attr("name") {
                         self.sites.insert(
@@ -565,8 +688,8 @@ impl BodyOut<'_> {
                         );
                     }
                 }
-                "geom" => self.geom(c, &childclass, owner, seg_from_body)?,
-                "body" => self.walk(c, owner, seg_from_body, &childclass)?,
+                "geom" => self.geom(c, childclass, owner, seg_from_body)?,
+                "body" => self.walk(c, owner, seg_from_body, childclass)?,
                 "joint" | "freejoint" | "inertial" => {}
                 "camera" | "light" => self.report.note(format!(
                     "{} elements ignored (cameras and lights are not part of the model)",

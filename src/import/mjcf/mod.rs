@@ -279,19 +279,7 @@ fn build(
     source: &Path,
 ) -> Result<Imported, ModelError> {
     let mut report = ImportReport::default();
-    for t in &trees {
-        if t.tag != "mujoco" && t.tag != "mujocoinclude" {
-            return Err(err_at(
-                &xfiles,
-                t,
-                "root element",
-                format!(
-                    "<{}> is not an MJCF document (<mujoco> or <mujocoinclude>)",
-                    t.tag
-                ),
-            ));
-        }
-    }
+    check_roots(&trees, &xfiles)?;
     for (file, line, inc) in &missing_includes {
         report.unsupported(format!(
             "include '{inc}' ({file}:{line}): file not found; its content is missing"
@@ -305,55 +293,137 @@ fn build(
             .filter(|c| c.tag == tag)
             .collect()
     };
-    let compilers = top("compiler");
     let fragment_angle = manifest
         .and_then(|m| m.angle)
         .unwrap_or(options.fragment_angle);
     let settings = settings_from(
-        &compilers,
+        &top("compiler"),
         &xfiles,
         model_dir,
         fragment_angle,
         complete,
         &mut report,
     )?;
-
-    // Base body (manifest): its file and default classes.
-    let mut base_tree = None;
-    let mut defaults = Defaults::default();
-    if let Some(base) = manifest.and_then(|m| m.base.as_ref()) {
-        let mut missing = Vec::new();
-        for d in &base.defaults {
-            let dir = d.parent().map(Path::to_path_buf).unwrap_or_default();
-            let t = read_tree(d, &mut xfiles, Some(&dir), &mut missing)?;
-            for c in t.children_named("default") {
-                defaults.add(c);
-            }
-        }
-        let dir = base
-            .file
-            .parent()
-            .map(Path::to_path_buf)
-            .unwrap_or_default();
-        base_tree = Some(read_tree(
-            &base.file,
-            &mut xfiles,
-            Some(&dir),
-            &mut missing,
-        )?);
-        if !missing.is_empty() {
-            report.note(format!(
-                "{} include(s) of the base file were not found; the base body does not need them",
-                missing.len()
-            ));
-        }
-    }
+    let base = manifest.and_then(|m| m.base.as_ref());
+    let (base_tree, mut defaults) = read_base(base, &mut xfiles, &mut report)?;
     for d in top("default") {
         defaults.add(d);
     }
+    let meshes = read_meshes(&top("asset"), &xfiles, &mut report)?;
+    let gravity = read_gravity(&top("option"), &xfiles)?;
+    let name = model_name(manifest, &trees, default_name);
+    let mut model = empty_model(name, source, gravity);
+    let root_body = base
+        .map(|b| b.body.clone())
+        .or_else(|| first_body_name(&trees));
+    let (pending, armature, root_frame) = {
+        let mut out = BodyOut {
+            model: &mut model,
+            report: &mut report,
+            files: &xfiles,
+            defaults: &defaults,
+            settings: &settings,
+            meshes: &meshes,
+            sites: HashMap::new(),
+            geoms: HashMap::new(),
+            joints: HashMap::new(),
+            bodies: HashMap::new(),
+            armature: Vec::new(),
+            without_inertial: Vec::new(),
+            mesh_fallback: None,
+            missing_meshes: Vec::new(),
+            unnamed: 0,
+        };
+        let attach = match (base, base_tree.as_ref()) {
+            (Some(base), Some(tree)) => walk_base(&mut out, base, tree)?,
+            _ => (GROUND, Frame::IDENTITY),
+        };
+        walk_trees(&mut out, &trees, attach)?;
+        let pending = muscles::build_muscles(&mut out, &top("tendon"), &top("actuator"))?;
+        muscles::apply_equalities(&mut out, &top("equality"), options.coupling_mode)?;
+        note_bodies(&mut out);
+        let specs = options.nodes.clone();
+        let bodies = out.bodies.clone();
+        let locate = move |b: &str| bodies.get(b).map(|(s, f)| (*s, f.pos, f.rot));
+        add_nodes(out.model, &specs, &locate, out.report);
+        add_site_nodes(out.model, &out.sites, out.report);
+        let root_frame = root_body.as_ref().and_then(|b| out.bodies.get(b)).copied();
+        (pending, out.armature, root_frame)
+    };
+    model.anterior = anterior_of(&model, root_frame);
+    check_muscle_names(&model, source)?;
+    muscle_forces_from_acc0(&mut model, &pending, &armature, &mut report)?;
+    note_model(&model, &trees, base_tree.as_ref(), &mut report);
+    finish_model(&mut model, options, &mut report);
+    let attribution = describe(&mut model, &xfiles, source);
+    Ok(Imported {
+        model,
+        report,
+        attribution: attribution.lines,
+    })
+}
+
+/// Every document is a `<mujoco>` file or a `<mujocoinclude>` fragment.
+fn check_roots(trees: &[Elem], xfiles: &XmlFiles) -> Result<(), ModelError> {
+    for t in trees {
+        if t.tag != "mujoco" && t.tag != "mujocoinclude" {
+            return Err(err_at(
+                xfiles,
+                t,
+                "root element",
+                format!(
+                    "<{}> is not an MJCF document (<mujoco> or <mujocoinclude>)",
+                    t.tag
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The manifest's base body: its file and the default classes of its
+/// `defaults` files.
+fn read_base(
+    base: Option<&manifest::Base>,
+    xfiles: &mut XmlFiles,
+    report: &mut ImportReport,
+) -> Result<(Option<Elem>, Defaults), ModelError> {
+    let mut defaults = Defaults::default();
+    let Some(base) = base else {
+        return Ok((None, defaults));
+    };
+    let mut missing = Vec::new();
+    for d in &base.defaults {
+        let dir = d.parent().map(Path::to_path_buf).unwrap_or_default();
+        let t = read_tree(d, xfiles, Some(&dir), &mut missing)?;
+        for c in t.children_named("default") {
+            defaults.add(c);
+        }
+    }
+    let dir = base
+        .file
+        .parent()
+        .map(Path::to_path_buf)
+        .unwrap_or_default();
+    let tree = read_tree(&base.file, xfiles, Some(&dir), &mut missing)?;
+    if !missing.is_empty() {
+        report.note(format!(
+            "{} include(s) of the base file were not found; the base body does not need them",
+            missing.len()
+        ));
+    }
+    Ok((Some(tree), defaults))
+}
+
+/// Mesh assets by name: (file, scale); other assets are noted.
+fn read_meshes(
+    assets: &[&Elem],
+    xfiles: &XmlFiles,
+    report: &mut ImportReport,
+) -> Result<HashMap<String, (String, DVec3)>, ModelError> {
     let mut meshes: HashMap<String, (String, DVec3)> = HashMap::new();
     let mut other_assets = 0;
-    for a in top("asset") {
+    for a in assets {
         for m in &a.children {
             if m.tag != "mesh" {
                 other_assets += 1;
@@ -376,7 +446,7 @@ fn build(
             });
             let scale = match m.attr("scale") {
                 Some(v) => vec3_of(&numbers_attr(
-                    &xfiles,
+                    xfiles,
                     m,
                     &format!("mesh '{name}'"),
                     "scale",
@@ -393,14 +463,24 @@ fn build(
             "{other_assets} texture/material asset(s) ignored (display only)"
         ));
     }
+    Ok(meshes)
+}
+
+/// `option` gravity, the last one given (MuJoCo's default otherwise).
+fn read_gravity(options: &[&Elem], xfiles: &XmlFiles) -> Result<DVec3, ModelError> {
     let mut gravity = DVec3::new(0.0, 0.0, -9.81);
-    for o in top("option") {
+    for o in options {
         if let Some(g) = o.attr("gravity") {
-            gravity = vec3_of(&numbers_attr(&xfiles, o, "option", "gravity", g, 3)?);
+            gravity = vec3_of(&numbers_attr(xfiles, o, "option", "gravity", g, 3)?);
         }
     }
+    Ok(gravity)
+}
 
-    let name = manifest
+/// The manifest's name, else the `model` attribute of the document with
+/// the bodies (or the first one), else `default_name`.
+fn model_name(manifest: Option<&Manifest>, trees: &[Elem], default_name: &str) -> String {
+    manifest
         .and_then(|m| m.name.clone())
         .or_else(|| {
             trees
@@ -414,8 +494,11 @@ fn build(
                 .and_then(|t| t.attr("model"))
                 .map(str::to_string)
         })
-        .unwrap_or_else(|| default_name.to_string());
-    let mut model = Model {
+        .unwrap_or_else(|| default_name.to_string())
+}
+
+fn empty_model(name: String, source: &Path, gravity: DVec3) -> Model {
+    Model {
         name,
         description: String::new(),
         sources: Vec::new(),
@@ -433,143 +516,133 @@ fn build(
         wraps: Vec::new(),
         default_loads: Vec::new(),
         default_protocol: None,
+    }
+}
+
+/// Walk the manifest's base body (placed by its ancestors in the base file)
+/// and return where the fragments' top-level bodies hang: the attach site,
+/// or the ground.
+fn walk_base(
+    out: &mut BodyOut,
+    base: &manifest::Base,
+    tree: &Elem,
+) -> Result<(usize, Frame), ModelError> {
+    let xfiles = out.files;
+    let mut chain = Vec::new();
+    if !find_body(tree, &base.body, &mut chain) {
+        return Err(err_at(
+            xfiles,
+            tree,
+            format!("base body '{}'", base.body),
+            "not found in the base file",
+        ));
+    }
+    let mut frame = Frame::IDENTITY;
+    let mut childclass = "main".to_string();
+    let body = chain
+        .pop()
+        .ok_or_else(|| err_at(xfiles, tree, "base", "empty chain"))?;
+    for anc in &chain {
+        frame = frame.then(out.local_frame(anc, None)?);
+        if let Some(c) = anc.attr("childclass") {
+            childclass = c.to_string();
+        }
+    }
+    out.walk(body, GROUND, frame, &childclass)?;
+    let Some(site) = &base.attach_site else {
+        return Ok((GROUND, Frame::IDENTITY));
     };
-    let root_body = manifest
-        .and_then(|m| m.base.as_ref())
-        .map(|b| b.body.clone())
-        .or_else(|| first_body_name(&trees));
-    let pending = {
-        let mut out = BodyOut {
-            model: &mut model,
-            report: &mut report,
-            files: &xfiles,
-            defaults: &defaults,
-            settings: &settings,
-            meshes: &meshes,
-            sites: HashMap::new(),
-            geoms: HashMap::new(),
-            joints: HashMap::new(),
-            bodies: HashMap::new(),
-            armature: Vec::new(),
-            without_inertial: Vec::new(),
-            mesh_fallback: None,
-            missing_meshes: Vec::new(),
-            unnamed: 0,
-        };
-        // Where the fragments' top-level bodies hang.
-        let mut attach = (GROUND, Frame::IDENTITY);
-        if let (Some(base), Some(tree)) =
-            (manifest.and_then(|m| m.base.as_ref()), base_tree.as_ref())
-        {
-            let mut chain = Vec::new();
-            if !find_body(tree, &base.body, &mut chain) {
-                return Err(err_at(
-                    &xfiles,
-                    tree,
-                    format!("base body '{}'", base.body),
-                    "not found in the base file",
-                ));
+    let s = out.sites.get(site).ok_or_else(|| {
+        err_at(
+            xfiles,
+            body,
+            format!("base body '{}'", base.body),
+            format!("attach site '{site}' not found in the base body"),
+        )
+    })?;
+    Ok((s.segment, s.frame))
+}
+
+/// Walk the documents' bodies (hung at `attach`) and world sites; other
+/// top-level elements are noted or reported.
+fn walk_trees(out: &mut BodyOut, trees: &[Elem], attach: (usize, Frame)) -> Result<(), ModelError> {
+    let xfiles = out.files;
+    for t in trees {
+        for c in &t.children {
+            match c.tag.as_str() {
+                "body" => out.walk(c, attach.0, attach.1, "main")?,
+                "worldbody" => walk_worldbody(out, c, attach)?,
+                tag if KNOWN_TOP.contains(&tag) => {}
+                tag if IGNORED_TOP.contains(&tag) => out
+                    .report
+                    .note(format!("<{tag}> ignored (simulation or display settings)")),
+                other => out.report.unsupported(format!(
+                    "<{other}> ({}:{})",
+                    xfiles.name(c.file),
+                    c.line
+                )),
             }
-            let mut frame = Frame::IDENTITY;
-            let mut childclass = "main".to_string();
-            let body = chain
-                .pop()
-                .ok_or_else(|| err_at(&xfiles, tree, "base", "empty chain"))?;
-            for anc in &chain {
-                frame = frame.then(out.local_frame(anc, None)?);
-                if let Some(c) = anc.attr("childclass") {
-                    childclass = c.to_string();
+        }
+    }
+    Ok(())
+}
+
+fn walk_worldbody(
+    out: &mut BodyOut,
+    world: &Elem,
+    attach: (usize, Frame),
+) -> Result<(), ModelError> {
+    for w in &world.children {
+        match w.tag.as_str() {
+            "body" => out.walk(w, attach.0, attach.1, "main")?,
+            "site" => {
+                let f = out.local_frame(w, Some((w.attr("class").unwrap_or("main"), "site")))?;
+                if let Some(n) = w.attr("name") {
+                    out.sites.insert(
+                        n.to_string(),
+                        bodies::SiteInfo {
+                            segment: attach.0,
+                            frame: attach.1.then(f),
+                        },
+                    );
                 }
             }
-            out.walk(body, GROUND, frame, &childclass)?;
-            if let Some(site) = &base.attach_site {
-                let s = out.sites.get(site).ok_or_else(|| {
-                    err_at(
-                        &xfiles,
-                        body,
-                        format!("base body '{}'", base.body),
-                        format!("attach site '{site}' not found in the base body"),
-                    )
-                })?;
-                attach = (s.segment, s.frame);
-            }
+            "geom" | "camera" | "light" => {}
+            other => out.report.unsupported(format!(
+                "<worldbody><{other}> ({}:{})",
+                out.files.name(w.file),
+                w.line
+            )),
         }
-        for t in &trees {
-            for c in &t.children {
-                match c.tag.as_str() {
-                    "body" => out.walk(c, attach.0, attach.1, "main")?,
-                    "worldbody" => {
-                        for w in &c.children {
-                            match w.tag.as_str() {
-                                "body" => out.walk(w, attach.0, attach.1, "main")?,
-                                "site" => {
-                                    let f = out.local_frame(
-                                        w,
-                                        Some((w.attr("class").unwrap_or("main"), "site")),
-                                    )?;
-                                    if let Some(n) = w.attr("name") {
-                                        out.sites.insert(
-                                            n.to_string(),
-                                            bodies::SiteInfo {
-                                                segment: attach.0,
-                                                frame: attach.1.then(f),
-                                            },
-                                        );
-                                    }
-                                }
-                                "geom" | "camera" | "light" => {}
-                                other => out.report.unsupported(format!(
-                                    "<worldbody><{other}> ({}:{})",
-                                    xfiles.name(w.file),
-                                    w.line
-                                )),
-                            }
-                        }
-                    }
-                    tag if KNOWN_TOP.contains(&tag) => {}
-                    tag if IGNORED_TOP.contains(&tag) => out
-                        .report
-                        .note(format!("<{tag}> ignored (simulation or display settings)")),
-                    other => out.report.unsupported(format!(
-                        "<{other}> ({}:{})",
-                        xfiles.name(c.file),
-                        c.line
-                    )),
-                }
-            }
-        }
-        let pending = muscles::build_muscles(&mut out, &top("tendon"), &top("actuator"))?;
-        muscles::apply_equalities(&mut out, &top("equality"), options.coupling_mode)?;
-        if !out.without_inertial.is_empty() {
-            let list = out.without_inertial.join(", ");
-            out.report.note(format!(
-                "{} body(ies) with joints but no <inertial> (MuJoCo would take inertia from their geoms, meshes included): given mass {} kg: {list}",
-                out.without_inertial.len(),
-                if settings.boundmass > 0.0 { settings.boundmass } else { 1e-3 }
-            ));
-        }
-        if let Some(dir) = &out.mesh_fallback {
-            out.report.note(format!(
-                "no meshdir given: mesh files found relative to {}",
-                dir.display()
-            ));
-        }
-        if !out.missing_meshes.is_empty() {
-            out.report.unsupported(format!(
-                "mesh files not found (kept as paths): {}",
-                out.missing_meshes.join(", ")
-            ));
-        }
-        let specs = options.nodes.clone();
-        let bodies = out.bodies.clone();
-        let locate = move |b: &str| bodies.get(b).map(|(s, f)| (*s, f.pos, f.rot));
-        add_nodes(out.model, &specs, &locate, out.report);
-        add_site_nodes(out.model, &out.sites, out.report);
-        let root_frame = root_body.as_ref().and_then(|b| out.bodies.get(b)).copied();
-        (pending, out.armature, root_frame)
-    };
-    let (pending, armature, root_frame) = pending;
-    model.anterior = anterior_of(&model, root_frame);
+    }
+    Ok(())
+}
+
+/// Notes on what the body walk stood in for or could not find.
+fn note_bodies(out: &mut BodyOut) {
+    if !out.without_inertial.is_empty() {
+        let list = out.without_inertial.join(", ");
+        out.report.note(format!(
+            "{} body(ies) with joints but no <inertial> (MuJoCo would take inertia from their geoms, meshes included): given mass {} kg: {list}",
+            out.without_inertial.len(),
+            if out.settings.boundmass > 0.0 { out.settings.boundmass } else { 1e-3 }
+        ));
+    }
+    if let Some(dir) = &out.mesh_fallback {
+        out.report.note(format!(
+            "no meshdir given: mesh files found relative to {}",
+            dir.display()
+        ));
+    }
+    if !out.missing_meshes.is_empty() {
+        out.report.unsupported(format!(
+            "mesh files not found (kept as paths): {}",
+            out.missing_meshes.join(", ")
+        ));
+    }
+}
+
+fn check_muscle_names(model: &Model, source: &Path) -> Result<(), ModelError> {
     let mut names = std::collections::HashSet::new();
     for m in &model.muscles {
         if !names.insert(m.name.clone()) {
@@ -581,8 +654,19 @@ fn build(
             });
         }
     }
-    for (i, scale) in pending {
-        let acc0 = super::acc0::muscle_acc0(&model, i, &armature)?;
+    Ok(())
+}
+
+/// F0 = scale / acc0 for the muscles whose force is -1 (MuJoCo's rule),
+/// with acc0 from our inverse dynamics at q = 0.
+fn muscle_forces_from_acc0(
+    model: &mut Model,
+    pending: &[(usize, f64)],
+    armature: &[f64],
+    report: &mut ImportReport,
+) -> Result<(), ModelError> {
+    for &(i, scale) in pending {
+        let acc0 = super::acc0::muscle_acc0(model, i, armature)?;
         let f = scale / acc0.max(1e-15);
         if let Some(m) = model.muscles.get_mut(i) {
             report.note(format!(
@@ -592,6 +676,12 @@ fn build(
             m.strength_n = f;
         }
     }
+    Ok(())
+}
+
+/// Notes on what the model leaves out: parameters, plain geoms, and how
+/// many equalities became couplings and locks.
+fn note_model(model: &Model, trees: &[Elem], base_tree: Option<&Elem>, report: &mut ImportReport) {
     report.note(
         "muscle peak force: gainprm[2] of general muscle actuators, force of muscle actuators; force-length-velocity curves are not used by the static recruitment",
     );
@@ -602,7 +692,7 @@ fn build(
         model.wraps.iter().map(|w| w.name.as_str()).collect();
     let ignored_geoms = trees
         .iter()
-        .chain(base_tree.as_ref())
+        .chain(base_tree)
         .map(|t| count_plain_geoms(t, &used))
         .sum::<usize>();
     if ignored_geoms > 0 {
@@ -621,8 +711,10 @@ fn build(
             "{couplings} joint equalities became couplings and {locks} locks; couplings are constraints (loads project onto their drivers)"
         ));
     }
-    finish_model(&mut model, options, &mut report);
+}
 
+/// The model's licence, description and sources from the files read.
+fn describe(model: &mut Model, xfiles: &XmlFiles, source: &Path) -> license::Attribution {
     let dirs: Vec<PathBuf> = xfiles
         .paths
         .iter()
@@ -644,9 +736,5 @@ fn build(
             .join(", ")
     );
     model.sources = vec![format!("MJCF import of {}", source.display())];
-    Ok(Imported {
-        model,
-        report,
-        attribution: attribution.lines,
-    })
+    attribution
 }
