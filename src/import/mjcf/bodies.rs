@@ -474,7 +474,7 @@ impl BodyOut<'_> {
                 return Err(err_at(
                     self.files,
                     j.elem,
-                    &format!("joint '{jname}'"),
+                    format!("joint '{jname}'"),
                     "duplicate joint name",
                 ));
             }
