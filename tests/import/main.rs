@@ -4,6 +4,7 @@
 #[path = "../common/mod.rs"]
 mod common;
 
+mod builtin_recipe;
 mod import_convert;
 mod import_coupling_modes;
 mod import_mjcf;
