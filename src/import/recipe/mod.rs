@@ -4,7 +4,7 @@
 //! edits of a [`Model`]: import, weld, merge, re-parametrise joints, replace
 //! wrapping surfaces by via points, split broad muscles, assign regions and
 //! strengths, write. `myofatigue model build-builtin --data DIR --out DIR`
-//! runs them; `tests/builtin_recipe.rs` regenerates every built-in model
+//! runs them; `tests/import/builtin_recipe.rs` regenerates every built-in model
 //! and compares it with the file in `assets/models/` byte for byte.
 //!
 //! # Adding a step
