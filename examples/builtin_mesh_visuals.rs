@@ -1,14 +1,16 @@
-//! Computes the bone-mesh placements of the built-in arm and trunk from
-//! MyoSuite (`import::mesh_placement`) and writes them into
-//! `assets/models/arm.toml` and `trunk.toml` as each segment's
-//! `more_visuals` (nothing else in the files changes).
+//! Computes the bone-mesh placements of the built-in arm from MyoSuite
+//! (`import::mesh_placement`) and writes them into `assets/models/arm.toml`
+//! as each segment's `more_visuals` (nothing else in the file changes).
+//! The trunk's placements are a step of its recipe
+//! (`import::recipe::trunk`, `myofatigue model build-builtin`), which
+//! writes the whole file.
 //!
 //! ```text
 //! cargo run --release --example builtin_mesh_visuals [-- ../shared/data/mjcf]
 //! ```
 
 use myofatigue::import::mesh_placement::{
-    import_myosuite_sources, segment_mesh_visuals, with_mesh_visuals, ARM_MESH_MAP, TRUNK_MESH_MAP,
+    import_myosuite_sources, segment_mesh_visuals, with_mesh_visuals, ARM_MESH_MAP,
 };
 use std::path::PathBuf;
 
@@ -17,7 +19,7 @@ fn main() -> anyhow::Result<()> {
         .nth(1)
         .map(PathBuf::from)
         .unwrap_or_else(|| PathBuf::from("../shared/data/mjcf"));
-    for (name, map) in [("arm", ARM_MESH_MAP), ("trunk", TRUNK_MESH_MAP)] {
+    for (name, map) in [("arm", ARM_MESH_MAP)] {
         let sources = import_myosuite_sources(&dir, map)?;
         let refs: Vec<_> = sources.iter().collect();
         let builtin = myofatigue::model::load_builtin(name)?;

@@ -39,3 +39,8 @@ fn check(name: &str) {
 fn arm_recipe_reproduces_the_builtin_arm() {
     check("arm");
 }
+
+#[test]
+fn trunk_recipe_reproduces_the_builtin_trunk() {
+    check("trunk");
+}

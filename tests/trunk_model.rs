@@ -1,5 +1,5 @@
-//! The built-in trunk model (`assets/models/trunk.toml`, converted from
-//! MyoTorso by `scripts/trunk_from_myotorso.py`): structure, regions, the
+//! The built-in trunk model (`assets/models/trunk.toml`, made from
+//! MyoTorso by the recipe `import::recipe::trunk`): structure, regions, the
 //! lumbar rhythm, sign conventions, mirror symmetry, moment arms and the
 //! muscles' ability to balance every coordinate.
 

@@ -10,7 +10,7 @@
 //!   of [`frame_nodes`], which give the frame of every body the map names;
 //! - the map, one [`SegmentMeshes`] per derived segment.
 //!
-//! Rules (those the converters in `scripts/` apply):
+//! Rules (those the built-in models' recipes apply):
 //!
 //! - A derived segment's axes are parallel to its frame body's (the
 //!   converters weld MyoArm's girdle at angles 0 and keep MyoTorso's
@@ -327,10 +327,9 @@ const fn mirror(segment: &'static str, of: &'static str) -> SegmentMeshes {
     }
 }
 
-/// The built-in trunk (`scripts/trunk_from_myotorso.py`,
-/// `scripts/trunk_girdle.py`): MyoTorso's sacrum, lumbar vertebrae and
-/// torso (ribs, thoracic vertebrae), MyoArm's girdle and arm on the right,
-/// the left side mirrored. The pelvis has no mesh in MyoTorso and keeps
+/// The built-in trunk (recipe `import::recipe::trunk`): MyoTorso's
+/// sacrum, lumbar vertebrae and torso (ribs, thoracic vertebrae), MyoArm's
+/// girdle and arm on the right, the left side mirrored. The pelvis has no mesh in MyoTorso and keeps
 /// its procedural shape.
 pub const TRUNK_MESH_MAP: &[SegmentMeshes] = &[
     seg("sacrum", MYOTORSO, "sacrum", &["sacrum"]),

@@ -195,7 +195,8 @@ const MUSCLES: &[(&str, &str, &str)] = &[
     ("ECU", "wrist_extensor", "grip"),
 ];
 
-const DESCRIPTIONS: &[(&str, &str)] = &[
+/// What each MyoArm muscle is (the trunk recipe names the arm's muscles too).
+pub(super) const DESCRIPTIONS: &[(&str, &str)] = &[
     ("DELT1", "deltoid, anterior (clavicular) part"),
     ("DELT2", "deltoid, middle (acromial) part"),
     ("DELT3", "deltoid, posterior (spinal) part"),
@@ -348,6 +349,9 @@ fn empty_model() -> Model {
         muscles: Vec::new(),
         wraps: Vec::new(),
         default_loads: Vec::new(),
+        up: DVec3::Y,
+        anterior: DVec3::X,
+        default_protocol: None,
     }
 }
 
@@ -941,6 +945,7 @@ fn wrapped_paths(s: &mut ArmState) -> Result<(), StepError> {
             endurance_joint: None,
             strength_n: src.strength_n,
             fatigue_rate_per_percent: None,
+            min_activation: 0.0,
             path,
             wraps,
         });
@@ -1002,6 +1007,7 @@ fn path_arms(
         endurance_joint: None,
         strength_n: 1.0,
         fatigue_rate_per_percent: None,
+        min_activation: 0.0,
         path: path.iter().map(|(g, p)| PathPoint::fixed(*g, *p)).collect(),
         wraps: Vec::new(),
     }];
@@ -1298,6 +1304,7 @@ fn strengths_and_regions(s: &mut ArmState) -> Result<(), StepError> {
                 endurance_joint: Some(joint.to_string()),
                 strength_n: round_to(info.f0 / n, 3),
                 fatigue_rate_per_percent: None,
+                min_activation: 0.0,
                 path: path.iter().map(|(g, p)| PathPoint::fixed(*g, *p)).collect(),
                 wraps: Vec::new(),
             });

@@ -30,6 +30,7 @@
 
 pub mod arm;
 mod source;
+pub mod trunk;
 
 use crate::model::{model_to_toml, Model, ModelError, WriteOptions};
 use std::path::{Path, PathBuf};
@@ -99,7 +100,7 @@ pub fn run_steps<S>(recipe: &str, steps: &[Step<S>], state: &mut S) -> Result<()
 }
 
 /// The built-in models a recipe makes, by name (the file is `NAME.toml`).
-pub const RECIPES: &[&str] = &["arm"];
+pub const RECIPES: &[&str] = &["arm", "trunk"];
 
 /// What every recipe's state holds: where the data is, the model being
 /// made, and the text that goes around it in the file.
@@ -213,6 +214,7 @@ pub fn round_to(x: f64, decimals: usize) -> f64 {
 pub fn build_builtin(name: &str, data: &Path) -> Result<String, RecipeError> {
     match name {
         "arm" => arm::build(data),
+        "trunk" => trunk::build(data),
         other => Err(RecipeError::Unknown(other.into())),
     }
 }

@@ -163,3 +163,68 @@ pub fn range(model: &Model, name: &str) -> Result<(f64, f64), StepError> {
             StepError::Message(format!("the source model has no range for joint '{name}'"))
         })
 }
+
+/// The elements with tag `tag` of the MJCF file `path` (no includes), in
+/// file order.
+pub fn ordered(path: &Path, tag: &str) -> Result<Vec<Elem>, StepError> {
+    let mut files = XmlFiles::default();
+    let mut missing = Vec::new();
+    let tree = read_tree(path, &mut files, None, &mut missing)?;
+    let mut out = Vec::new();
+    collect(&tree, tag, &mut out);
+    Ok(out)
+}
+
+fn collect(e: &Elem, tag: &str, out: &mut Vec<Elem>) {
+    for c in &e.children {
+        if c.tag == tag {
+            out.push(c.clone());
+        }
+        collect(c, tag, out);
+    }
+}
+
+/// The vertices of a binary or ASCII STL file, three per facet.
+pub fn stl_vertices(path: &Path) -> Result<Vec<DVec3>, StepError> {
+    let data = crate::input::read_bytes(path)
+        .map_err(|e| StepError::Message(format!("{}: {e}", path.display())))?;
+    let bad = || StepError::Message(format!("{}: not an STL file", path.display()));
+    let head = &data[..data.len().min(512)];
+    if head.starts_with(b"solid") && head.windows(5).any(|w| w == b"facet") {
+        let text = String::from_utf8_lossy(&data);
+        let mut pts = Vec::new();
+        for line in text.lines() {
+            if let Some(rest) = line.trim().strip_prefix("vertex") {
+                let v: Vec<f64> = rest
+                    .split_whitespace()
+                    .map(|x| x.parse().map_err(|_| bad()))
+                    .collect::<Result<_, _>>()?;
+                if v.len() != 3 {
+                    return Err(bad());
+                }
+                pts.push(DVec3::new(v[0], v[1], v[2]));
+            }
+        }
+        return Ok(pts);
+    }
+    let count = data
+        .get(80..84)
+        .and_then(|b| b.try_into().ok())
+        .map(u32::from_le_bytes)
+        .ok_or_else(bad)? as usize;
+    let f = |o: usize| -> Result<f64, StepError> {
+        data.get(o..o + 4)
+            .and_then(|b| b.try_into().ok())
+            .map(|b| f64::from(f32::from_le_bytes(b)))
+            .ok_or_else(bad)
+    };
+    let mut pts = Vec::with_capacity(3 * count);
+    for i in 0..count {
+        let base = 84 + 50 * i + 12;
+        for k in 0..3 {
+            let o = base + 12 * k;
+            pts.push(DVec3::new(f(o)?, f(o + 4)?, f(o + 8)?));
+        }
+    }
+    Ok(pts)
+}
