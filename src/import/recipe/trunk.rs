@@ -1596,8 +1596,7 @@ fn torso_muscles(s: &mut TrunkState) -> Result<(), StepError> {
             // An inside wrap touches at one point; a wrap over the surface
             // leaves two tangent points.
             let n = if inside { 1 } else { 2 };
-            for i in 0..n {
-                let b = &rp.anchors[k + i];
+            for b in &rp.anchors[k..k + n] {
                 let body = s.kin.segments[b.segment].name.clone();
                 let (seg, p) = body_segment(s, &body, b.local_m)?;
                 vias.push((wrap.clone(), if inside { "inside" } else { "wrap" }));
@@ -1867,6 +1866,9 @@ fn ellipsoid_depth(a: DVec3, b: DVec3, centre: DVec3, rot: DMat3, radii: DVec3) 
     (1.0 - (la + d * t).length()).max(0.0)
 }
 
+/// A muscle's point: our segment and the point in its frame.
+type Attachment = (String, DVec3);
+
 /// A Seth et al. path: (body, point) at origin and insertion.
 type SethPath = [(&'static str, [f64; 3]); 2];
 
@@ -1938,7 +1940,7 @@ fn girdle_muscles(s: &mut TrunkState) -> Result<(), StepError> {
         }
     }
     let iliac = iliac.ok_or_else(|| err("no iliocostalis lumborum origin on the pelvis"))?;
-    let lats: [(&str, Option<(String, DVec3)>, &str); 3] = [
+    let lats: [(&str, Option<Attachment>, &str); 3] = [
         ("LAT1", None, "origin: MoBL's (T7-T12 spinous processes)"),
         ("LAT2", Some(("lumbar3".into(), s.marks.l3_tip)), "origin moved from MoBL's thorax point to the L3 spinous tip (lumbar spinous processes through the thoracolumbar fascia)"),
         ("LAT3", Some(iliac), "origin moved from MoBL's thorax point to the posterior iliac crest (the most lateral iliocostalis lumborum origin)"),
@@ -2256,7 +2258,7 @@ fn header(s: &mut TrunkState) -> Result<(), StepError> {
             )
         })
         .collect();
-    let fills: Vec<(&str, String)> = vec![
+    let fills: [(&str, String); 21] = [
         ("{sum_fe}", format!("{:.4}", sums[0])),
         ("{sum_lb}", format!("{:.4}", sums[1])),
         ("{sum_ar}", format!("{:.5}", sums[2])),
