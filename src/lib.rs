@@ -126,7 +126,10 @@ mod layering {
             .iter()
             .map(|c| c.to_string_lossy().trim_end_matches(".rs").to_string())
             .collect();
-        let folder = matches!(parts.last().map(String::as_str), Some("mod" | "lib" | "main"));
+        let folder = matches!(
+            parts.last().map(String::as_str),
+            Some("mod" | "lib" | "main")
+        );
         if folder {
             parts.pop();
         }
@@ -144,7 +147,9 @@ mod layering {
         let mut out = Vec::new();
         for start in ["crate::", "super::"] {
             for (at, _) in code.match_indices(start) {
-                if at > 0 && code[..at].ends_with(|c: char| c.is_alphanumeric() || c == '_' || c == ':') {
+                if at > 0
+                    && code[..at].ends_with(|c: char| c.is_alphanumeric() || c == '_' || c == ':')
+                {
                     continue;
                 }
                 let mut rest = &code[at..];

@@ -206,7 +206,8 @@ const MUSCLES: &[(&str, &str, &str)] = &[
     ("ECU", "wrist_extensor", "grip"),
 ];
 
-const DESCRIPTIONS: &[(&str, &str)] = &[
+/// What each MyoArm muscle is (the trunk recipe names the arm's muscles too).
+pub(super) const DESCRIPTIONS: &[(&str, &str)] = &[
     ("DELT1", "deltoid, anterior (clavicular) part"),
     ("DELT2", "deltoid, middle (acromial) part"),
     ("DELT3", "deltoid, posterior (spinal) part"),
