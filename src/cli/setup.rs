@@ -211,14 +211,14 @@ impl SetupArgs {
     /// model's default protocol; a model without one needs --coordinate
     /// and --node.
     fn config_before_calibration(&self) -> Result<SimConfig> {
-        self.config_with(true)
+        self.config_with(Purpose::Simulate)
     }
 
     /// The set-up for drawing the model only (`render` without --time): a
     /// model without a default protocol gets the old elbow defaults instead
     /// of an error, since nothing is simulated.
     pub fn to_config_for_drawing(&self) -> Result<SimConfig> {
-        let mut config = self.config_with(false)?;
+        let mut config = self.config_with(Purpose::DrawOnly)?;
         if let Some(force_n) = self.mvc_force {
             config.subject.strength_factor = calibrate_strength_factor(&config, force_n)
                 .with_context(|| format!("--mvc-force {force_n}"))?;
@@ -247,63 +247,138 @@ impl SetupArgs {
             || self.mvc_torque.is_some()
     }
 
-    fn config_with(&self, require_protocol: bool) -> Result<SimConfig> {
-        let trial = self.trial.map(|TrialArg(trial)| (trial, None));
+    /// The set-up from the flags, for a run (`Purpose::Simulate`: a model
+    /// without a default protocol needs --coordinate and --node) or for a
+    /// drawing (`Purpose::DrawOnly`: the old elbow defaults fill them).
+    fn config_with(&self, purpose: Purpose) -> Result<SimConfig> {
         // The model's own protocol fills the protocol flags not given.
-        let model_default = if trial.is_none() {
+        let model_default = if self.trial.is_none() {
             default_protocol_of(&self.model)?
         } else {
             None
         };
-        let trial = match (trial, &model_default) {
-            (Some(t), _) => Some(t),
-            (None, Some(p)) if !self.any_subject_or_protocol_flag() => match &p.trial {
-                Some(name) => {
-                    let t = StudyTrial::from_name(name).with_context(|| {
-                        format!(
-                            "model '{}': default_protocol.trial '{name}' is not one of the study's trials ({})",
-                            self.model,
-                            StudyTrial::names()
-                        )
-                    })?;
-                    Some((t, Some(self.model.clone())))
-                }
-                None => None,
-            },
-            (None, _) => None,
-        };
-        if let Some((trial, model)) = trial {
-            let name = trial.name();
-            let mut config = trial.config(self.dt);
-            if let Some(m) = model {
-                config.model = m.into();
-            }
-            if let Some(d) = self.duration {
-                config.protocol.duration_s = d;
-            }
-            config.fatigue = self.fatigue_model()?;
-            config.criterion = self.criterion;
-            config.upper_bound = self.upper_bound;
-            config.min_activation = self.min_activation.on();
-            if let Some(PadArg(pad)) = self.pad {
-                if config.model.builtin_name() != Some("trunk") {
-                    bail!(
-                        "--pad {}: the pad is the trunk rig's; --trial {name} has none",
-                        pad.name()
-                    );
-                }
-                config.protocol.node = pad.node().to_string();
-            }
-            return Ok(config);
+        if let Some((trial, model)) = self.chosen_trial(model_default.as_ref())? {
+            return self.trial_config(trial, model);
         }
         let d = model_default.as_ref();
-        let (coordinate, node) = match (&self.coordinate, &self.node, d) {
+        let (coordinate, node) = self.driven_coordinate_and_node(d, purpose)?;
+        let resist = match (self.resist, d) {
+            (Some(r), _) => r.into(),
+            (None, Some(p)) => match p.resist {
+                ResistSide::Flexion => ResistDirection::Flexion,
+                ResistSide::Extension => ResistDirection::Extension,
+            },
+            (None, None) => ResistDirection::Flexion,
+        };
+        let supported: Vec<String> = match (&self.supported, d) {
+            (Some(s), _) => s.clone(),
+            (None, Some(p)) => p.supported.clone(),
+            (None, None) => myofatigue::protocol::ELBOW_RIG_SUPPORTS
+                .map(String::from)
+                .to_vec(),
+        };
+        let (kind, duration) = self.protocol_kind(d)?;
+        let protocol = Protocol {
+            kind,
+            duration_s: duration,
+            coordinate,
+            node,
+            resist,
+            fixed_deg: vec![],
+            // `--supported ""` (nothing supported) arrives as one empty name.
+            supported: supported
+                .iter()
+                .map(|s| s.trim())
+                .filter(|s| !s.is_empty())
+                .map(str::to_string)
+                .collect(),
+        };
+        Ok(SimConfig {
+            model: self.model.as_str().into(),
+            subject: self.subject(),
+            protocol,
+            fatigue: self.fatigue_model()?,
+            criterion: self.criterion,
+            upper_bound: self.upper_bound,
+            min_activation: self.min_activation.on(),
+            dt_s: self.dt,
+            max_torque: match self.mvc_torque {
+                Some(t) => MaxTorque::Given { torque_n_m: t },
+                None => MaxTorque::Computed,
+            },
+        })
+    }
+
+    /// The study trial to run: `--trial`, or the model's default protocol's
+    /// trial when no subject or protocol flag is given (with the model it
+    /// came from, which the trial's own set-up then uses).
+    fn chosen_trial(
+        &self,
+        model_default: Option<&DefaultProtocol>,
+    ) -> Result<Option<(StudyTrial, Option<String>)>> {
+        if let Some(TrialArg(trial)) = self.trial {
+            return Ok(Some((trial, None)));
+        }
+        let Some(p) = model_default else {
+            return Ok(None);
+        };
+        if self.any_subject_or_protocol_flag() {
+            return Ok(None);
+        }
+        let Some(name) = &p.trial else {
+            return Ok(None);
+        };
+        let t = StudyTrial::from_name(name).with_context(|| {
+            format!(
+                "model '{}': default_protocol.trial '{name}' is not one of the study's trials ({})",
+                self.model,
+                StudyTrial::names()
+            )
+        })?;
+        Ok(Some((t, Some(self.model.clone()))))
+    }
+
+    /// A study trial's set-up with the flags a trial accepts applied.
+    fn trial_config(&self, trial: StudyTrial, model: Option<String>) -> Result<SimConfig> {
+        let name = trial.name();
+        let mut config = trial.config(self.dt);
+        if let Some(m) = model {
+            config.model = m.into();
+        }
+        if let Some(d) = self.duration {
+            config.protocol.duration_s = d;
+        }
+        config.fatigue = self.fatigue_model()?;
+        config.criterion = self.criterion;
+        config.upper_bound = self.upper_bound;
+        config.min_activation = self.min_activation.on();
+        if let Some(PadArg(pad)) = self.pad {
+            if config.model.builtin_name() != Some("trunk") {
+                bail!(
+                    "--pad {}: the pad is the trunk rig's; --trial {name} has none",
+                    pad.name()
+                );
+            }
+            config.protocol.node = pad.node().to_string();
+        }
+        Ok(config)
+    }
+
+    /// --coordinate and --node, the model's default protocol filling what
+    /// is not given; without one, a drawing takes the elbow's and a run
+    /// stops with what to give.
+    fn driven_coordinate_and_node(
+        &self,
+        d: Option<&DefaultProtocol>,
+        purpose: Purpose,
+    ) -> Result<(String, String)> {
+        Ok(match (&self.coordinate, &self.node, d) {
             (Some(c), Some(n), _) => (c.clone(), n.clone()),
             (c, n, Some(p)) => (
                 c.clone().unwrap_or_else(|| p.coordinate.clone()),
                 n.clone().unwrap_or_else(|| p.node.clone()),
             ),
-            (c, n, None) if !require_protocol => (
+            (c, n, None) if purpose == Purpose::DrawOnly => (
                 c.clone().unwrap_or_else(|| "elbow_flexion".into()),
                 n.clone().unwrap_or_else(|| "hand_load".into()),
             ),
@@ -320,51 +395,50 @@ impl SetupArgs {
                 .join(" and "),
                 self.model
             ),
-        };
-        let resist = match (self.resist, d) {
-            (Some(r), _) => r.into(),
-            (None, Some(p)) => match p.resist {
-                ResistSide::Flexion => ResistDirection::Flexion,
-                ResistSide::Extension => ResistDirection::Extension,
-            },
-            (None, None) => ResistDirection::Flexion,
-        };
+        })
+    }
+
+    /// The protocol's kind from --protocol and its flags, and its duration
+    /// (a measured file's own length unless --duration asks for less).
+    fn protocol_kind(&self, d: Option<&DefaultProtocol>) -> Result<(ProtocolKind, f64)> {
         let angle = self.angle.or(d.map(|p| p.angle_deg)).unwrap_or(90.0);
         let load = self.load.or(d.map(|p| p.load_percent)).unwrap_or(50.0);
-        let supported: Vec<String> = match (&self.supported, d) {
-            (Some(s), _) => s.clone(),
-            (None, Some(p)) => p.supported.clone(),
-            (None, None) => myofatigue::protocol::ELBOW_RIG_SUPPORTS
-                .map(String::from)
-                .to_vec(),
-        };
-        let mut duration = self
+        let duration = self
             .duration
             .or(d.map(|p| p.duration_s))
             .unwrap_or(DEFAULT_DURATION_S);
-        let kind = match self.protocol.unwrap_or(ProtocolArg::Isometric) {
-            ProtocolArg::Isometric => ProtocolKind::Isometric {
-                angle_deg: angle,
-                load_percent: load,
-            },
-            ProtocolArg::Alternating => ProtocolKind::Alternating {
-                angle_deg: angle,
-                loads_percent: self.loads.clone(),
-                phase_s: self.phase,
-            },
+        Ok(match self.protocol.unwrap_or(ProtocolArg::Isometric) {
+            ProtocolArg::Isometric => (
+                ProtocolKind::Isometric {
+                    angle_deg: angle,
+                    load_percent: load,
+                },
+                duration,
+            ),
+            ProtocolArg::Alternating => (
+                ProtocolKind::Alternating {
+                    angle_deg: angle,
+                    loads_percent: self.loads.clone(),
+                    phase_s: self.phase,
+                },
+                duration,
+            ),
             ProtocolArg::Dynamic => {
                 let [from, to] = self.range[..] else {
                     bail!("--range needs FROM,TO in degrees")
                 };
                 let loaded_phase = self.loaded_phase.into();
-                ProtocolKind::Dynamic {
-                    from_deg: from,
-                    to_deg: to,
-                    velocity_deg_s: self.velocity,
-                    load_percent: load,
-                    loaded_phase,
-                    unloaded_torque_n_m: self.unloaded_torque,
-                }
+                (
+                    ProtocolKind::Dynamic {
+                        from_deg: from,
+                        to_deg: to,
+                        velocity_deg_s: self.velocity,
+                        load_percent: load,
+                        loaded_phase,
+                        unloaded_torque_n_m: self.unloaded_torque,
+                    },
+                    duration,
+                )
             }
             ProtocolArg::Measured => {
                 let path = self
@@ -375,7 +449,7 @@ impl SetupArgs {
                 // The file's own length unless --duration asks for less; more
                 // than the file holds is refused (it used to be cut without a
                 // word, and a file longer than 92 s was cut to 92 s).
-                duration = match self.duration {
+                let duration = match self.duration {
                     None => m.duration_s(),
                     Some(d) if d > m.duration_s() + 1e-9 => bail!(
                         "--duration {d} s is longer than the boundary conditions in {} ({} s): give at most {} s, or leave --duration out to run the whole file",
@@ -385,28 +459,16 @@ impl SetupArgs {
                     ),
                     Some(d) => d,
                 };
-                ProtocolKind::Measured(m)
+                (ProtocolKind::Measured(m), duration)
             }
-        };
-        let protocol = Protocol {
-            kind,
-            duration_s: duration,
-            coordinate,
-            node,
-            resist,
-            fixed_deg: vec![],
-            // `--supported ""` (nothing supported) arrives as one empty name.
-            supported: supported
-                .iter()
-                .map(|s| s.trim())
-                .filter(|s| !s.is_empty())
-                .map(str::to_string)
-                .collect(),
-        };
-        let fatigue = self.fatigue_model()?;
-        let sex = self.sex.unwrap_or(SexArg::Male).into();
-        let subject = Subject {
-            sex,
+        })
+    }
+
+    /// The subject from --sex, --height, --mass, the segment lengths and
+    /// --strength-factor, with the documented defaults.
+    fn subject(&self) -> Subject {
+        Subject {
+            sex: self.sex.unwrap_or(SexArg::Male).into(),
             height_m: self.height.unwrap_or(DEFAULT_HEIGHT_M),
             mass_kg: self.mass.unwrap_or(DEFAULT_MASS_KG),
             lengths: SubjectLengths {
@@ -417,20 +479,14 @@ impl SetupArgs {
             },
             strength_factor: self.strength_factor.unwrap_or(1.0),
             fat_fraction: None,
-        };
-        Ok(SimConfig {
-            model: self.model.as_str().into(),
-            subject,
-            protocol,
-            fatigue,
-            criterion: self.criterion,
-            upper_bound: self.upper_bound,
-            min_activation: self.min_activation.on(),
-            dt_s: self.dt,
-            max_torque: match self.mvc_torque {
-                Some(t) => MaxTorque::Given { torque_n_m: t },
-                None => MaxTorque::Computed,
-            },
-        })
+        }
     }
+}
+
+/// What a set-up is for: a run needs a protocol (from the flags or the
+/// model's default), a drawing does not.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+enum Purpose {
+    Simulate,
+    DrawOnly,
 }

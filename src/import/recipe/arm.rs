@@ -7,7 +7,7 @@
 //! into elements, strengths and regions, numbers rounded to 1e-9, written.
 
 use super::source::{offset_to, range, segment, Elements};
-use super::{round_to, run_steps, Build, RecipeError, Step, StepError};
+use super::{empty_model, err, round_to, run_steps, unit, Build, RecipeError, Step, StepError};
 use crate::import::mesh_placement::{
     file_visual, import_myosuite_sources, segment_mesh_visuals, ARM_MESH_MAP,
 };
@@ -330,50 +330,15 @@ attach_site = "arm_attach_r"
 /// Make the arm's TOML text from the data folder `data` (holding `mjcf/`).
 pub fn build(data: &Path) -> Result<String, RecipeError> {
     let mut state = ArmState {
-        build: Build::new(data, empty_model()),
-        src: empty_model(),
+        build: Build::new(data, empty_model("arm")),
+        src: empty_model("arm"),
         el: Elements::default(),
         axes: Axes::default(),
-        wrapped: empty_model(),
+        wrapped: empty_model("arm"),
         info: Vec::new(),
     };
     run_steps("arm", STEPS, &mut state)?;
-    state.build.text.ok_or_else(|| RecipeError::Step {
-        recipe: "arm".into(),
-        step: "write".into(),
-        message: "no text was written".into(),
-    })
-}
-
-fn empty_model() -> Model {
-    Model {
-        name: "arm".into(),
-        description: String::new(),
-        sources: Vec::new(),
-        license: None,
-        source_path: None,
-        gravity_m_s2: DVec3::new(0.0, -9.80665, 0.0),
-        reference: scaling::default_reference(),
-        segments: vec![ground_segment()],
-        coordinates: Vec::new(),
-        nodes: Vec::new(),
-        muscles: Vec::new(),
-        wraps: Vec::new(),
-        default_loads: Vec::new(),
-        up: DVec3::Y,
-        anterior: DVec3::X,
-        default_protocol: None,
-    }
-}
-
-fn err(message: impl Into<String>) -> StepError {
-    StepError::Message(message.into())
-}
-
-/// `v / |v|`, as the published tables' unit vectors were computed.
-fn unit(v: DVec3) -> DVec3 {
-    let n = v.dot(v).sqrt();
-    DVec3::new(v.x / n, v.y / n, v.z / n)
+    state.build.into_text("arm")
 }
 
 // ---------------------------------------------------------------- steps

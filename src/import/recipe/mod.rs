@@ -32,7 +32,8 @@ pub mod arm;
 mod source;
 pub mod trunk;
 
-use crate::model::{model_to_toml, Model, ModelError, WriteOptions};
+use crate::model::{ground_segment, model_to_toml, scaling, Model, ModelError, WriteOptions};
+use glam::DVec3;
 use std::path::{Path, PathBuf};
 
 /// What stops a recipe: the step that failed and why.
@@ -131,6 +132,15 @@ impl Build {
         }
     }
 
+    /// The file text the `write` step made, which ends every recipe.
+    pub fn into_text(self, recipe: &str) -> Result<String, RecipeError> {
+        self.text.ok_or_else(|| RecipeError::Step {
+            recipe: recipe.into(),
+            step: "write".into(),
+            message: "no text was written".into(),
+        })
+    }
+
     /// Add comment lines above the table `key` (see [`Build::comments`]).
     pub fn comment(&mut self, key: impl Into<String>, lines: Vec<String>) {
         let key = key.into();
@@ -155,6 +165,43 @@ impl Build {
         self.text = Some(text);
         Ok(())
     }
+}
+
+/// A model named `name` holding only the ground, with the file format's
+/// defaults (y up, x anterior, standard gravity, the default reference
+/// body): what a recipe's steps start from and fill.
+pub fn empty_model(name: &str) -> Model {
+    Model {
+        name: name.into(),
+        description: String::new(),
+        sources: Vec::new(),
+        license: None,
+        source_path: None,
+        gravity_m_s2: DVec3::new(0.0, -9.80665, 0.0),
+        up: DVec3::Y,
+        anterior: DVec3::X,
+        reference: scaling::default_reference(),
+        segments: vec![ground_segment()],
+        coordinates: Vec::new(),
+        nodes: Vec::new(),
+        muscles: Vec::new(),
+        wraps: Vec::new(),
+        default_loads: Vec::new(),
+        default_protocol: None,
+    }
+}
+
+/// A step's failure with a message.
+fn err(message: impl Into<String>) -> StepError {
+    StepError::Message(message.into())
+}
+
+/// `v / |v|`, component by component (the converters' arithmetic, which
+/// the files' last digits follow; glam's `normalize` multiplies by the
+/// reciprocal instead).
+fn unit(v: DVec3) -> DVec3 {
+    let n = v.dot(v).sqrt();
+    DVec3::new(v.x / n, v.y / n, v.z / n)
 }
 
 /// Put each table's comment lines above it: a `[[T]]` line followed by

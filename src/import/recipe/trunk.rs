@@ -8,7 +8,7 @@
 //! of Seth et al. (2019), bone meshes, numbers rounded to 1e-9, written.
 
 use super::source::{numbers_of, ordered, segment, stl_vertices, Elements};
-use super::{round_to, run_steps, Build, RecipeError, Step, StepError};
+use super::{empty_model, err, round_to, run_steps, unit, Build, RecipeError, Step, StepError};
 use crate::import::mesh_placement::{
     import_myosuite_sources, segment_mesh_visuals, MYOARM, MYOTORSO, TRUNK_MESH_MAP,
 };
@@ -525,11 +525,11 @@ const SOURCES: &[&str] = &[
 /// Make the trunk's TOML text from the data folder `data` (holding `mjcf/`).
 pub fn build(data: &Path) -> Result<String, RecipeError> {
     let mut state = TrunkState {
-        build: Build::new(data, empty_model()),
-        torso: empty_model(),
-        kin: empty_model(),
-        myoarm: empty_model(),
-        arm: empty_model(),
+        build: Build::new(data, empty_model("trunk")),
+        torso: empty_model("trunk"),
+        kin: empty_model("trunk"),
+        myoarm: empty_model("trunk"),
+        arm: empty_model("trunk"),
         el: Elements::default(),
         arm_el: Elements::default(),
         rhythm: Rhythm::default(),
@@ -539,42 +539,7 @@ pub fn build(data: &Path) -> Result<String, RecipeError> {
         iap: Iap::default(),
     };
     run_steps("trunk", STEPS, &mut state)?;
-    state.build.text.ok_or_else(|| RecipeError::Step {
-        recipe: "trunk".into(),
-        step: "write".into(),
-        message: "no text was written".into(),
-    })
-}
-
-fn empty_model() -> Model {
-    Model {
-        name: "trunk".into(),
-        description: String::new(),
-        sources: Vec::new(),
-        license: None,
-        source_path: None,
-        gravity_m_s2: DVec3::new(0.0, -9.80665, 0.0),
-        up: DVec3::Y,
-        anterior: DVec3::X,
-        reference: scaling::default_reference(),
-        segments: vec![ground_segment()],
-        coordinates: Vec::new(),
-        nodes: Vec::new(),
-        muscles: Vec::new(),
-        wraps: Vec::new(),
-        default_loads: Vec::new(),
-        default_protocol: None,
-    }
-}
-
-fn err(message: impl Into<String>) -> StepError {
-    StepError::Message(message.into())
-}
-
-/// `v / |v|`, component by component.
-fn unit(v: DVec3) -> DVec3 {
-    let n = v.dot(v).sqrt();
-    DVec3::new(v.x / n, v.y / n, v.z / n)
+    state.build.into_text("trunk")
 }
 
 fn mirror_point(p: DVec3) -> DVec3 {
