@@ -6,6 +6,7 @@
 
 pub mod app;
 pub mod atomic;
+pub mod cohort;
 pub mod dynamics;
 pub mod emg;
 pub mod fatigue;
@@ -49,6 +50,7 @@ const LAYERS: &[&[&str]] = &[
     &["dynamics"],
     &["import"],
     &["sim"],
+    &["cohort"],
     &["scene"],
     &["render"],
     &["app"],

@@ -44,6 +44,8 @@ enum Command {
     Render(Box<cli::render::Args>),
     /// Models: info (segments, coordinates, muscles, moment arms) and convert (to our TOML format).
     Model(cli::model::Args),
+    /// Cohorts: run a plan's subjects x trials in parallel (sharded over a job array), merge, report.
+    Cohort(cli::cohort::Args),
     /// Open the interactive workbench (the default without a subcommand).
     Gui(Box<cli::gui::Args>),
     /// Render the whole workbench (viewport, panels, plots) offscreen into a PNG.
@@ -131,6 +133,7 @@ fn main() -> std::process::ExitCode {
         Some(Command::Emg(args)) => cli::emg::run(args),
         Some(Command::Render(args)) => cli::render::run(*args),
         Some(Command::Model(args)) => cli::model::run(args),
+        Some(Command::Cohort(args)) => cli::cohort::run(args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -76,6 +76,7 @@ fn tabs_ui(ctx: &FrameCtx<'_>, ui: &mut egui::Ui) -> Vec<Action> {
         ui.selectable_value(&mut tab, Tab::Plots, "Plots");
         ui.selectable_value(&mut tab, Tab::Compare, "Compare fatigue models");
         ui.selectable_value(&mut tab, Tab::Emg, "EMG");
+        ui.selectable_value(&mut tab, Tab::Cohort, "Cohort");
     });
     ui.separator();
     if tab == ctx.view.tab {
@@ -137,6 +138,7 @@ impl Workbench {
             Tab::Plots => &mut self.plots,
             Tab::Compare => &mut self.compare,
             Tab::Emg => &mut self.emg,
+            Tab::Cohort => &mut self.cohort,
         };
         egui::Panel::bottom("lower")
             .resizable(true)

@@ -36,6 +36,7 @@
 //!   [`PaneRequest`]s), [`ComparePanel`] ([`CompareRun`]), [`EmgPanel`]
 //!   ([`EmgChoices`], [`PartChoice`], [`TrialRow`]).
 
+mod cohort_view;
 mod compare;
 mod emg_view;
 mod frame;
@@ -56,6 +57,7 @@ mod widgets;
 mod window;
 mod workbench;
 
+pub use cohort_view::{CohortPanel, OpenCohort};
 pub use compare::{ComparePanel, CompareRun};
 pub use emg_view::{EmgChoices, EmgPanel, PartChoice, TrialRow};
 pub use frame::{
@@ -79,8 +81,9 @@ mod imports {
     use std::path::Path;
 
     /// Modules that draw a part of the window from a `FrameCtx`.
-    const PANELS: [&str; 7] = [
+    const PANELS: [&str; 8] = [
         "toolbar",
+        "cohort_view",
         "setup",
         "inspect_panel",
         "viewport",

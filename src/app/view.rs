@@ -51,6 +51,8 @@ pub enum Tab {
     Compare,
     /// EMG recordings.
     Emg,
+    /// A cohort's results: distributions per load, runs to open.
+    Cohort,
 }
 
 /// The orbit camera as plain numbers.

@@ -6,6 +6,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use super::cohort_view::CohortPanel;
 use super::compare::ComparePanel;
 use super::emg_view::EmgPanel;
 use super::frame::{
@@ -88,6 +89,7 @@ pub struct Workbench {
     pub(crate) plots: PlotsPanel,
     pub(crate) compare: ComparePanel,
     pub(crate) emg: EmgPanel,
+    pub(crate) cohort: CohortPanel,
     screenshot: Option<ScreenshotRequest>,
     /// Wall-clock time of the previous frame, for running at a speed.
     last_frame: Option<Instant>,
@@ -142,6 +144,7 @@ impl Workbench {
             plots: PlotsPanel,
             compare: ComparePanel::default(),
             emg: EmgPanel::default(),
+            cohort: CohortPanel::default(),
             screenshot: None,
             last_frame: None,
             saved_at: None,
@@ -582,6 +585,11 @@ impl Workbench {
     /// The session file named in the File menu.
     pub fn set_session_path(&mut self, path: impl Into<String>) {
         self.toolbar.files.session = path.into();
+    }
+
+    /// The Cohort tab's state.
+    pub fn cohort_state(&mut self) -> &mut CohortPanel {
+        &mut self.cohort
     }
 
     /// The EMG view's state.

@@ -1,6 +1,7 @@
 //! Subcommands of the `myofatigue` binary, one file each.
 
 pub mod args;
+pub mod cohort;
 pub mod emg;
 pub mod fatigue;
 pub mod gui;

@@ -25,9 +25,9 @@ pub fn run(args: Args) -> Result<()> {
         myofatigue::atomic::check_writable(out)
             .with_context(|| format!("--out {}", out.display()))?;
     }
-    // One bar over the report's three parts; each is one library call, so
+    // One bar over the report's four parts; each is one library call, so
     // the bar moves between them and its spinner and clock show it is alive.
-    let stages = super::progress::bar(3, "parts");
+    let stages = super::progress::bar(4, "parts");
     if let Some(b) = &stages {
         b.enable_steady_tick(std::time::Duration::from_millis(250));
     }
@@ -52,13 +52,47 @@ pub fn run(args: Args) -> Result<()> {
     stage("trunk trials");
     let trunk = run_trunk_report(args.dt).context("running the trunk trials")?;
     done();
+    stage("elbow cohort");
+    let cohort = elbow_cohort_markdown().context("running the shipped elbow cohort")?;
+    done();
     if let Some(b) = stages {
         b.finish_and_clear();
     }
     text.push_str(&trunk_markdown(&trunk));
+    text.push_str(&cohort);
     print!("{text}");
     if let Some(out) = &args.out {
         write_atomically(out, |w| w.write_all(text.as_bytes()))?;
     }
     Ok(())
+}
+
+/// The shipped elbow plan run in a temporary folder and reported.
+fn elbow_cohort_markdown() -> Result<String> {
+    use myofatigue::cohort::{self, Cohort, RunOptions, Shard};
+    let cohort = Cohort::parse(
+        cohort::ELBOW_PLAN.to_string(),
+        std::path::Path::new("assets/cohorts/elbow.toml"),
+    )?;
+    let dir = tempfile::tempdir().context("making a folder for the cohort's runs")?;
+    let options = RunOptions {
+        shard: Shard::ALL,
+        threads: None,
+        resume: false,
+    };
+    let outcome = cohort.run(dir.path(), &options, &|_| {})?;
+    if let Some(first) = outcome.failed.first() {
+        anyhow::bail!(
+            "{} runs failed, the first: {}",
+            outcome.failed.len(),
+            myofatigue::error_chain(first)
+        );
+    }
+    let runs = cohort::report::read_runs(&dir.path().join("cohort.parquet"))?;
+    let report = cohort::report::build(&runs)?;
+    Ok(format!(
+        "## Elbow cohort\n\nThe shipped plan `assets/cohorts/elbow.toml` (`myofatigue cohort run assets/cohorts/elbow.toml --out DIR`, then `cohort report DIR/cohort.parquet`): {} subjects drawn from the study's means +- SD (height, mass, segment lengths, MVC force per group, endurance time per group and load; normals truncated at mean +- 2 SD, endurance times at least 0.25 min), each group's strength factor calibrated per subject to the drawn MVC force, every isometric trial held for the subject's drawn endurance time, the dynamic trials at the same loads and durations, the alternating trials for the 50 % endurance time. Where the published figure is a range over loads it stands beside every load.\n\n{}",
+        cohort.subjects.len(),
+        cohort::report::markdown(&report)
+    ))
 }

@@ -13,6 +13,7 @@
 //!   and write PNG files atomically.
 
 pub mod camera;
+pub mod cohort_chart;
 pub mod draw_list;
 pub mod gpu;
 pub mod legend;

@@ -57,6 +57,14 @@ impl ElbowGroup {
             ElbowGroup::Triceps => [(30.0, 3.27), (40.0, 1.55), (50.0, 1.21), (60.0, 1.10)],
         }
     }
+    /// Published standard deviations of the endurance times (min), in the
+    /// order of [`ElbowGroup::endurance_min`].
+    pub fn endurance_sd_min(self) -> [f64; 4] {
+        match self {
+            ElbowGroup::Biceps => [1.56, 1.22, 0.90, 0.91],
+            ElbowGroup::Triceps => [1.84, 0.59, 0.43, 0.38],
+        }
+    }
     /// Published mean state of fatigue at the end of the isometric trials (%).
     pub fn published_sof_percent(self) -> f64 {
         match self {
@@ -192,7 +200,6 @@ pub fn run_trial(
     duration_s: f64,
     dt_s: f64,
 ) -> Result<TrialResult, SimError> {
-    let dynamic = contraction == Contraction::Dynamic;
     let mut sim = Simulation::new(elbow_trial_config(
         group,
         contraction,
@@ -201,6 +208,20 @@ pub fn run_trial(
         dt_s,
     ))?;
     sim.run_to_end()?;
+    measure_elbow(&sim, group, contraction, load_percent)
+}
+
+/// The figures of a finished elbow trial of `group` (the loaded region's
+/// muscles and the measured muscle's heads); `load_percent` is reported
+/// as given.
+pub fn measure_elbow(
+    sim: &Simulation,
+    group: ElbowGroup,
+    contraction: Contraction,
+    load_percent: f64,
+) -> Result<TrialResult, SimError> {
+    let dynamic = contraction == Contraction::Dynamic;
+    let duration_s = sim.config().protocol.duration_s;
     let summary = RunSummary::of(sim.history()).ok_or(SimError::NoStepRecorded)?;
     let region = group.region();
     let prefix = group.muscle_prefix();

@@ -193,6 +193,14 @@ pub fn weight_supported_trunk() -> Result<Model, SimError> {
 /// As [`run_trunk_config`] on an already loaded (unscaled) model; the
 /// configuration's `model` names it in messages only.
 pub fn run_trunk_config_on(config: SimConfig, base: &Model) -> Result<TrunkTrialResult, SimError> {
+    let mut sim = Simulation::with_model(config, base)?;
+    sim.run_to_end()?;
+    measure_trunk(&sim)
+}
+
+/// The figures of a finished trunk trial.
+pub fn measure_trunk(sim: &Simulation) -> Result<TrunkTrialResult, SimError> {
+    let config = sim.config();
     let dynamic = config.protocol.is_dynamic();
     let duration_s = config.protocol.duration_s;
     let load_percent = match &config.protocol.kind {
@@ -200,8 +208,6 @@ pub fn run_trunk_config_on(config: SimConfig, base: &Model) -> Result<TrunkTrial
         | ProtocolKind::Dynamic { load_percent, .. } => *load_percent,
         _ => 0.0,
     };
-    let mut sim = Simulation::with_model(config, base)?;
-    sim.run_to_end()?;
     let h = sim.history();
     let analysis = RegionAnalysis::of(h).ok_or(SimError::NoStepRecorded)?;
     let summary = RunSummary::of(h).ok_or(SimError::NoStepRecorded)?;
@@ -317,8 +323,8 @@ pub fn run_trunk_config_on(config: SimConfig, base: &Model) -> Result<TrunkTrial
     } = &sim.config().protocol.kind
     {
         (
-            unloaded_l5s1_moment(&sim, *from_deg)?,
-            unloaded_l5s1_moment(&sim, *to_deg)?,
+            unloaded_l5s1_moment(sim, *from_deg)?,
+            unloaded_l5s1_moment(sim, *to_deg)?,
         )
     } else {
         (0.0, 0.0)

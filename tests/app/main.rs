@@ -1,6 +1,5 @@
 //! The app tests, one binary (each module was a test binary of its own).
 
-#[allow(dead_code)]
 #[path = "../common/mod.rs"]
 mod common;
 

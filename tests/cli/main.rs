@@ -4,6 +4,7 @@ mod app_cli;
 mod bad_input;
 mod cli_flags;
 mod cli_solve_simulate;
+mod cohort_cli;
 mod emg_cli;
 mod fatigue_cli;
 mod import_cli;

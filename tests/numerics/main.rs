@@ -1,13 +1,12 @@
 //! The numerics tests, one binary (each module was a test binary of its own).
 
-#[allow(dead_code)]
 #[path = "../common/mod.rs"]
 mod common;
-#[allow(dead_code)]
 #[path = "../recruitment_fixtures/mod.rs"]
 mod fixtures;
 
 mod arm_model;
+mod cohort;
 mod dynamics_inverse;
 mod export_formats;
 mod fatigue_endurance;

@@ -50,6 +50,23 @@ pub struct Table<'h> {
 }
 
 impl<'h> Table<'h> {
+    /// A table of `rows` rows whose row `i` `row` fills (cells in the
+    /// order of `columns`); how other results (a cohort's) reach the
+    /// Parquet and CSV writers.
+    pub fn new(
+        name: &'static str,
+        columns: Vec<(String, Kind)>,
+        rows: usize,
+        row: impl Fn(usize, &mut Vec<Cell<'h>>) + 'h,
+    ) -> Table<'h> {
+        Table {
+            name,
+            columns,
+            rows,
+            row: Box::new(row),
+        }
+    }
+
     /// Fills `out` with row `i` (cleared first).
     pub fn row(&self, i: usize, out: &mut Vec<Cell<'h>>) {
         out.clear();
