@@ -14,7 +14,11 @@ target_dir=${CARGO_TARGET_DIR:-target}
 out=$target_dir/xvfb-smoke
 mkdir -p "$out"
 rm -f "$out/window.png" "$out/screen.xwd"
-cargo build --release --quiet
+# The binary as `cargo test --release` builds it (with the features the
+# tests unify): right after the test suite this builds nothing, where
+# `cargo build --release` would rebuild the graphics stack with the
+# binary's own feature set (about ten minutes on two cores).
+cargo test --release --no-run --quiet
 bin=$target_dir/release/myofatigue
 
 display_number=97

@@ -147,23 +147,51 @@ pub struct DrawSpec {
     pub endurance_min: Vec<EnduranceNormal>,
 }
 
-/// A distribution for one elbow group.
+/// A distribution for one elbow group (the fields of [`Normal`] beside
+/// `group`; written out rather than flattened, since serde cannot refuse
+/// unknown fields of a flattened struct).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GroupNormal {
     pub group: GroupName,
-    #[serde(flatten)]
-    pub value: Normal,
+    pub mean: f64,
+    pub sd: f64,
+    pub min: Option<f64>,
+    pub max: Option<f64>,
 }
 
-/// An endurance time distribution for one elbow group and load.
+impl GroupNormal {
+    pub fn value(&self) -> Normal {
+        Normal {
+            mean: self.mean,
+            sd: self.sd,
+            min: self.min,
+            max: self.max,
+        }
+    }
+}
+
+/// An endurance time distribution for one elbow group and load (min).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct EnduranceNormal {
     pub group: GroupName,
     pub load_percent: f64,
-    #[serde(flatten)]
-    pub value: Normal,
+    pub mean: f64,
+    pub sd: f64,
+    pub min: Option<f64>,
+    pub max: Option<f64>,
+}
+
+impl EnduranceNormal {
+    pub fn value(&self) -> Normal {
+        Normal {
+            mean: self.mean,
+            sd: self.sd,
+            min: self.min,
+            max: self.max,
+        }
+    }
 }
 
 /// An elbow group as the plan names it.
@@ -392,11 +420,11 @@ impl DrawSpec {
             }
         }
         for (k, g) in self.mvc_force_n.iter().enumerate() {
-            g.value
+            g.value()
                 .check_positive(&format!("subjects.draw.mvc_force_n[{k}]"))?;
         }
         for (k, e) in self.endurance_min.iter().enumerate() {
-            e.value
+            e.value()
                 .check_positive(&format!("subjects.draw.endurance_min[{k}]"))?;
         }
         for (k, trial) in trials.iter().enumerate() {
@@ -424,10 +452,10 @@ impl DrawSpec {
     }
 
     /// The endurance time distribution of a group and load.
-    pub fn endurance(&self, group: GroupName, load_percent: f64) -> Option<&Normal> {
+    pub fn endurance(&self, group: GroupName, load_percent: f64) -> Option<Normal> {
         self.endurance_min
             .iter()
             .find(|e| e.group == group && (e.load_percent - load_percent).abs() < 1e-9)
-            .map(|e| &e.value)
+            .map(EnduranceNormal::value)
     }
 }

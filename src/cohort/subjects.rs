@@ -96,12 +96,12 @@ pub fn draw_subjects(spec: &DrawSpec, seed: u64) -> Vec<CohortSubject> {
             let mvc_force_n = spec
                 .mvc_force_n
                 .iter()
-                .map(|g| (g.group, draw(&g.value)))
+                .map(|g| (g.group, draw(&g.value())))
                 .collect();
             let endurance_min = spec
                 .endurance_min
                 .iter()
-                .map(|e| ((e.group, load_key(e.load_percent)), draw(&e.value)))
+                .map(|e| ((e.group, load_key(e.load_percent)), draw(&e.value())))
                 .collect();
             CohortSubject {
                 id: subject_id(k, spec.count),

@@ -91,13 +91,12 @@ fn ticks(lo: f64, hi: f64) -> Vec<f64> {
         .map(|m| m * mag)
         .find(|s| *s >= raw)
         .unwrap_or(10.0 * mag);
-    let mut t = (lo / step).floor() * step;
-    let mut out = Vec::new();
-    while t <= hi + step * 1e-6 {
-        out.push(t);
-        t += step;
-    }
-    out
+    // From the tick at or below `lo` to the first at or above `hi`.
+    let first = (lo / step).floor() as i64;
+    let last = ((hi / step) - 1e-9).ceil() as i64;
+    (first..=last.max(first + 1))
+        .map(|k| k as f64 * step)
+        .collect()
 }
 
 fn draw_panel(img: &mut RgbaImage, ox: f32, oy: f32, family: &FamilyReport) {
@@ -175,15 +174,18 @@ fn draw_panel(img: &mut RgbaImage, ox: f32, oy: f32, family: &FamilyReport) {
     let col_w = (plot_x1 - plot_x0) / n;
     for (c, load) in family.loads.iter().enumerate() {
         let cx = plot_x0 + col_w * (c as f32 + 0.5);
+        // A column of dots about as wide as the mean's bar is far from it,
+        // however few loads share the panel.
+        let spread = (col_w * 0.22).min(40.0);
         for (j, v) in load.values[k].iter().enumerate() {
             if v.is_finite() {
-                dot(img, cx + jitter(j) * col_w * 0.22, y_of(*v), 3.5, DOT);
+                dot(img, cx + jitter(j) * spread, y_of(*v), 3.5, DOT);
             }
         }
         let s = &load.summaries[k];
         if s.n > 0 && s.mean.is_finite() {
             let sd = if s.sd.is_finite() { s.sd } else { 0.0 };
-            let bx = cx + col_w * 0.32;
+            let bx = cx + (col_w * 0.32).min(60.0);
             fill_rect(
                 img,
                 bx - 1.0,
@@ -234,4 +236,33 @@ pub fn cohort_chart(report: &CohortReport) -> RgbaImage {
         draw_panel(&mut img, (c * PANEL_W) as f32, (r * PANEL_H) as f32, family);
     }
     img
+}
+
+#[cfg(test)]
+mod tests {
+    use super::ticks;
+
+    /// Ticks start at or below the lowest value and end at or above the
+    /// highest, on a 1-2-5 step (a dot above the last tick would be drawn
+    /// outside the plot).
+    #[test]
+    fn ticks_cover_the_values() {
+        for (lo, hi) in [
+            (-1.3, 33.0),
+            (0.8, 4.1),
+            (10.0, 10.5),
+            (-5.0, -1.0),
+            (0.0, 300.0),
+        ] {
+            let t = ticks(lo, hi);
+            assert!(t[0] <= lo && *t.last().unwrap() >= hi, "{lo}..{hi}: {t:?}");
+            let step = t[1] - t[0];
+            assert!(t.len() <= 12, "{t:?}");
+            let mantissa = step / 10f64.powf(step.log10().floor());
+            assert!(
+                [1.0, 2.0, 5.0].iter().any(|m| (mantissa - m).abs() < 1e-9),
+                "{step}"
+            );
+        }
+    }
 }

@@ -2144,6 +2144,30 @@ fn r9q(q: DQuat) -> DQuat {
     DQuat::from_xyzw(r9(q.x), r9(q.y), r9(q.z), r9(q.w))
 }
 
+/// A rotation by whole degrees about x, y or z alone, as the model file
+/// reads `orientation_in_parent_deg` (a half turn about y has w = cos 90 deg,
+/// which is 6.1e-17 in floating point, not 0): the rotation the left
+/// scapula and humerus have always had in the built-in trunk. Min/max
+/// recruitment's choice among equally good solutions moves with that last
+/// bit (docs/validation.md's min/max row of the co-activation scan); other
+/// rotations are kept.
+fn as_read_from_degrees(q: DQuat) -> DQuat {
+    let parts = [q.x, q.y, q.z];
+    for k in 0..3 {
+        if (0..3).any(|i| i != k && parts[i] != 0.0) {
+            continue;
+        }
+        let deg = (2.0 * parts[k].atan2(q.w)).to_degrees();
+        if (deg - deg.round()).abs() > 1e-6 {
+            return q;
+        }
+        let mut angles = [0.0; 3];
+        angles[k] = deg.round().to_radians();
+        return DQuat::from_euler(glam::EulerRot::XYZ, angles[0], angles[1], angles[2]);
+    }
+    q
+}
+
 fn r9_visual(v: &mut Visual) {
     v.start_m = v.start_m.map(r9v);
     v.end_m = v.end_m.map(r9v);
@@ -2159,7 +2183,7 @@ fn round_numbers(s: &mut TrunkState) -> Result<(), StepError> {
     for seg in m.segments.iter_mut().skip(1) {
         let j = &mut seg.joint;
         j.position_in_parent_m = r9v(j.position_in_parent_m);
-        j.orientation_in_parent = r9q(j.orientation_in_parent);
+        j.orientation_in_parent = as_read_from_degrees(r9q(j.orientation_in_parent));
         for (_, a) in j.axes.iter_mut() {
             *a = r9v(*a);
         }
