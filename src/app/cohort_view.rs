@@ -45,9 +45,9 @@ impl CohortPanel {
     pub fn open(&mut self, file: &Path) {
         match load(file) {
             Ok(open) => {
+                self.measure = open.report.families.first().map_or(0, default_measure);
                 self.open = Some(open);
                 self.family = 0;
-                self.measure = 0;
                 self.error = None;
                 self.cache = RunCache::default();
             }
@@ -71,6 +71,13 @@ impl CohortPanel {
         )
         .map_err(|e| crate::error_chain(&e))
     }
+}
+
+/// The measure a family opens with: the one the study reported for it (as
+/// in `cohort report --png`).
+fn default_measure(f: &report::FamilyReport) -> usize {
+    let m = crate::render::cohort_chart::panel_measure(f);
+    f.measures.iter().position(|x| *x == m).unwrap_or(0)
 }
 
 fn load(file: &Path) -> Result<OpenCohort, String> {
@@ -164,13 +171,27 @@ fn cohort_ui(state: &mut CohortPanel, ui: &mut egui::Ui) -> Option<SimConfig> {
             error_label(ui, e);
         }
     });
+    if family != state.family {
+        measure = default_measure(&families[family]);
+    }
     state.family = family;
     state.measure = measure;
     let f = &families[family];
     let &m = f.measures.get(measure)?;
-    let height = (ui.available_height() * 0.55).max(90.0);
-    distribution_plot(ui, f, m, measure, height);
-    let picked = runs_table(ui, &open.runs, &f.family, m);
+    // The plot on the left, the family's runs beside it to pick from.
+    let avail = ui.available_size();
+    let height = avail.y.max(90.0);
+    let mut picked = None;
+    ui.horizontal_top(|ui| {
+        ui.allocate_ui(egui::vec2(avail.x * 0.55, height), |ui| {
+            distribution_plot(ui, f, m, measure, height);
+        });
+        ui.separator();
+        ui.vertical(|ui| {
+            ui.set_max_height(height);
+            picked = runs_table(ui, &open.runs, &f.family, m);
+        });
+    });
     match picked.map(|run| state.config_of(run)) {
         Some(Ok(config)) => Some(config),
         Some(Err(e)) => {
@@ -193,8 +214,8 @@ fn distribution_plot(
     let published = report::published(&f.family, &f.group, m, f64::NAN);
     Plot::new("cohort_distribution")
         .height(height)
+        // The measure is named in the box above the plot.
         .x_axis_label("load (%)")
-        .y_axis_label(m.label())
         .allow_scroll(false)
         .show(ui, |plot| {
             for (c, load) in f.loads.iter().enumerate() {
@@ -272,16 +293,11 @@ fn runs_table(ui: &mut egui::Ui, runs: &[ReportRun], family: &str, m: Measure) -
                 .striped(true)
                 .num_columns(6)
                 .show(ui, |ui| {
-                    for h in ["run", "subject", "load %", "held (min)", m.label(), ""] {
+                    for h in ["", "run", "subject", "load %", "held (min)", m.label()] {
                         ui.strong(h);
                     }
                     ui.end_row();
                     for r in runs.iter().filter(|r| r.family == family) {
-                        ui.label(r.run.to_string());
-                        ui.label(&r.subject);
-                        ui.label(format!("{}", r.load_percent));
-                        ui.label(format!("{:.2}", r.duration_s / 60.0));
-                        ui.label(format!("{:.3}", m.of(r)));
                         if ui
                             .small_button("Open")
                             .on_hover_text("make this run the current set-up and step it")
@@ -289,6 +305,11 @@ fn runs_table(ui: &mut egui::Ui, runs: &[ReportRun], family: &str, m: Measure) -
                         {
                             picked = Some(r.run);
                         }
+                        ui.label(r.run.to_string());
+                        ui.label(&r.subject);
+                        ui.label(format!("{}", r.load_percent));
+                        ui.label(format!("{:.2}", r.duration_s / 60.0));
+                        ui.label(format!("{:.3}", m.of(r)));
                         ui.end_row();
                     }
                 });

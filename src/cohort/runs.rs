@@ -294,20 +294,35 @@ fn contraction_of(c: ContractionName) -> Contraction {
     }
 }
 
-/// The set-up of `run`.
+/// The set-up of `run`: its trial's, then the subject's.
 fn setup(
     plan: &CohortPlan,
     run: &RunSpec,
     subject: &CohortSubject,
     cache: &RunCache,
 ) -> Result<Setup, CohortError> {
-    let missing = |why: String| CohortError::RunSetup {
+    let mut s = trial_setup(plan, run, subject)?;
+    personalise(&mut s, plan, run, subject, cache)?;
+    Ok(s)
+}
+
+fn missing(run: &RunSpec, subject: &CohortSubject, why: String) -> CohortError {
+    CohortError::RunSetup {
         run: run.index,
         subject: subject.id.clone(),
         trial: run.name.clone(),
         why,
-    };
-    let mut s = match &plan.trials[run.trial] {
+    }
+}
+
+/// The trial's set-up at the run's load, for the subject's duration.
+fn trial_setup(
+    plan: &CohortPlan,
+    run: &RunSpec,
+    subject: &CohortSubject,
+) -> Result<Setup, CohortError> {
+    let missing = |why: String| missing(run, subject, why);
+    Ok(match &plan.trials[run.trial] {
         TrialSpec::Elbow {
             contraction,
             group,
@@ -384,7 +399,20 @@ fn setup(
             mvc_force_n: None,
             region: region.clone(),
         },
-    };
+    })
+}
+
+/// The subject in the set-up: anthropometry, the plan's fatigue model,
+/// criterion and time step, the strength factor (calibrated to the
+/// subject's MVC force where there is one), a boundary file.
+fn personalise(
+    s: &mut Setup,
+    plan: &CohortPlan,
+    run: &RunSpec,
+    subject: &CohortSubject,
+    cache: &RunCache,
+) -> Result<(), CohortError> {
+    let missing = |why: String| missing(run, subject, why);
     s.config.subject = subject.subject.clone();
     s.config.fatigue = plan.fatigue.clone();
     s.config.criterion = plan.criterion;
@@ -408,7 +436,7 @@ fn setup(
         s.config.protocol.duration_s = m.duration_s();
         s.config.protocol.kind = ProtocolKind::Measured(m);
     }
-    Ok(s)
+    Ok(())
 }
 
 /// The set-up `run` simulates (its strength factor calibrated when the

@@ -4,7 +4,7 @@
 //! Drawn on the CPU into an image (no GPU needed), with the embedded font.
 
 use super::text::{blend_pixel, draw_text, font, text_width};
-use crate::cohort::report::{CohortReport, FamilyReport, Measure};
+use crate::cohort::report::{CohortReport, FamilyReport, LoadStats, Measure};
 use crate::sim::validation::ElbowGroup;
 use image::{Rgba, RgbaImage};
 
@@ -174,44 +174,13 @@ fn draw_panel(img: &mut RgbaImage, ox: f32, oy: f32, family: &FamilyReport) {
     let col_w = (plot_x1 - plot_x0) / n;
     for (c, load) in family.loads.iter().enumerate() {
         let cx = plot_x0 + col_w * (c as f32 + 0.5);
-        // A column of dots about as wide as the mean's bar is far from it,
-        // however few loads share the panel.
-        let spread = (col_w * 0.22).min(40.0);
-        for (j, v) in load.values[k].iter().enumerate() {
-            if v.is_finite() {
-                dot(img, cx + jitter(j) * spread, y_of(*v), 3.5, DOT);
-            }
-        }
-        let s = &load.summaries[k];
-        if s.n > 0 && s.mean.is_finite() {
-            let sd = if s.sd.is_finite() { s.sd } else { 0.0 };
-            let bx = cx + (col_w * 0.32).min(60.0);
-            fill_rect(
-                img,
-                bx - 1.0,
-                y_of(s.mean - sd),
-                bx + 1.0,
-                y_of(s.mean + sd),
-                MEAN,
-                1.0,
-            );
-            fill_rect(
-                img,
-                bx - 9.0,
-                y_of(s.mean) - 1.0,
-                bx + 9.0,
-                y_of(s.mean) + 1.0,
-                MEAN,
-                1.0,
-            );
-        }
-        let label = if load.load_percent.is_nan() {
-            "all".to_string()
-        } else {
-            format!("{} %", load.load_percent)
+        let column = Column {
+            cx,
+            col_w,
+            base_y: plot_y1,
+            y_of: &y_of,
         };
-        let w = text_width(&font, 13.0, &label);
-        draw_text(img, &font, 13.0, cx - w / 2.0, plot_y1 + 20.0, &label, INK);
+        draw_column(img, &font, load, k, &column);
     }
     let legend = "dots: subjects   red: mean +- SD";
     draw_text(
@@ -223,6 +192,64 @@ fn draw_panel(img: &mut RgbaImage, ox: f32, oy: f32, family: &FamilyReport) {
         legend,
         [90, 90, 90, 255],
     );
+}
+
+/// Where one load's column sits in a panel.
+struct Column<'a> {
+    cx: f32,
+    col_w: f32,
+    /// The plot's bottom edge (the load's label goes below).
+    base_y: f32,
+    y_of: &'a dyn Fn(f64) -> f32,
+}
+
+/// One load's dots (a subject each), mean +- SD bar and label.
+fn draw_column(
+    img: &mut RgbaImage,
+    font: &ab_glyph::FontRef<'_>,
+    load: &LoadStats,
+    k: usize,
+    col: &Column<'_>,
+) {
+    let (cx, col_w, plot_y1, y_of) = (col.cx, col.col_w, col.base_y, col.y_of);
+    // A column of dots about as wide as the mean's bar is far from it,
+    // however few loads share the panel.
+    let spread = (col_w * 0.22).min(40.0);
+    for (j, v) in load.values[k].iter().enumerate() {
+        if v.is_finite() {
+            dot(img, cx + jitter(j) * spread, y_of(*v), 3.5, DOT);
+        }
+    }
+    let s = &load.summaries[k];
+    if s.n > 0 && s.mean.is_finite() {
+        let sd = if s.sd.is_finite() { s.sd } else { 0.0 };
+        let bx = cx + (col_w * 0.32).min(60.0);
+        fill_rect(
+            img,
+            bx - 1.0,
+            y_of(s.mean - sd),
+            bx + 1.0,
+            y_of(s.mean + sd),
+            MEAN,
+            1.0,
+        );
+        fill_rect(
+            img,
+            bx - 9.0,
+            y_of(s.mean) - 1.0,
+            bx + 9.0,
+            y_of(s.mean) + 1.0,
+            MEAN,
+            1.0,
+        );
+    }
+    let label = if load.load_percent.is_nan() {
+        "all".to_string()
+    } else {
+        format!("{} %", load.load_percent)
+    };
+    let w = text_width(font, 13.0, &label);
+    draw_text(img, font, 13.0, cx - w / 2.0, plot_y1 + 20.0, &label, INK);
 }
 
 /// The report's picture: one panel per family, two panels per row.

@@ -3,5 +3,6 @@
 #[path = "../common/mod.rs"]
 mod common;
 
+mod app_cohort;
 mod app_session;
 mod app_ui;
