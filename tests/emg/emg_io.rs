@@ -664,3 +664,191 @@ fn resampling_that_would_only_fill_memory_is_refused() {
     let fine = Channel::new("EMG1", 1000.0, vec![0.0; 2000]);
     assert_eq!(resample_to_rate(&fine, 2000.0).unwrap().samples.len(), 3999);
 }
+
+/// Both readings of one text agree to the bit: the same channels (labels,
+/// units, rates, missing counts, every sample's bits, NaN included) and the
+/// same rate source, or the same error message.
+fn assert_same_reading(bytes: &[u8], options: &ReadOptions, what: &str) {
+    use myofatigue::emg::io::parse_text_cell_by_cell;
+    let path = Path::new("same.txt");
+    let new = parse_text(path, bytes, options);
+    let old = parse_text_cell_by_cell(path, bytes, options);
+    match (new, old) {
+        (Ok(n), Ok(o)) => {
+            assert_eq!(bits(&n.channels), bits(&o.channels), "{what}");
+            let meta = |r: &myofatigue::emg::io::Recording| {
+                r.channels
+                    .iter()
+                    .map(|c| (c.unit.clone(), c.rate_hz.to_bits(), c.missing))
+                    .collect::<Vec<_>>()
+            };
+            assert_eq!(meta(&n), meta(&o), "{what}");
+            assert_eq!(n.rate_source, o.rate_source, "{what}");
+        }
+        (Err(n), Err(o)) => assert_eq!(n.to_string(), o.to_string(), "{what}"),
+        (n, o) => panic!(
+            "{what}: one reading failed: {:?} / {:?}",
+            n.map(|_| ()),
+            o.map(|_| ())
+        ),
+    }
+}
+
+/// The one-pass reading of plain lines gives what the cell-by-cell reading
+/// gives, to the bit, on the shared recordings (CR LF, empty goniometer
+/// cells, short columns kept and stretched).
+#[test]
+fn plain_lines_read_as_cell_by_cell_on_the_shared_recordings() {
+    for name in ["emg/Carl_1.txt", "emg/Carl_2.txt", "emg/FDI-1.txt"] {
+        let Some(path) = data(name) else {
+            return;
+        };
+        let bytes = std::fs::read(&path).unwrap();
+        for short_columns in [ShortColumns::Keep, ShortColumns::Stretch] {
+            let options = ReadOptions {
+                short_columns,
+                ..at_1000_hz()
+            };
+            assert_same_reading(&bytes, &options, name);
+        }
+        assert_same_reading(&bytes, &ReadOptions::default(), name);
+    }
+}
+
+/// The one-pass reading of plain lines gives what the cell-by-cell reading
+/// gives, to the bit or to the error message, on texts made of edge cases:
+/// exponents, signs, `nan`/`NA`/`-`, blanks, quoted and padded cells,
+/// decimal commas, long mantissas, overflow, CR LF, LF and lone CR, tabs,
+/// semicolons, commas and whitespace, short and long rows, comments.
+#[test]
+fn plain_lines_read_as_cell_by_cell_on_edge_cases() {
+    let cells = [
+        "0",
+        "-0",
+        "+1.5",
+        "1.",
+        ".5",
+        "-.25",
+        "+.5",
+        "1e-5",
+        "2.5E3",
+        "2.5e+3",
+        "-1.5E-3",
+        "1e400",
+        "-1e400",
+        "1e-400",
+        "4.9e-324",
+        "1.7976931348623157e308",
+        "9007199254740993",
+        "12345678901234567890",
+        "0.1234567890123456789012",
+        "123456789.123456789",
+        "0.30000000000000004",
+        "nan",
+        "NaN",
+        "-nan",
+        "NA",
+        "-",
+        "inf",
+        "-inf",
+        "infinity",
+        "",
+        " ",
+        " 1.5",
+        "2.5 ",
+        "\"3.5\"",
+        "1,25",
+        "-0,5",
+        "1e",
+        "1e+",
+        "e5",
+        ".",
+        "-",
+        "+",
+        "1.5.3",
+        "0x10",
+        "1_000",
+        "12abc",
+        "\u{a0}7",
+        "1\u{a0}",
+        "\u{b}2",
+    ];
+    let mut rng = Rng(2024);
+    let delimiters = [
+        ("\t", Some(Delimiter::Tab)),
+        (";", Some(Delimiter::Semicolon)),
+        (",", Some(Delimiter::Comma)),
+        (" ", Some(Delimiter::Whitespace)),
+        ("  \t ", Some(Delimiter::Whitespace)),
+        ("\t", None),
+        (";", None),
+        (",", None),
+        (" ", None),
+    ];
+    for (d, (sep, delimiter)) in delimiters.iter().enumerate() {
+        for end in ["\n", "\r\n", "\r"] {
+            for case in 0..60 {
+                let columns = 1 + (rng.next() % 4) as usize;
+                let mut text = String::new();
+                if case % 3 == 0 {
+                    text.push_str("# a comment line");
+                    text.push_str(end);
+                }
+                if case % 4 == 1 {
+                    let labels: Vec<String> =
+                        (0..columns).map(|c| format!("EMG{c} [mV]")).collect();
+                    text.push_str(&labels.join(sep));
+                    text.push_str(end);
+                }
+                for row in 0..40 {
+                    // Mostly plain numbers; every few rows an edge case.
+                    let n = if rng.next().is_multiple_of(8) {
+                        1 + (rng.next() as usize) % (columns + 1)
+                    } else {
+                        columns
+                    };
+                    let line: Vec<String> = (0..n)
+                        .map(|_| {
+                            if rng.next().is_multiple_of(6) {
+                                cells[(rng.next() as usize) % cells.len()].to_string()
+                            } else {
+                                let x = (rng.next() >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+                                match rng.next() % 3 {
+                                    0 => format!("{:.6}", x),
+                                    1 => format!("{}", x * 1e4),
+                                    _ => format!("{:e}", x),
+                                }
+                            }
+                        })
+                        .collect();
+                    text.push_str(&line.join(sep));
+                    if row % 13 == 5 {
+                        text.push_str(end);
+                        text.push_str("  # an indented comment");
+                    }
+                    text.push_str(end);
+                }
+                if case % 5 == 2 {
+                    text.push_str(end);
+                    text.push_str(&sep.repeat(columns - 1));
+                    text.push_str(end);
+                }
+                for options in [
+                    ReadOptions {
+                        delimiter: *delimiter,
+                        ..at_1000_hz()
+                    },
+                    ReadOptions {
+                        delimiter: *delimiter,
+                        decimal_comma: Some(false),
+                        short_columns: ShortColumns::Stretch,
+                        ..at_1000_hz()
+                    },
+                ] {
+                    let what = format!("delimiter {d}, end {end:?}, case {case}:\n{text}");
+                    assert_same_reading(text.as_bytes(), &options, &what);
+                }
+            }
+        }
+    }
+}

@@ -25,6 +25,8 @@ use crate::emg::EmgError;
 pub use c3d::{parse_c3d, AnalogScaling, C3dData, Processor};
 pub use resample::MAX_SAMPLES;
 pub use resample::{align, resample_linear, resample_to_rate, sample_at};
+#[doc(hidden)]
+pub use text::parse_text_cell_by_cell;
 pub use text::{parse_text, short_column_len, Delimiter, ShortColumns, MAX_COLUMNS};
 
 /// Text from a file made safe to print: control characters (escape

@@ -91,7 +91,7 @@ impl<'a> Lines<'a> {
         }
         self.line_no += 1;
         let bytes = self.rest.as_bytes();
-        match bytes.iter().position(|&b| b == b'\n' || b == b'\r') {
+        match memchr::memchr2(b'\n', b'\r', bytes) {
             Some(i) => {
                 let crlf = bytes.get(i) == Some(&b'\r') && bytes.get(i + 1) == Some(&b'\n');
                 let line = self.rest.get(..i).unwrap_or_default();
@@ -137,6 +137,26 @@ fn line_of(bytes: &[u8], at: usize) -> usize {
 /// Parses a whole text file (already in memory) in one pass, straight into
 /// one `Vec<f64>` per column: about 8 bytes per cell beside the file itself.
 pub fn parse_text(path: &Path, bytes: &[u8], options: &ReadOptions) -> Result<Recording, EmgError> {
+    parse_text_with(path, bytes, options, true)
+}
+
+/// [`parse_text`] reading every line cell by cell, without its one-pass
+/// reading of plain lines: what tests compare the two with.
+#[doc(hidden)]
+pub fn parse_text_cell_by_cell(
+    path: &Path,
+    bytes: &[u8],
+    options: &ReadOptions,
+) -> Result<Recording, EmgError> {
+    parse_text_with(path, bytes, options, false)
+}
+
+fn parse_text_with(
+    path: &Path,
+    bytes: &[u8],
+    options: &ReadOptions,
+    plain_lines: bool,
+) -> Result<Recording, EmgError> {
     let fail = |line: usize, message: String| EmgError::TextFormat {
         path: path.to_path_buf(),
         line,
@@ -149,7 +169,7 @@ pub fn parse_text(path: &Path, bytes: &[u8], options: &ReadOptions) -> Result<Re
         )
     })?;
     let layout = Layout::find(text, options, &fail)?;
-    let data = read_columns(&layout, &fail)?;
+    let data = read_columns(&layout, plain_lines, &fail)?;
     let (time_column, detected_time, rate_hz) =
         time_and_rate(path, options, &layout, &data, &fail)?;
     let columns = layout.columns;
@@ -271,6 +291,7 @@ impl<'a> Layout<'a> {
 /// rows at the end are dropped.
 fn read_columns(
     layout: &Layout,
+    plain_lines: bool,
     fail: &dyn Fn(usize, String) -> EmgError,
 ) -> Result<Vec<Vec<f64>>, EmgError> {
     let Layout {
@@ -304,7 +325,23 @@ fn read_columns(
         )
     };
     let mut blank_tail = 0usize; // all-empty rows seen since the last non-empty row
+    let mut row = vec![f64::NAN; columns];
     for (line_no, line) in data_lines.clone() {
+        // Most lines are plain numbers: read in one pass over the line; any
+        // other line is read cell by cell below, as it always was.
+        let plain = plain_lines
+            .then(|| plain_row(line.as_bytes(), delimiter, &mut row))
+            .flatten();
+        if let Some((filled, row_empty)) = plain {
+            for (column, &value) in data.iter_mut().zip(&row) {
+                column.push(value);
+            }
+            for value in row.iter_mut().take(filled) {
+                *value = f64::NAN;
+            }
+            blank_tail = if row_empty { blank_tail + 1 } else { 0 };
+            continue;
+        }
         let mut row_empty = true;
         let mut filled = 0usize;
         for cell in cells(line, delimiter) {
@@ -530,6 +567,166 @@ fn cells(line: &str, delimiter: Delimiter) -> Cells<'_> {
     }
 }
 
+/// A line of plain cells read in one pass: `Some((cells, all empty))` with
+/// the values in `row[..cells]` when every cell is empty or a number that
+/// `str::parse` reads the same way (below), the line ends after at most
+/// `row.len()` cells, and, between cells, only the delimiter (for
+/// [`Delimiter::Whitespace`], runs of ASCII spaces and tabs). `None` for
+/// any other line, which is then read by [`cells`] and [`parse_cell`], the
+/// rules of the module notes (`row` left all NaN). The cells found are
+/// exactly those of [`cells`]: `str::split` at a byte delimiter (an empty
+/// line is one empty cell), `split_whitespace` otherwise.
+///
+/// Numbers are read where they stand ([`plain_number`]: correctly
+/// rounded, as `str::parse` is, so the value is the same to the bit), the
+/// reading saying where each ends: no separate search for the delimiter.
+fn plain_row(line: &[u8], delimiter: Delimiter, row: &mut [f64]) -> Option<(usize, bool)> {
+    let read = match delimiter {
+        Delimiter::Tab => plain_delimited(line, b'\t', row),
+        Delimiter::Comma => plain_delimited(line, b',', row),
+        Delimiter::Semicolon => plain_delimited(line, b';', row),
+        Delimiter::Whitespace => plain_whitespace(line, row),
+    };
+    match read {
+        Ok(found) => Some(found),
+        Err(written) => {
+            for value in row.iter_mut().take(written) {
+                *value = f64::NAN;
+            }
+            None
+        }
+    }
+}
+
+/// [`plain_row`] at one byte; `Err(cells written)` when the line is not plain.
+fn plain_delimited(line: &[u8], delimiter: u8, row: &mut [f64]) -> Result<(usize, bool), usize> {
+    let mut at = 0usize;
+    let mut filled = 0usize;
+    let mut all_empty = true;
+    loop {
+        let Some(slot) = row.get_mut(filled) else {
+            return Err(filled);
+        };
+        let rest = line.get(at..).unwrap_or_default();
+        match rest.first() {
+            // An empty last cell (an empty line, or a delimiter at the end).
+            None => {
+                *slot = f64::NAN;
+                return Ok((filled + 1, all_empty));
+            }
+            Some(&b) if b == delimiter => {
+                *slot = f64::NAN;
+                filled += 1;
+                at += 1;
+            }
+            Some(_) => {
+                let Some((value, used)) = plain_number(rest) else {
+                    return Err(filled);
+                };
+                *slot = value;
+                filled += 1;
+                all_empty = false;
+                at += used;
+                match line.get(at) {
+                    None => return Ok((filled, all_empty)),
+                    Some(&b) if b == delimiter => at += 1,
+                    Some(_) => return Err(filled),
+                }
+            }
+        }
+    }
+}
+
+/// [`plain_row`] for cells between runs of spaces and tabs.
+fn plain_whitespace(line: &[u8], row: &mut [f64]) -> Result<(usize, bool), usize> {
+    let blank = |b: &u8| *b == b' ' || *b == b'\t';
+    let mut at = 0usize;
+    let mut filled = 0usize;
+    loop {
+        at += line
+            .get(at..)
+            .unwrap_or_default()
+            .iter()
+            .take_while(|b| blank(b))
+            .count();
+        let rest = line.get(at..).unwrap_or_default();
+        if rest.is_empty() {
+            return Ok((filled, filled == 0));
+        }
+        let Some(slot) = row.get_mut(filled) else {
+            return Err(filled);
+        };
+        let Some((value, used)) = plain_number(rest) else {
+            return Err(filled);
+        };
+        *slot = value;
+        filled += 1;
+        at += used;
+        if !line.get(at).is_none_or(blank) {
+            return Err(filled);
+        }
+    }
+}
+
+/// The number at the start of `s` and its length, when it is plain:
+/// `[+-]`, then a digit or a point (so no `inf` or `nan`, which the module
+/// notes treat on their own), and finite. Where it ends is checked by the
+/// caller (a delimiter or the line's end must follow).
+fn plain_number(s: &[u8]) -> Option<(f64, usize)> {
+    let negative = s.first() == Some(&b'-');
+    let digits_at = usize::from(negative || s.first() == Some(&b'+'));
+    if let Some((magnitude, used)) = short_decimal(s, digits_at) {
+        // The sign as a bit, not a branch: signs alternate at random in EMG.
+        let bits = magnitude.to_bits() | (u64::from(negative) << 63);
+        return Some((f64::from_bits(bits), used));
+    }
+    if !matches!(s.get(digits_at), Some(b'0'..=b'9' | b'.')) {
+        return None;
+    }
+    let (value, used) = fast_float2::parse_partial::<f64, _>(s).ok()?;
+    value.is_finite().then_some((value, used))
+}
+
+/// The magnitude of `digits[.digits]` starting at `s[at]` and the length
+/// up to its end, when it has at most 19 digits, reads as an integer of at
+/// most 2^53 and no exponent follows: the integer and the power of ten are
+/// exact in an `f64`, so one division rounds correctly and gives what
+/// `str::parse` gives (Clinger's fast path). `None` for anything else,
+/// which `fast_float2` reads.
+///
+/// Written here, not left to `fast_float2`, for speed on the cells EMG
+/// files hold (a sign, a few digits, a point, a few decimals): on the
+/// bench's recording `fast_float2::parse_partial` reads about 270 MB/s
+/// where this reads about 500 MB/s (one pass, no exponent or long-mantissa
+/// cases, no sign branch).
+fn short_decimal(s: &[u8], at: usize) -> Option<(f64, usize)> {
+    let digit = |i: usize| s.get(i).map(|b| b.wrapping_sub(b'0')).filter(|d| *d <= 9);
+    let mut i = at;
+    let mut mantissa: u64 = 0;
+    while let Some(d) = digit(i) {
+        mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(d));
+        i += 1;
+    }
+    let integer_digits = i - at;
+    let mut decimals = 0usize;
+    if s.get(i) == Some(&b'.') {
+        i += 1;
+        let first = i;
+        while let Some(d) = digit(i) {
+            mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(d));
+            i += 1;
+        }
+        decimals = i - first;
+    }
+    let digits = integer_digits + decimals;
+    // 19 digits cannot wrap a u64; 2^53 and 10^19 are exact in an f64.
+    if digits == 0 || digits > 19 || mantissa > 1 << 53 || matches!(s.get(i), Some(b'e' | b'E')) {
+        return None;
+    }
+    let value = mantissa as f64 / EXACT_POW10.get(decimals).copied()?;
+    Some((value, i))
+}
+
 fn is_empty_marker(cell: &str) -> bool {
     let c = cell.trim();
     c.is_empty()
@@ -672,4 +869,119 @@ fn rate_from_times(times: &[f64]) -> Result<f64, (usize, String)> {
         ));
     }
     Ok(1.0 / median)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every cell the one-pass reading takes as a whole number is one that
+    /// `str::parse` and the cell-by-cell reading ([`parse_cell`]) read to
+    /// the same bits; `nan`, infinities, overflow, padding, quotes and
+    /// broken numbers are left to the cell-by-cell reading.
+    #[test]
+    fn plain_numbers_read_as_str_parse_reads_them() {
+        let plain = [
+            "0",
+            "-0",
+            "+1.5",
+            "1.",
+            ".5",
+            "-.25",
+            "+.5",
+            "1e-5",
+            "2.5E3",
+            "2.5e+3",
+            "-1.5E-3",
+            "1.e5",
+            "1e-400",
+            "4.9e-324",
+            "2.2250738585072011e-308",
+            "1.7976931348623157e308",
+            "9007199254740993",
+            "12345678901234567890",
+            "0.1234567890123456789012",
+            "123456789.123456789",
+            "0.30000000000000004",
+            "000123.4500",
+        ];
+        for cell in plain {
+            let (value, used) = plain_number(cell.as_bytes()).unwrap_or((f64::NAN, 0));
+            assert_eq!(used, cell.len(), "{cell}");
+            let want = cell.parse::<f64>().map(f64::to_bits);
+            assert_eq!(Ok(value.to_bits()), want, "{cell}");
+            assert_eq!(
+                parse_cell(cell, false).map(f64::to_bits),
+                Ok(value.to_bits())
+            );
+        }
+        let not_plain = [
+            "", "nan", "NaN", "-nan", "inf", "-inf", "infinity", "1e400", "-1e400", " 1", "\"1\"",
+            "e5", ".", "-", "+", "-e5", "\u{a0}1",
+        ];
+        for cell in not_plain {
+            assert!(plain_number(cell.as_bytes()).is_none(), "{cell}");
+        }
+        // Read up to where the number ends; the caller refuses what follows.
+        for (cell, number) in [
+            ("1e", 1),
+            ("1e+", 1),
+            ("1.5.3", 3),
+            ("0x10", 1),
+            ("1,25", 1),
+        ] {
+            assert_eq!(
+                plain_number(cell.as_bytes()).map(|(_, used)| used),
+                Some(number),
+                "{cell}"
+            );
+        }
+    }
+
+    /// A line is plain only when every cell is: a padded, quoted, `NA` or
+    /// decimal-comma cell, a cell too many, or a byte other than the
+    /// delimiter after a number sends the line to the cell-by-cell reading
+    /// with the row left all NaN.
+    #[test]
+    fn plain_rows_stop_at_anything_else() {
+        let mut row = vec![f64::NAN; 3];
+        assert_eq!(
+            plain_row(b"1\t\t-2.5", Delimiter::Tab, &mut row),
+            Some((3, false))
+        );
+        assert_eq!(row[0], 1.0);
+        assert!(row[1].is_nan());
+        assert_eq!(row[2], -2.5);
+        row.fill(f64::NAN);
+        assert_eq!(plain_row(b"", Delimiter::Tab, &mut row), Some((1, true)));
+        assert_eq!(
+            plain_row(b";;", Delimiter::Semicolon, &mut row),
+            Some((3, true))
+        );
+        assert_eq!(
+            plain_row(b"  ", Delimiter::Whitespace, &mut row),
+            Some((0, true))
+        );
+        assert_eq!(
+            plain_row(b" 1 \t 2  ", Delimiter::Whitespace, &mut row),
+            Some((2, false))
+        );
+        row.fill(f64::NAN);
+        for line in [
+            &b"1\t2\t3\t4"[..],
+            b"1\t2\t3\t",
+            b"1\t 2",
+            b"1\t\"2\"",
+            b"1\tNA",
+            b"1\t1,5",
+            b"1\t2x",
+            b"1;2",
+        ] {
+            assert_eq!(plain_row(line, Delimiter::Tab, &mut row), None, "{line:?}");
+            assert!(row.iter().all(|v| v.is_nan()), "{line:?}");
+        }
+        assert_eq!(plain_row(b"1 2 3 4", Delimiter::Whitespace, &mut row), None);
+        assert_eq!(plain_row(b"1\x0b2", Delimiter::Whitespace, &mut row), None);
+        assert!(row.iter().all(|v| v.is_nan()));
+    }
 }
