@@ -1,6 +1,7 @@
 //! `myofatigue emg`: reading, analysing and fitting EMG recordings.
 
 pub mod analyze;
+pub mod batch;
 pub mod fit_rate;
 pub mod info;
 pub mod onsets;
@@ -24,6 +25,9 @@ enum EmgCommand {
     Info(info::Args),
     /// Run the fatigue analysis (filter, windows, RMS/MPF slopes, Luttmann class) on one channel.
     Analyze(analyze::Args),
+    /// Analyse a study's recordings listed in a table, several at once:
+    /// slopes per recording, mean and SD, ANOVA and Tukey HSD per load.
+    Batch(batch::Args),
     /// Fit the fatigue rate a of m = a * L through the origin.
     FitRate(fit_rate::Args),
     /// Detect muscle onsets.
@@ -35,6 +39,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     match args.command {
         EmgCommand::Info(a) => info::run(a),
         EmgCommand::Analyze(a) => analyze::run(a),
+        EmgCommand::Batch(a) => batch::run(a),
         EmgCommand::FitRate(a) => fit_rate::run(a),
         EmgCommand::Onsets(a) => onsets::run(a),
     }

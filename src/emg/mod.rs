@@ -3,6 +3,7 @@
 //! fatigue-rate fit and onset detection (SCIENCE.md section 4).
 
 mod analysis;
+pub mod batch;
 mod classify;
 mod cycles;
 mod error;

@@ -339,3 +339,128 @@ fn info_reports_the_rate_source_and_c3d_scaling() {
     assert_eq!(v["rate_source"], "C3d");
     assert!(v["channels"][0]["scaling"]["scale"].is_number());
 }
+
+/// `emg batch` on the shared recordings, with a bad line and a missing
+/// channel: the good lines are analysed and their statistics per load
+/// printed, each failure is named on stderr by the table's line, the file
+/// and the channel, the slopes CSV (written atomically) has one line per
+/// table line, and the command fails at the end.
+#[test]
+fn batch_analyses_a_table_and_fails_at_the_end_on_bad_lines() {
+    if !have_data() {
+        return;
+    }
+    let emg = Path::new(DATA).join("emg").canonicalize().unwrap();
+    let dir = std::env::temp_dir().join(format!("myofatigue-emg-batch-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let table = dir.join("study.csv");
+    let c2 = emg.join("Carl_2.txt");
+    let c1 = emg.join("Carl_1.txt");
+    let fdi = emg.join("FDI-1.txt");
+    let good = format!(
+        "subject,trial,load,file,channel,rate,from,to\n\
+         Carl,1,20,{c2},1,1000,6,35\n\
+         Carl,2,20,{c2},1,1000,35,65\n\
+         Carl,3,10,{c1},1,1000,1,24\n\
+         Carl,4,10,{fdi},1,1000,,\n",
+        c2 = c2.display(),
+        c1 = c1.display(),
+        fdi = fdi.display()
+    );
+    let bad = format!(
+        "{good}Carl,5,30,{c2},1,\n\
+         Carl,6,30,{c2},biceps,1000,,\n\
+         Carl,7,30,{c2},1,1000,oops,\n",
+        c2 = c2.display()
+    );
+    std::fs::write(&table, &bad).unwrap();
+    let out = dir.join("slopes.csv");
+    let o = run(&[
+        "emg",
+        "batch",
+        table.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--jobs",
+        "2",
+    ]);
+    let (so, se) = (stdout(&o), stderr(&o));
+    assert!(!o.status.success(), "{so}");
+    assert!(!se.contains("panicked"), "{se}");
+    assert!(so.contains("4 recordings analysed, 3 failed"), "{so}");
+    for part in [
+        "RMS slope (/s) by load:",
+        "relative RMS slope (%/s) by load:",
+        "MPF slope (Hz/s) by load:",
+        "load 10",
+        "load 20",
+        "one-way ANOVA: F(1, 2)",
+        "Tukey HSD",
+        "20 vs 10",
+    ] {
+        assert!(so.contains(part), "{part}: {so}");
+    }
+    let table_name = table.display().to_string();
+    assert!(
+        se.contains(&format!(
+            "{table_name}, line 6 ({}, channel 1)",
+            c2.display()
+        )) && se.contains("sampling rate is unknown"),
+        "{se}"
+    );
+    assert!(
+        se.contains(&format!(
+            "{table_name}, line 7 ({}, channel biceps)",
+            c2.display()
+        )) && se.contains("'biceps' not found"),
+        "{se}"
+    );
+    assert!(
+        se.contains(&format!("{table_name}, line 8")) && se.contains("from 'oops' is not a number"),
+        "{se}"
+    );
+    assert!(se.contains("3 of 7 recordings failed"), "{se}");
+    let csv = std::fs::read_to_string(&out).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines.len(), 8, "{csv}");
+    assert!(lines[0].starts_with("line,subject,trial,load,file,channel,rate_hz"));
+    assert!(lines[0].ends_with("luttmann_class,error"));
+    assert!(lines[1].starts_with("2,Carl,1,20,"), "{}", lines[1]);
+    assert!(lines[7].starts_with("8,Carl,7,30,"), "{}", lines[7]);
+    assert!(lines[7].contains("oops"), "{}", lines[7]);
+    let leftovers = myofatigue::atomic::leftover_temporaries(&dir).unwrap();
+    assert!(leftovers.is_empty(), "{leftovers:?}");
+
+    // The good lines alone succeed; without --out the slopes are printed.
+    std::fs::write(&table, &good).unwrap();
+    let o = run(&["emg", "batch", table.to_str().unwrap(), "--notch", "60"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let so = stdout(&o);
+    assert!(so.contains("4 recordings analysed, 0 failed"), "{so}");
+    assert!(so.contains("subject") && so.contains("class"), "{so}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A batch table without a required column, or one that does not exist,
+/// is a clean error naming it.
+#[test]
+fn batch_refuses_a_table_it_cannot_read() {
+    let dir = std::env::temp_dir().join(format!("myofatigue-emg-batch-bad-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let table = dir.join("t.csv");
+    std::fs::write(&table, "subject,trial,file,channel\nS1,1,a.txt,1\n").unwrap();
+    let o = run(&["emg", "batch", table.to_str().unwrap()]);
+    assert!(!o.status.success());
+    let se = stderr(&o);
+    assert!(
+        se.contains("t.csv, line 1") && se.contains("lacks the column load"),
+        "{se}"
+    );
+    let o = run(&["emg", "batch", "no-such-table.csv"]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("no-such-table.csv"), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("panicked"));
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -1,5 +1,6 @@
 //! The emg tests, one binary (each module was a test binary of its own).
 
+mod emg_batch;
 mod emg_defaults;
 mod emg_io;
 mod emg_onsets;

@@ -143,7 +143,8 @@ pub struct Args {
     pub csv: Option<PathBuf>,
 }
 
-fn parse_band(s: &str) -> Result<(f64, f64), String> {
+/// Band edges LOW,HIGH in Hz.
+pub fn parse_band(s: &str) -> Result<(f64, f64), String> {
     let (a, b) = s
         .split_once(',')
         .ok_or_else(|| format!("'{s}' is not LOW,HIGH"))?;
@@ -212,7 +213,7 @@ pub fn params(args: &Args) -> AnalysisParams {
 }
 
 /// A significance level: a number in (0, 1]; 1 means signs only.
-fn parse_alpha(text: &str) -> Result<f64, String> {
+pub fn parse_alpha(text: &str) -> Result<f64, String> {
     let alpha: f64 = text
         .trim()
         .parse()
