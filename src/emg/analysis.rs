@@ -150,13 +150,18 @@ pub struct Analysis {
 
 /// Steps 1 and 2 on one channel: offset removal and filtering.
 pub fn preprocess(channel: &Channel, params: &AnalysisParams) -> Result<Vec<f64>, EmgError> {
-    let mut ch = channel.clone();
-    if params.fill_missing {
+    // One copy of the signal: the filtered one (a filled copy first only
+    // when samples are missing and are to be filled).
+    let filled;
+    let samples = if params.fill_missing && channel.missing > 0 {
+        let mut ch = channel.clone();
         ch.fill_missing_linear()?;
-    }
-    let mut x = ch.complete_samples()?.to_vec();
-    filter::remove_offset(&mut x);
-    filter::apply(&x, ch.rate_hz, &params.filter, &ch.label)
+        filled = ch.samples;
+        filled.as_slice()
+    } else {
+        channel.complete_samples()?
+    };
+    filter::apply_centred(samples, channel.rate_hz, &params.filter, &channel.label)
 }
 
 /// The analysed part under `params.loaded_part`.

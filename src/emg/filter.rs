@@ -18,7 +18,7 @@
 use sci_rs::signal::filter::design::{
     butter_dyn, DigitalFilter, FilterBandType, FilterOutputType, Sos,
 };
-use sci_rs::signal::filter::sosfiltfilt_dyn;
+use sci_rs::signal::filter::sosfilt_zi_dyn;
 use serde::Serialize;
 
 use crate::emg::EmgError;
@@ -304,8 +304,21 @@ pub fn filtfilt(
     sections: &[Sos<f64>],
     channel: &str,
 ) -> Result<Vec<f64>, EmgError> {
+    filtfilt_centred(samples, 0.0, sections, channel)
+}
+
+/// [`filtfilt`] of `samples[i] - mean` (steps 1 and 2 at once, without a
+/// copy of the centred signal: the same values, so the same bits as
+/// [`remove_offset`] then [`filtfilt`]; a mean of 0 leaves every sample as
+/// it is).
+pub fn filtfilt_centred(
+    samples: &[f64],
+    mean: f64,
+    sections: &[Sos<f64>],
+    channel: &str,
+) -> Result<Vec<f64>, EmgError> {
     if sections.is_empty() {
-        return Ok(samples.to_vec());
+        return Ok(samples.iter().map(|x| x - mean).collect());
     }
     let needed = min_len_for(sections);
     if samples.len() < needed {
@@ -317,13 +330,146 @@ pub fn filtfilt(
             ),
         });
     }
-    if samples.iter().any(|x| !x.is_finite()) {
+    if samples.iter().any(|x| !(x - mean).is_finite()) {
         return Err(EmgError::Signal {
             channel: channel.to_string(),
             message: "missing or non-finite samples cannot be filtered".into(),
         });
     }
-    Ok(sosfiltfilt_dyn(samples.iter(), sections))
+    Ok(sosfiltfilt(samples, mean, sections))
+}
+
+/// Forward-backward filtering through `sections` as SciPy's `sosfiltfilt`
+/// (and `sci-rs`'s `sosfiltfilt_dyn`) does it: odd extension of
+/// `3 * ntaps` samples at both ends, section states started at their step
+/// response's steady state ([`sosfilt_zi_dyn`]) scaled by the first sample
+/// of each pass, the same operations in the same order, so the same bits.
+///
+/// Written here rather than called from `sci-rs` for speed: its version
+/// copies the signal six times (through `nalgebra` matrices) and keeps the
+/// section states in memory; this one filters one buffer in place, the
+/// states of a chain of up to [`MAX_INLINE_SECTIONS`] sections in
+/// registers. The signal filtered is `samples[i] - mean`; `samples` holds
+/// more than `3 * ntaps` samples (checked by the caller).
+fn sosfiltfilt(samples: &[f64], mean: f64, sections: &[Sos<f64>]) -> Vec<f64> {
+    let (Some(&first), Some(&last)) = (samples.first(), samples.last()) else {
+        return Vec::new();
+    };
+    let (first, last) = (first - mean, last - mean);
+    let at = |i: usize, or: f64| samples.get(i).map_or(or, |x| x - mean);
+    let bzeros = sections.iter().filter(|s| s.b[2] == 0.0).count();
+    let azeros = sections.iter().filter(|s| s.a[2] == 0.0).count();
+    let ntaps = 2 * sections.len() + 1 - bzeros.min(azeros);
+    let edge = (3 * ntaps).min(samples.len() - 1);
+    let len = samples.len();
+    let mut ext = Vec::with_capacity(len + 2 * edge);
+    ext.extend((0..edge).map(|i| 2.0 * first - at(edge - i, first)));
+    ext.extend(samples.iter().map(|x| x - mean));
+    ext.extend((0..edge).map(|k| 2.0 * last - at(len - 2 - k, last)));
+
+    let mut steady = sections.to_vec();
+    sosfilt_zi_dyn::<_, _, Sos<f64>>(steady.iter_mut());
+    let start = |scale: f64| -> Vec<Section> {
+        steady
+            .iter()
+            .map(|s| Section {
+                b: s.b,
+                a1: s.a[1],
+                a2: s.a[2],
+                z0: s.zi0 * scale,
+                z1: s.zi1 * scale,
+            })
+            .collect()
+    };
+    let mut forward = start(ext.first().copied().unwrap_or(0.0));
+    run_chain(&mut forward, ext.iter_mut());
+    let mut backward = start(ext.last().copied().unwrap_or(0.0));
+    // The backward pass's first `edge` outputs (the right padding) are
+    // dropped, and so is everything below `edge`: filter down to `edge`.
+    run_chain(&mut backward, ext.iter_mut().skip(edge).rev());
+    ext.copy_within(edge..edge + len, 0);
+    ext.truncate(len);
+    ext
+}
+
+/// One second-order section in transposed direct form II with its state.
+#[derive(Clone, Copy)]
+struct Section {
+    b: [f64; 3],
+    a1: f64,
+    a2: f64,
+    z0: f64,
+    z1: f64,
+}
+
+impl Section {
+    /// One sample through the section (the operations of `sci-rs`'s `sosfilt`).
+    #[inline(always)]
+    fn step(&mut self, x: f64) -> f64 {
+        let y = self.b[0] * x + self.z0;
+        self.z0 = self.b[1] * x - self.a1 * y + self.z1;
+        self.z1 = self.b[2] * x - self.a2 * y;
+        y
+    }
+}
+
+/// Longest chain whose states are kept in registers (a band-pass of order
+/// up to 8, or order 4 with four notches).
+const MAX_INLINE_SECTIONS: usize = 8;
+
+/// Every sample of `samples`, in their order, through the chain, in place.
+fn run_chain<'a>(chain: &mut [Section], samples: impl Iterator<Item = &'a mut f64>) {
+    match chain.len() {
+        1 => run_fixed::<1>(chain, samples),
+        2 => run_fixed::<2>(chain, samples),
+        3 => run_fixed::<3>(chain, samples),
+        4 => run_fixed::<4>(chain, samples),
+        5 => run_fixed::<5>(chain, samples),
+        6 => run_fixed::<6>(chain, samples),
+        7 => run_fixed::<7>(chain, samples),
+        MAX_INLINE_SECTIONS => run_fixed::<MAX_INLINE_SECTIONS>(chain, samples),
+        _ => {
+            for x in samples {
+                *x = chain.iter_mut().fold(*x, |v, s| s.step(v));
+            }
+        }
+    }
+}
+
+/// [`run_chain`] for a chain of exactly `N` sections, copied into locals.
+fn run_fixed<'a, const N: usize>(
+    chain: &mut [Section],
+    samples: impl Iterator<Item = &'a mut f64>,
+) {
+    let Ok(chain) = <&mut [Section; N]>::try_from(chain) else {
+        return;
+    };
+    let mut local = *chain;
+    for x in samples {
+        let mut v = *x;
+        for s in local.iter_mut() {
+            v = s.step(v);
+        }
+        *x = v;
+    }
+    *chain = local;
+}
+
+/// Steps 1 and 2 on one signal: its mean subtracted (as [`remove_offset`]
+/// does), then filtered (as [`apply`] does), in one copy of the signal.
+pub fn apply_centred(
+    samples: &[f64],
+    rate_hz: f64,
+    params: &FilterParams,
+    channel: &str,
+) -> Result<Vec<f64>, EmgError> {
+    let sections = design(params, rate_hz)?;
+    let mean = if samples.is_empty() {
+        0.0
+    } else {
+        samples.iter().sum::<f64>() / samples.len() as f64
+    };
+    filtfilt_centred(samples, mean, &sections, channel)
 }
 
 /// Step 2 on one signal.
@@ -352,4 +498,74 @@ pub fn magnitude(sections: &[Sos<f64>], f_hz: f64, rate_hz: f64) -> f64 {
             eval(&s.b) / eval(&s.a)
         })
         .product()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Our forward-backward filtering gives `sci-rs`'s `sosfiltfilt_dyn`
+    /// to the bit: band-passes of every order (chains of 1 to 10 sections,
+    /// in registers and not), with notches, and a low-pass, on noise with
+    /// an offset and on signals just long enough for the edge padding; and
+    /// the mean subtracted on the way gives what `remove_offset` then
+    /// `filtfilt` give.
+    #[test]
+    fn emg_filtfilt_matches_sci_rs_to_the_bit() {
+        let mut s: u64 = 0x2545_f491_4f6c_dd1d;
+        let mut noise = |n: usize| -> Vec<f64> {
+            (0..n)
+                .map(|i| {
+                    s ^= s << 13;
+                    s ^= s >> 7;
+                    s ^= s << 17;
+                    (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5 + 3.0 + (i as f64 * 0.01).sin()
+                })
+                .collect()
+        };
+        let rate = 2000.0;
+        let mut chains = Vec::new();
+        for order in 1..=MAX_ORDER {
+            let band = BandPass {
+                low_hz: 20.0,
+                high_hz: 450.0,
+                order,
+            };
+            chains.push(design_band_pass(&band, rate).unwrap());
+        }
+        let with_notches = FilterParams {
+            band_pass: Some(BandPass::default()),
+            notch: Some(Notch::default()),
+        };
+        chains.push(design(&with_notches, rate).unwrap());
+        chains.push(design_low_pass(6.0, 2, rate).unwrap());
+        chains.push(vec![design_notch_section(50.0, 30.0, rate).unwrap()]);
+        let x = noise(3000);
+        let mut centred = x.clone();
+        remove_offset(&mut centred);
+        let sections = &chains[3];
+        let mean = x.iter().sum::<f64>() / x.len() as f64;
+        let fused = filtfilt_centred(&x, mean, sections, "test").unwrap();
+        let apart = filtfilt(&centred, sections, "test").unwrap();
+        assert_eq!(
+            fused.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+            apart.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+        );
+        for sections in &chains {
+            for len in [min_len_for(sections), min_len_for(sections) + 7, 5000] {
+                let x = noise(len);
+                let ours = filtfilt(&x, sections, "test").unwrap();
+                let theirs = sci_rs::signal::filter::sosfiltfilt_dyn(x.iter(), sections);
+                assert_eq!(ours.len(), theirs.len());
+                for (i, (a, b)) in ours.iter().zip(&theirs).enumerate() {
+                    assert_eq!(
+                        a.to_bits(),
+                        b.to_bits(),
+                        "{} sections, {len} samples, sample {i}",
+                        sections.len()
+                    );
+                }
+            }
+        }
+    }
 }
