@@ -24,6 +24,7 @@
 
 use std::sync::Arc;
 
+use rayon::prelude::*;
 use realfft::num_complex::Complex;
 use realfft::{RealFftPlanner, RealToComplex};
 use serde::Serialize;
@@ -156,6 +157,20 @@ impl SpectralAnalyzer {
             power,
             median: MedianRule::Interpolated,
         })
+    }
+
+    /// An analyzer on the same plan with buffers of its own (for another thread).
+    pub fn fork(&self) -> Self {
+        Self {
+            len: self.len,
+            rate_hz: self.rate_hz,
+            fft: Arc::clone(&self.fft),
+            input: self.fft.make_input_vec(),
+            spectrum: self.fft.make_output_vec(),
+            scratch: self.fft.make_scratch_vec(),
+            power: vec![0.0; self.power.len()],
+            median: self.median,
+        }
     }
 
     /// The same analyzer with median definition `rule`.
@@ -301,8 +316,52 @@ pub fn window_series(
         });
     }
     let mut analyzer = SpectralAnalyzer::new(len, rate_hz)?.with_median(params.median);
-    series_with(&mut analyzer, samples, rate_hz, t0_s, step)
+    let count = (samples.len() - len) / step + 1;
+    if count < 2 * PARALLEL_WINDOWS {
+        return series_with(&mut analyzer, samples, rate_hz, t0_s, step);
+    }
+    // Long signals: runs of windows measured on rayon's threads, each run
+    // with its own buffers on the one plan; every window is measured as
+    // above, so the series is the same to the bit.
+    let runs: Vec<usize> = (0..count).step_by(PARALLEL_WINDOWS).collect();
+    let measured = runs
+        .par_iter()
+        .map(|&first| {
+            let mut own = analyzer.fork();
+            (first..(first + PARALLEL_WINDOWS).min(count))
+                .map(|w| match samples.get(w * step..w * step + len) {
+                    Some(window) => own.analyze(window),
+                    None => Err(EmgError::InvalidParameter {
+                        name: "window".into(),
+                        message: format!("window {w} lies beyond the signal"),
+                    }),
+                })
+                .collect::<Result<Vec<_>, _>>()
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let centre = (len as f64 - 1.0) / 2.0;
+    let mut out = WindowSeries {
+        time_s: (0..count)
+            .map(|w| t0_s + ((w * step) as f64 + centre) / rate_hz)
+            .collect(),
+        rms: Vec::with_capacity(count),
+        median_frequency_hz: Vec::with_capacity(count),
+        mean_frequency_hz: Vec::with_capacity(count),
+        window_len: len,
+        step,
+        median_rule: analyzer.median_rule(),
+    };
+    for m in measured.iter().flatten() {
+        out.rms.push(m.rms);
+        out.median_frequency_hz.push(m.median_frequency_hz);
+        out.mean_frequency_hz.push(m.mean_frequency_hz);
+    }
+    Ok(out)
 }
+
+/// Windows measured on one thread at a time when a series is long enough
+/// to share out (at least twice as many).
+const PARALLEL_WINDOWS: usize = 512;
 
 /// As [`window_series`], reusing a planned analyzer (its length sets the window).
 pub fn series_with(
@@ -340,4 +399,49 @@ pub fn series_with(
         out.mean_frequency_hz.push(m.mean_frequency_hz);
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A series long enough to be measured on several threads is the one
+    /// measured window after window, to the bit (times included).
+    #[test]
+    fn emg_long_series_match_window_after_window() {
+        let rate = 2000.0;
+        let x: Vec<f64> = (0..400_000)
+            .map(|i| {
+                let t = i as f64 / rate;
+                (2.0 * std::f64::consts::PI * 80.0 * t).sin() * (1.0 + t / 100.0)
+                    + (i as f64 * 0.37).sin() * 0.3
+            })
+            .collect();
+        for (overlap, t0) in [(0.0, 0.0), (0.5, 12.5)] {
+            let params = WindowParams {
+                overlap,
+                ..WindowParams::default()
+            };
+            let (len, step) = params.lengths(rate).unwrap();
+            let parallel = window_series(&x, rate, t0, &params).unwrap();
+            let mut analyzer = SpectralAnalyzer::new(len, rate).unwrap();
+            let serial = series_with(&mut analyzer, &x, rate, t0, step).unwrap();
+            assert!(parallel.len() >= 2 * PARALLEL_WINDOWS);
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&parallel.time_s), bits(&serial.time_s));
+            assert_eq!(bits(&parallel.rms), bits(&serial.rms));
+            assert_eq!(
+                bits(&parallel.median_frequency_hz),
+                bits(&serial.median_frequency_hz)
+            );
+            assert_eq!(
+                bits(&parallel.mean_frequency_hz),
+                bits(&serial.mean_frequency_hz)
+            );
+            assert_eq!(
+                (parallel.window_len, parallel.step, parallel.median_rule),
+                (serial.window_len, serial.step, serial.median_rule)
+            );
+        }
+    }
 }
