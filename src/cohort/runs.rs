@@ -19,6 +19,46 @@ use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
 
+/// Reals in the run files: a finite value as a JSON number, the others
+/// (an infinite ratio of a region whose control force is zero, NaN) as the
+/// strings `"inf"`, `"-inf"`, `"NaN"`, which JSON numbers cannot hold.
+mod json_f64 {
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
+        if v.is_finite() {
+            s.serialize_f64(*v)
+        } else if v.is_nan() {
+            s.serialize_str("NaN")
+        } else if *v > 0.0 {
+            s.serialize_str("inf")
+        } else {
+            s.serialize_str("-inf")
+        }
+    }
+
+    #[derive(Deserialize)]
+    #[serde(untagged)]
+    enum Real {
+        Number(f64),
+        Text(String),
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+        match Real::deserialize(d)? {
+            Real::Number(v) => Ok(v),
+            Real::Text(t) => match t.as_str() {
+                "NaN" => Ok(f64::NAN),
+                "inf" => Ok(f64::INFINITY),
+                "-inf" => Ok(f64::NEG_INFINITY),
+                other => Err(serde::de::Error::custom(format!(
+                    "{other:?} is not a number"
+                ))),
+            },
+        }
+    }
+}
+
 /// One trial of one subject at one load.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunSpec {
@@ -199,8 +239,11 @@ pub struct RunMeasures {
     /// The loaded region's muscles (peak control activity >= 5 %, weighted
     /// by peak force): activity rise (isometric: start to end; dynamic:
     /// first to last cycle), capacity loss, end state of fatigue (%).
+    #[serde(with = "json_f64")]
     pub activity_change: f64,
+    #[serde(with = "json_f64")]
     pub capacity_loss: f64,
+    #[serde(with = "json_f64")]
     pub state_of_fatigue_percent: f64,
     /// The measured muscle: elbow trials the biceps or triceps heads, trunk
     /// trials the erector spinae (capacity loss; activity change for
@@ -216,11 +259,17 @@ pub struct RegionRow {
     pub region: String,
     /// `region` or `ratio`.
     pub kind: String,
+    #[serde(with = "json_f64")]
     pub first_fatigued: f64,
+    #[serde(with = "json_f64")]
     pub first_control: f64,
+    #[serde(with = "json_f64")]
     pub first_normalised: f64,
+    #[serde(with = "json_f64")]
     pub last_fatigued: f64,
+    #[serde(with = "json_f64")]
     pub last_control: f64,
+    #[serde(with = "json_f64")]
     pub last_normalised: f64,
 }
 
@@ -229,15 +278,24 @@ pub struct RegionRow {
 pub struct MuscleRow {
     pub muscle: String,
     pub region: String,
+    #[serde(with = "json_f64")]
     pub f_max_n: f64,
+    #[serde(with = "json_f64")]
     pub start_activity: f64,
+    #[serde(with = "json_f64")]
     pub end_activity: f64,
+    #[serde(with = "json_f64")]
     pub start_strength_fraction: f64,
+    #[serde(with = "json_f64")]
     pub end_strength_fraction: f64,
     /// 1 - end / start strength fraction.
+    #[serde(with = "json_f64")]
     pub strength_loss: f64,
+    #[serde(with = "json_f64")]
     pub end_state_of_fatigue_percent: f64,
+    #[serde(with = "json_f64")]
     pub control_end_activity: f64,
+    #[serde(with = "json_f64")]
     pub control_peak_activity: f64,
 }
 
@@ -256,10 +314,14 @@ pub struct RunResult {
     pub load_percent: Option<f64>,
     /// How long the run was held (s): the endurance time for endurance
     /// trials.
+    #[serde(with = "json_f64")]
     pub duration_s: f64,
     pub sex: String,
+    #[serde(with = "json_f64")]
     pub height_m: f64,
+    #[serde(with = "json_f64")]
     pub mass_kg: f64,
+    #[serde(with = "json_f64")]
     pub strength_factor: f64,
     /// The MVC force the strength factor was calibrated to (N).
     pub mvc_force_n: Option<f64>,
@@ -536,7 +598,7 @@ pub fn run_one(
         mass_kg: config.subject.mass_kg,
         strength_factor: config.subject.strength_factor,
         mvc_force_n: s.mvc_force_n,
-        steps: h.records.len(),
+        steps: sim.total_steps(),
         measures,
         regions,
         muscles,

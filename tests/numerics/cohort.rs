@@ -502,3 +502,32 @@ fn cohort_chart_draws_every_family() {
             .unwrap();
     }
 }
+
+/// A region without control force has an infinite normalised force: its
+/// run file keeps it (and NaN) and reads back to the same values.
+#[test]
+fn run_files_keep_infinite_and_nan_values() {
+    let row = cohort::RegionRow {
+        region: "psoas".into(),
+        kind: "region".into(),
+        first_fatigued: 0.0,
+        first_control: 0.0,
+        first_normalised: 1.0,
+        last_fatigued: 0.601,
+        last_control: 0.0,
+        last_normalised: f64::INFINITY,
+    };
+    let mut nan = row.clone();
+    nan.last_normalised = f64::NAN;
+    nan.first_normalised = f64::NEG_INFINITY;
+    let text = serde_json::to_string(&vec![row.clone(), nan]).unwrap();
+    assert!(
+        text.contains("\"inf\"") && text.contains("\"NaN\"") && text.contains("\"-inf\""),
+        "{text}"
+    );
+    let back: Vec<cohort::RegionRow> = serde_json::from_str(&text).unwrap();
+    assert_eq!(back[0], row);
+    assert!(back[1].last_normalised.is_nan());
+    assert_eq!(back[1].first_normalised, f64::NEG_INFINITY);
+    assert_eq!(back[1].last_fatigued.to_bits(), 0.601f64.to_bits());
+}
