@@ -13,6 +13,10 @@
 //! spans about 6 of the 29 rows): the trial went from 16.9 s to 6.9 s with
 //! that (`simulate --trial trunk-isometric`, same output byte for byte).
 //!
+//! Issue "Cohorts" asks a trunk step (fatigued + control) of 60 us or less;
+//! the bench prints the isometric and dynamic per-step figures and their
+//! ratio to the baselines below.
+//!
 //! Run: `cargo bench --bench trunk`
 
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -24,6 +28,15 @@ use std::hint::black_box;
 use std::time::Instant;
 
 const GOAL_S: f64 = 10.0;
+/// Goal per step, fatigued + control (issue "Cohorts").
+const STEP_GOAL_US: f64 = 60.0;
+/// Per step before the warm path took chord steps, kept its reduction's
+/// structure between poses and fell back to a damped dual ascent instead
+/// of the interior-point solver (release build on this 2-core machine,
+/// `simulate --trial trunk-isometric|trunk-dynamic`, (t(120 s) - t(1 s)) /
+/// 11 900 steps): the baseline the ratios below are taken to.
+const BASELINE_ISOMETRIC_US: f64 = 156.0;
+const BASELINE_DYNAMIC_US: f64 = 750.0;
 /// A protocol long enough never to end while measured (1e6 steps of 0.01 s,
 /// half the most a run may hold).
 const LONG_S: f64 = 1e4;
@@ -32,6 +45,27 @@ fn config(criterion: Recruitment, duration_s: f64) -> SimConfig {
     let mut c = trunk_trial_config(Contraction::Isometric, 50.0, duration_s, 0.01);
     c.criterion = criterion;
     c
+}
+
+/// Seconds per step of the whole `contraction` trial (median of 3 runs,
+/// set-up subtracted), with the whole run's time and the set-up's.
+fn trial_per_step(contraction: Contraction) -> (f64, f64, f64, usize) {
+    let trial = trunk_trial_config(contraction, 50.0, 120.0, 0.01);
+    let mut times = Vec::new();
+    for _ in 0..3 {
+        let t = Instant::now();
+        let mut sim = Simulation::new(trial.clone()).expect("set-up");
+        sim.run_to_end().expect("run");
+        black_box(sim.history().len());
+        times.push(t.elapsed().as_secs_f64());
+    }
+    times.sort_by(f64::total_cmp);
+    let whole = times[1];
+    let t = Instant::now();
+    let sim = Simulation::new(trial).expect("set-up");
+    let setup = t.elapsed().as_secs_f64();
+    let steps = sim.total_steps();
+    ((whole - setup) / steps as f64, whole, setup, steps)
 }
 
 /// Median time of `n` steps after `warm` warm-up steps (s per step).
@@ -51,21 +85,8 @@ fn per_step(criterion: Recruitment, warm: usize, n: usize) -> f64 {
 
 fn bench(c: &mut Criterion) {
     let p3 = Recruitment::Polynomial { p: 3.0 };
-    let trial = config(p3, 120.0);
-    let mut times = Vec::new();
-    for _ in 0..3 {
-        let t = Instant::now();
-        let mut sim = Simulation::new(trial.clone()).expect("set-up");
-        sim.run_to_end().expect("run");
-        black_box(sim.history().len());
-        times.push(t.elapsed().as_secs_f64());
-    }
-    times.sort_by(f64::total_cmp);
-    let whole = times[1];
-    let t = Instant::now();
-    let sim = Simulation::new(trial).expect("set-up");
-    let setup = t.elapsed().as_secs_f64();
-    let steps = sim.total_steps();
+    let (step, whole, setup, steps) = trial_per_step(Contraction::Isometric);
+    let (dynamic_step, dynamic_whole, dynamic_setup, _) = trial_per_step(Contraction::Dynamic);
     c.bench_function("trunk step (fatigued + control), p = 3", |b| {
         let mut sim = Simulation::new(config(p3, LONG_S)).expect("set-up");
         b.iter(|| black_box(sim.step().map(|r| r.t_s).ok()))
@@ -77,9 +98,15 @@ fn bench(c: &mut Criterion) {
         whole / GOAL_S
     );
     println!(
-        "of which set-up (scaling, maximum-torque search): {:.3} s; per step: {:.1} us",
-        setup,
-        (whole - setup) / steps as f64 * 1e6
+        "of which set-up (scaling, maximum-torque search): {setup:.3} s; per step: {:.1} us  ({:.2}x faster than the baseline {BASELINE_ISOMETRIC_US} us; goal {STEP_GOAL_US} us: {:.2}x the goal)",
+        step * 1e6,
+        BASELINE_ISOMETRIC_US / (step * 1e6),
+        step * 1e6 / STEP_GOAL_US
+    );
+    println!(
+        "dynamic trial at 50 %, 120 s: {dynamic_whole:.3} s (set-up {dynamic_setup:.3} s); per step: {:.1} us  ({:.2}x faster than the baseline {BASELINE_DYNAMIC_US} us)",
+        dynamic_step * 1e6,
+        BASELINE_DYNAMIC_US / (dynamic_step * 1e6)
     );
     println!("per step by criterion (median, fatigued + control):");
     for (label, criterion, n) in [

@@ -37,40 +37,53 @@ unsafe impl GlobalAlloc for Counting {
 static GLOBAL: Counting = Counting;
 
 /// Allocations over `steps` fatigue steps after a first (set-up) call.
-fn allocations_per_step(options: RecruitmentOptions, steps: usize) -> f64 {
+/// Allocations per step (mean and most in one step), and the share of
+/// steps that took the warm path,
+/// over `steps` steps in which every muscle loses strength in proportion to
+/// its activity (as fatigue does in a simulation: the problem changes a
+/// little and unevenly from step to step).
+fn allocations_per_step(options: RecruitmentOptions, steps: usize) -> (f64, usize, f64) {
     let mut recruiter = Recruiter::new(options).expect("options");
     let mut case = synthetic_case(5, 40, 3);
-    let base = case.strengths_n.clone();
     let mut solution = RecruitmentSolution::default();
     recruiter
         .solve_into(&case.problem(), &mut solution)
         .expect("first step");
     let before = ALLOCATIONS.load(Ordering::Relaxed);
-    for step in 0..steps {
-        let factor = 1.0 - 1e-4 * step as f64;
-        for (n, b) in case.strengths_n.iter_mut().zip(&base) {
-            *n = b * factor;
+    let mut warm = 0;
+    let mut most = 0;
+    for _ in 0..steps {
+        for (n, a) in case.strengths_n.iter_mut().zip(&solution.activities) {
+            *n *= 1.0 - 1e-3 * a;
         }
+        let start = ALLOCATIONS.load(Ordering::Relaxed);
         recruiter
             .solve_into(&case.problem(), &mut solution)
             .expect("step");
+        most = most.max(ALLOCATIONS.load(Ordering::Relaxed) - start);
+        warm += usize::from(solution.warm_started);
     }
-    (ALLOCATIONS.load(Ordering::Relaxed) - before) as f64 / steps as f64
+    (
+        (ALLOCATIONS.load(Ordering::Relaxed) - before) as f64 / steps as f64,
+        most,
+        warm as f64 / steps as f64,
+    )
 }
 
 /// Warm-started steps (polynomial criterion, the simulation's usual path)
 /// allocate nothing; interior-point steps on the reused solver allocate only
 /// a couple of times per step inside clarabel (printed; at most 2 per
-/// interior-point stage, the min/max criterion has two).
+/// interior-point stage).
 #[test]
 fn reused_recruiter_steps_do_not_allocate_on_the_warm_path() {
-    let warm = allocations_per_step(RecruitmentOptions::default(), 50);
+    let (warm, _, share) = allocations_per_step(RecruitmentOptions::default(), 50);
+    assert_eq!(share, 1.0, "only {share} of the steps were warm-started");
     assert_eq!(
         warm, 0.0,
         "warm-started steps allocated {warm} times per step"
     );
     for criterion in [Criterion::Polynomial { p: 3.0 }, Criterion::MinMax] {
-        let cold = allocations_per_step(
+        let (cold, most, _) = allocations_per_step(
             RecruitmentOptions {
                 criterion,
                 warm_start: false,
@@ -78,7 +91,14 @@ fn reused_recruiter_steps_do_not_allocate_on_the_warm_path() {
             },
             20,
         );
-        eprintln!("{criterion:?} without warm start: {cold} allocations per step");
-        assert!(cold <= 4.0, "{criterion:?}: {cold} allocations per step");
+        eprintln!("{criterion:?} without warm start: {cold} allocations per step, at most {most}");
+        // Two per interior-point stage: the polynomial criterion has one
+        // (two with the tight retry), min/max its LP and the tie-break (one
+        // more where the tie-break needs its wider margin).
+        let stages = if criterion == Criterion::MinMax { 3 } else { 2 };
+        assert!(
+            most <= 2 * stages,
+            "{criterion:?}: {most} allocations in one step"
+        );
     }
 }

@@ -252,34 +252,10 @@ fn distribution_plot(
                     );
                 }
             }
-            if let Some(value) = published_value(f, m) {
+            if let Some(value) = report::published_mean(f, m) {
                 plot.hline(HLine::new(format!("published: {published}"), value).color(PUBLISHED));
             }
         });
-}
-
-/// The published mean of a measure where it is a number.
-fn published_value(f: &report::FamilyReport, m: Measure) -> Option<f64> {
-    let group = match f.group.as_str() {
-        "biceps" => crate::sim::validation::ElbowGroup::Biceps,
-        "triceps" => crate::sim::validation::ElbowGroup::Triceps,
-        _ => return (m == Measure::UpperBackShift).then_some(1.0),
-    };
-    if !f.family.contains("-isometric") {
-        return None;
-    }
-    match m {
-        Measure::MuscleCapacity => {
-            let (lo, hi) = group.published_ranges().1;
-            Some((lo + hi) * 50.0)
-        }
-        Measure::MuscleActivity => {
-            let (lo, hi) = group.published_ranges().0;
-            Some((lo + hi) * 50.0)
-        }
-        Measure::StateOfFatigue => Some(group.published_sof_percent()),
-        _ => None,
-    }
 }
 
 /// The family's runs, each with a button that opens it; returns the run

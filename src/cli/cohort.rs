@@ -204,7 +204,7 @@ fn plan(args: PlanArgs) -> Result<()> {
         println!(
             "{:<8} {:<7} {:<9.3} {:<8.1} {:<9} {}",
             s.id,
-            format!("{:?}", s.subject.sex).to_lowercase(),
+            s.subject.sex.name(),
             s.subject.height_m,
             s.subject.mass_kg,
             if s.has_strength_factor {

@@ -215,12 +215,9 @@ impl Cohort {
                 .map(|p| store::read_run(p))
                 .collect::<Result<Vec<_>, _>>()?;
             // The shard's own manifest counts the whole cohort's runs; its
-            // tables hold the shard's.
+            // tables hold the shard's (all of them when unsharded).
             let mut table_manifest = manifest.clone();
             table_manifest.runs = results.len();
-            if options.shard == Shard::ALL {
-                table_manifest.runs = self.runs.len();
-            }
             tables = store::write_tables(
                 &dir.join("cohort.parquet"),
                 &table_manifest,

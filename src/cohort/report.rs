@@ -190,6 +190,29 @@ fn measures_of(family: &str) -> Vec<Measure> {
     }
 }
 
+/// The published mean of a family's measure where it is a single number
+/// (percent): the middle of the elbow study's ranges of activity rise and
+/// capacity loss, its mean state of fatigue, and 1 for the trunk's upper-back
+/// shift (the study reports it above 1 in every isometric simulation). The
+/// report's table, its picture and the workbench's Cohort tab all draw this.
+pub fn published_mean(family: &FamilyReport, measure: Measure) -> Option<f64> {
+    let group = match family.group.as_str() {
+        "biceps" => ElbowGroup::Biceps,
+        "triceps" => ElbowGroup::Triceps,
+        _ => return (measure == Measure::UpperBackShift).then_some(1.0),
+    };
+    if !family.family.contains("-isometric") {
+        return None;
+    }
+    let middle = |(lo, hi): (f64, f64)| (lo + hi) * 50.0;
+    match measure {
+        Measure::MuscleCapacity => Some(middle(group.published_ranges().1)),
+        Measure::MuscleActivity => Some(middle(group.published_ranges().0)),
+        Measure::StateOfFatigue => Some(group.published_sof_percent()),
+        _ => None,
+    }
+}
+
 /// The published figure beside a family's measure at a load, as text.
 pub fn published(family: &str, group: &str, measure: Measure, load: f64) -> String {
     let elbow = match group {

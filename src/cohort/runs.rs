@@ -12,8 +12,8 @@ use crate::protocol::{MeasuredBoundary, Protocol, ProtocolKind};
 use crate::sim::validation::{elbow_trial_config, measure_elbow, Contraction};
 use crate::sim::validation_trunk::{measure_trunk, trunk_trial_config};
 use crate::sim::{
-    calibrate_strength_factor, MaxTorque, RegionAnalysis, RunSummary, SimConfig, SimError,
-    Simulation,
+    calibrate_strength_factor, MaxTorque, MaxTorqueTables, RegionAnalysis, RunSummary, SimConfig,
+    SimError, Simulation,
 };
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
@@ -195,6 +195,8 @@ impl std::fmt::Display for Shard {
 pub struct RunCache {
     models: Mutex<HashMap<ModelSource, Arc<Model>>>,
     factors: Mutex<HashMap<(usize, GroupName), f64>>,
+    /// The runs of one subject and trial at different loads share one.
+    tables: MaxTorqueTables,
 }
 
 impl RunCache {
@@ -524,7 +526,8 @@ pub fn run_one(
     let s = setup(plan, run, subject, cache)?;
     let err = |e| sim_err(run, subject, e);
     let base = cache.model(&s.config.model).map_err(err)?;
-    let mut sim = Simulation::with_model(s.config.clone(), &base).map_err(err)?;
+    let mut sim =
+        Simulation::with_model_and_tables(s.config.clone(), &base, &cache.tables).map_err(err)?;
     sim.run_to_end().map_err(err)?;
     let measures = measures_of(&sim, &s).map_err(err)?;
     let h = sim.history();
@@ -590,10 +593,7 @@ pub fn run_one(
         group: s.group.map(|g| g.name().to_string()).unwrap_or_default(),
         load_percent: (!run.load_percent.is_nan()).then_some(run.load_percent),
         duration_s: config.protocol.duration_s,
-        sex: match config.subject.sex {
-            crate::model::Sex::Male => "male".into(),
-            crate::model::Sex::Female => "female".into(),
-        },
+        sex: config.subject.sex.name().into(),
         height_m: config.subject.height_m,
         mass_kg: config.subject.mass_kg,
         strength_factor: config.subject.strength_factor,

@@ -16,7 +16,7 @@
 //! shards are the same bytes as those of one unsharded run.
 
 use super::error::CohortError;
-use super::runs::{MuscleRow, RegionRow, RunResult, Shard};
+use super::runs::{MuscleRow, RegionRow, RunResult};
 use crate::sim::export::parquet_file::write_parquet;
 use crate::sim::export::tables::{Cell, Kind, Table};
 use serde::{Deserialize, Serialize};
@@ -288,11 +288,7 @@ pub fn gather(dirs: &[PathBuf]) -> Result<(Manifest, String, Vec<RunResult>), Co
 
 /// `FILE.parquet` -> `FILE.<table>.parquet`.
 pub fn side_path(path: &Path, table: &str) -> PathBuf {
-    let stem = path
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    path.with_file_name(format!("{stem}.{table}.parquet"))
+    crate::sim::export::table_path(path, table, "parquet")
 }
 
 type Getter<T> = for<'a> fn(&'a RunResult, &'a T) -> Cell<'a>;
@@ -472,9 +468,4 @@ pub fn write_tables(
         .collect();
     crate::atomic::write_group_atomically(files).map_err(|e| write_err(path, e))?;
     Ok(paths)
-}
-
-/// Checks that the shard string of a manifest parses.
-pub fn shard_of(manifest: &Manifest) -> Result<Shard, CohortError> {
-    Shard::parse(&manifest.shard)
 }

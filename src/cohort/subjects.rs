@@ -262,11 +262,9 @@ fn subject_of_row(
             Column::Fixed("id") => s.id = cell.to_string(),
             Column::Fixed("notes") => {}
             Column::Fixed("sex") => {
-                s.subject.sex = match cell.to_ascii_lowercase().as_str() {
-                    "male" | "m" => Sex::Male,
-                    "female" | "f" => Sex::Female,
-                    _ => return Err(format!("column sex: {cell:?} is neither male nor female")),
-                }
+                s.subject.sex = cell
+                    .parse::<Sex>()
+                    .map_err(|e| format!("column sex: {e}"))?
             }
             Column::Fixed("height_m") => height = Some(number()?),
             Column::Fixed("mass_kg") => mass = Some(number()?),

@@ -6,6 +6,8 @@
 //! tau_ind = J^T tau with J = dq/dq_ind. Driver-mode couplings (a kinematic
 //! rhythm) keep one row per coordinate, each balanced on its own.
 
+use std::sync::Arc;
+
 use super::inverse::{inverse_dynamics, MotionState};
 use crate::model::{projected_moment_arm_matrix, Model, ModelError, NodeLoad, Pose};
 use crate::recruitment::RecruitmentProblem;
@@ -17,8 +19,10 @@ use crate::recruitment::RecruitmentProblem;
 pub struct Equilibrium {
     /// Model coordinate index of each row.
     pub coordinates: Vec<usize>,
-    pub coordinate_names: Vec<String>,
-    pub muscle_names: Vec<String>,
+    /// Shared between the equilibria of one simulation (see [`RowNames`]):
+    /// a step then copies no names.
+    pub coordinate_names: Arc<[String]>,
+    pub muscle_names: Arc<[String]>,
     /// Row-major rows x muscles moment arms (m).
     pub moment_arms_m: Vec<f64>,
     /// Generalized forces the muscles must supply (N m), one per row.
@@ -86,6 +90,27 @@ pub fn equilibrium(
     equilibrium_over(model, state, loads, &model.balanced_coordinates())
 }
 
+/// The names an equilibrium's rows and columns carry, made once per model
+/// and set of rows and shared by every equilibrium built with them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RowNames {
+    pub coordinates: Arc<[String]>,
+    pub muscles: Arc<[String]>,
+}
+
+impl RowNames {
+    /// The names of `model`'s coordinates `rows` and of its muscles.
+    pub fn new(model: &Model, rows: &[usize]) -> RowNames {
+        RowNames {
+            coordinates: rows
+                .iter()
+                .filter_map(|&j| model.coordinates.get(j).map(|c| c.name.clone()))
+                .collect(),
+            muscles: model.muscles.iter().map(|m| m.name.clone()).collect(),
+        }
+    }
+}
+
 /// As [`equilibrium`] over chosen coordinates (e.g. without those a test rig
 /// supports); each row is projected as [`Model::row_projection`] says.
 pub fn equilibrium_over(
@@ -93,6 +118,18 @@ pub fn equilibrium_over(
     state: &MotionState,
     loads: &[NodeLoad],
     rows: &[usize],
+) -> Result<Equilibrium, ModelError> {
+    equilibrium_named(model, state, loads, rows, &RowNames::new(model, rows))
+}
+
+/// [`equilibrium_over`] with the names made beforehand (`RowNames::new(model,
+/// rows)`): what a simulation calls every step.
+pub fn equilibrium_named(
+    model: &Model,
+    state: &MotionState,
+    loads: &[NodeLoad],
+    rows: &[usize],
+    names: &RowNames,
 ) -> Result<Equilibrium, ModelError> {
     let (tau, pose) = inverse_dynamics(model, state, loads)?;
     let rows = rows.to_vec();
@@ -108,11 +145,8 @@ pub fn equilibrium_over(
         })
         .collect();
     Ok(Equilibrium {
-        coordinate_names: rows
-            .iter()
-            .map(|&j| model.coordinates[j].name.clone())
-            .collect(),
-        muscle_names: model.muscles.iter().map(|m| m.name.clone()).collect(),
+        coordinate_names: Arc::clone(&names.coordinates),
+        muscle_names: Arc::clone(&names.muscles),
         required_n_m,
         coordinates: rows,
         moment_arms_m,

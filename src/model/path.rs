@@ -2,7 +2,7 @@
 //! dropped, moving points placed), the wrap tangent points between them, the
 //! length, and the analytic length gradient.
 
-use super::pose::{is_ancestor_or_self, Pose};
+use super::pose::Pose;
 use super::types::*;
 use super::wrap::{frame_with_z, wrap, WrapGeometry, WrapSolution};
 use glam::{DMat3, DVec3};
@@ -169,10 +169,19 @@ pub fn resolve_path(model: &Model, pose: &Pose, muscle: usize) -> ResolvedPath {
 
 /// Velocity of an anchor per unit rate of coordinate `j` (world), from the
 /// segment motion and, for moving path points, the point's own motion.
-fn anchor_velocity(model: &Model, pose: &Pose, muscle: &Muscle, a: &Anchor, j: usize) -> DVec3 {
+/// `carried`: coordinate `j`'s segment is the anchor's or one of its
+/// ancestors (see [`Chain`]).
+fn anchor_velocity(
+    model: &Model,
+    pose: &Pose,
+    muscle: &Muscle,
+    a: &Anchor,
+    j: usize,
+    carried: bool,
+) -> DVec3 {
     let coord = &model.coordinates[j];
     let mut v = DVec3::ZERO;
-    if is_ancestor_or_self(model, coord.segment, a.segment) {
+    if carried {
         let axis = pose.coordinate_axis_world[j];
         v += match coord.kind {
             CoordinateKind::Rotational => axis.cross(a.world - pose.coordinate_origin_world[j]),
@@ -205,12 +214,39 @@ fn is_moving(muscle: &Muscle, a: &Anchor) -> bool {
         .is_some_and(|p| p.moving.is_some())
 }
 
-fn moves_anchor(model: &Model, muscle: &Muscle, a: &Anchor, j: usize) -> bool {
-    is_ancestor_or_self(model, model.coordinates[j].segment, a.segment)
-        || a.point
-            .and_then(|k| muscle.path.get(k))
-            .and_then(|p| p.moving.as_ref())
-            .is_some_and(|mv| mv.components.iter().flatten().any(|(c, _)| *c == j))
+/// The anchor is a moving path point with a component driven by `j`.
+fn point_follows(muscle: &Muscle, a: &Anchor, j: usize) -> bool {
+    a.point
+        .and_then(|k| muscle.path.get(k))
+        .and_then(|p| p.moving.as_ref())
+        .is_some_and(|mv| mv.components.iter().flatten().any(|(c, _)| *c == j))
+}
+
+/// The segments from one segment up to the root, as a mask over the model's
+/// segments: a coordinate carries an anchor when its segment is in the
+/// anchor's chain. Marked once per anchor instead of walking the chain once
+/// per coordinate (that walk was most of a moment-arm evaluation).
+#[derive(Default)]
+struct Chain(Vec<bool>);
+
+impl Chain {
+    fn mark(&mut self, model: &Model, segment: usize) {
+        self.0.clear();
+        self.0.resize(model.segments.len(), false);
+        let mut cur = Some(segment);
+        while let Some(s) = cur {
+            match self.0.get_mut(s) {
+                // A repeated segment would be a cycle: stop there.
+                Some(seen) if !*seen => *seen = true,
+                _ => break,
+            }
+            cur = model.segments.get(s).and_then(|seg| seg.parent);
+        }
+    }
+
+    fn carries(&self, segment: usize) -> bool {
+        self.0.get(segment).copied().unwrap_or(false)
+    }
 }
 
 /// dL/dq_j for every coordinate (partial derivatives) of a resolved path.
@@ -222,6 +258,7 @@ pub fn length_gradient(model: &Model, pose: &Pose, path: &ResolvedPath) -> Vec<f
     let Some(m) = model.muscles.get(path.muscle) else {
         return out;
     };
+    let (mut chain_a, mut chain_b) = (Chain::default(), Chain::default());
     for k in 0..path.anchors.len().saturating_sub(1) {
         if path.is_arc(k) {
             continue;
@@ -237,20 +274,24 @@ pub fn length_gradient(model: &Model, pose: &Pose, path: &ResolvedPath) -> Vec<f
             continue;
         }
         let u = d / len;
+        chain_a.mark(model, a.segment);
+        chain_b.mark(model, b.segment);
         for (j, out_j) in out.iter_mut().enumerate() {
-            let (ma, mb) = (moves_anchor(model, m, a, j), moves_anchor(model, m, b, j));
+            let segment = model.coordinates[j].segment;
+            let (ca, cb) = (chain_a.carries(segment), chain_b.carries(segment));
+            let (ma, mb) = (ca || point_follows(m, a, j), cb || point_follows(m, b, j));
             // Both ends carried rigidly by the same DOF: the stretch keeps
             // its length (skipped so the moment arm is exactly zero).
             if ma == mb && (!ma || (!is_moving(m, a) && !is_moving(m, b))) {
                 continue;
             }
             let va = if ma {
-                anchor_velocity(model, pose, m, a, j)
+                anchor_velocity(model, pose, m, a, j, ca)
             } else {
                 DVec3::ZERO
             };
             let vb = if mb {
-                anchor_velocity(model, pose, m, b, j)
+                anchor_velocity(model, pose, m, b, j, cb)
             } else {
                 DVec3::ZERO
             };

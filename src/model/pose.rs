@@ -66,15 +66,3 @@ impl Pose {
         self.world_from_segment[segment].transform_point3(point_in_segment_m)
     }
 }
-
-/// Whether `ancestor` is `segment` or one of its ancestors.
-pub fn is_ancestor_or_self(model: &Model, ancestor: usize, segment: usize) -> bool {
-    let mut cur = Some(segment);
-    while let Some(s) = cur {
-        if s == ancestor {
-            return true;
-        }
-        cur = model.segments.get(s).and_then(|seg| seg.parent);
-    }
-    false
-}

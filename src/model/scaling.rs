@@ -27,6 +27,17 @@ pub enum Sex {
     Female,
 }
 
+impl Sex {
+    /// The name files and tables use ("male", "female"; what `FromStr` and
+    /// serde read).
+    pub fn name(self) -> &'static str {
+        match self {
+            Sex::Male => "male",
+            Sex::Female => "female",
+        }
+    }
+}
+
 impl std::str::FromStr for Sex {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, String> {

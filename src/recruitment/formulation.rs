@@ -190,7 +190,9 @@ pub(super) struct Formulation {
     upper_bound: bool,
     free_cols: Vec<usize>,
     active_rows: Vec<usize>,
-    pattern: Vec<bool>,
+    /// The reduced matrix's sparsity by rows (`Reduction::structure`).
+    structure_start: Vec<usize>,
+    structure_cols: Vec<usize>,
     solver: DefaultSolver<f64>,
     a_nzval: Vec<f64>,
     positions: Vec<(usize, usize)>,
@@ -337,7 +339,8 @@ impl Formulation {
             upper_bound,
             free_cols: reduction.free_cols.clone(),
             active_rows: reduction.active_rows.clone(),
-            pattern: reduction.pattern.clone(),
+            structure_start: reduction.structure().0.to_vec(),
+            structure_cols: reduction.structure().1.to_vec(),
             solver,
             a_nzval,
             positions: assembled.positions,
@@ -356,7 +359,10 @@ impl Formulation {
             && self.upper_bound == upper_bound
             && self.free_cols == reduction.free_cols
             && self.active_rows == reduction.active_rows
-            && self.pattern == reduction.pattern
+            && (
+                self.structure_start.as_slice(),
+                self.structure_cols.as_slice(),
+            ) == reduction.structure()
     }
 
     /// Overwrites `M`, `b_hat` and the upper bound with `reduction`'s numbers

@@ -143,9 +143,15 @@ impl Polisher {
 /// components of `y` set to zero, which gives a solution when `rhs` lies in
 /// the range of `K`.
 pub(super) fn solve_semidefinite(k: &mut [f64], rhs: &mut [f64], n: usize) {
+    factor_semidefinite(k, n);
+    solve_factored(k, rhs, n);
+}
+
+/// The Cholesky factor of `solve_semidefinite`, in place (lower triangle;
+/// a zero diagonal marks a dropped pivot).
+pub(super) fn factor_semidefinite(k: &mut [f64], n: usize) {
     let max_diag = (0..n).map(|i| k[i * n + i]).fold(0.0_f64, f64::max);
     let tiny = 1e-13 * max_diag;
-    // Lower-triangular factor L in k (diagonal holds L_ii; 0 marks a dropped pivot).
     for j in 0..n {
         let mut d = k[j * n + j];
         for p in 0..j {
@@ -167,6 +173,11 @@ pub(super) fn solve_semidefinite(k: &mut [f64], rhs: &mut [f64], n: usize) {
             k[i * n + j] = s / l_jj;
         }
     }
+}
+
+/// Solves with a factor from `factor_semidefinite`, in place.
+pub(super) fn solve_factored(factor: &[f64], rhs: &mut [f64], n: usize) {
+    let k = factor;
     // Forward substitution L z = rhs.
     for i in 0..n {
         let l_ii = k[i * n + i];

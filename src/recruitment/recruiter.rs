@@ -214,6 +214,7 @@ impl Recruiter {
                     return Ok(());
                 }
                 self.refiner.invalidate();
+                self.reduction.fill_dense();
                 return Err(phase1::diagnose(
                     problem,
                     &self.reduction,
@@ -333,9 +334,10 @@ impl Recruiter {
     }
 
     /// Newton's method on the dual of `sum u^p` (bounded by `bound`) from
-    /// the refiner's last active set into `self.u`, then the feasibility
-    /// polish; false (and `self.u` to be overwritten) when it does not
-    /// settle or warm starts are off.
+    /// the refiner's last active set into `self.u` (when the active set
+    /// moved too far for it, a short damped ascent from the last
+    /// multipliers), then the feasibility polish; false (and `self.u` to be
+    /// overwritten) when neither settles or warm starts are off.
     fn warm_solve(&mut self, bound: Option<f64>, p: f64) -> bool {
         if !(self.options.warm_start && self.options.polish) {
             return false;
@@ -343,14 +345,22 @@ impl Recruiter {
         let reduction = &self.reduction;
         self.u.clear();
         self.u.resize(reduction.free_cols.len(), 0.0);
-        if !self.refiner.warm_start(
+        let settled = self.refiner.warm_start(
             &reduction.columns,
             &reduction.load,
             &mut self.u,
             bound,
             &reduction.lower,
             p,
-        ) {
+        ) || self.refiner.warm_ascent(
+            &reduction.columns,
+            &reduction.load,
+            &mut self.u,
+            bound,
+            &reduction.lower,
+            p,
+        );
+        if !settled {
             return false;
         }
         self.polisher.polish(
@@ -400,6 +410,7 @@ impl Recruiter {
         solution: &mut RecruitmentSolution,
     ) -> Result<Stage, RecruitmentError> {
         let start = Instant::now();
+        self.reduction.fill_dense();
         let slot = match slot {
             Slot::Primary => &mut self.primary,
             Slot::TieBreak => &mut self.tie_break,
@@ -616,7 +627,26 @@ impl Recruiter {
                 upper,
                 &reduction.lower,
                 p,
-            )
+            ) || {
+                // The duals did not give the active set (muscles within the
+                // solver's precision of a bound; which ones depends on the
+                // last digits of the interior-point solution): the dual
+                // ascent from the interior point needs no active set, and
+                // leaves the state the next step's warm start starts from.
+                let ascended = self.refiner.dual_ascent(
+                    &reduction.columns,
+                    &reduction.load,
+                    &mut self.u,
+                    upper,
+                    &reduction.lower,
+                    p,
+                );
+                if !ascended {
+                    self.u.clear();
+                    self.u.extend(self.u_interior.iter().map(|v| v.max(0.0)));
+                }
+                ascended
+            }
         });
         // After a successful refinement the slack muscles are already exactly
         // zero and the free ones must not be re-classified from the duals.
@@ -712,7 +742,19 @@ impl Recruiter {
         let scale = load_sq.max(terms_sq).sqrt();
         solution.residual_rel = solution.residual_abs_n_m / scale.max(f64::MIN_POSITIVE);
         solution.objective = match self.options.criterion {
-            Criterion::Polynomial { p } => solution.activities.iter().map(|a| a.powf(p)).sum(),
+            Criterion::Polynomial { p } => solution
+                .activities
+                .iter()
+                .map(|&a| {
+                    if p == 2.0 {
+                        a * a
+                    } else if p == 3.0 {
+                        a * a * a
+                    } else {
+                        a.powf(p)
+                    }
+                })
+                .sum(),
             Criterion::MinMax => solution.activities.iter().copied().fold(0.0, f64::max),
         };
     }

@@ -70,10 +70,23 @@ pub(super) struct Reduction {
     pub active_rows: Vec<usize>,
     /// Per active row: `1 / ||(C diag N)_j||` over the free muscles.
     pub row_scale: Vec<f64>,
-    /// Scaled `C diag(N)`, dense row-major `active_rows x free_cols`.
+    /// Scaled `C diag(N)`, dense row-major `active_rows x free_cols`, and
+    /// its sparsity (entry counts as structurally nonzero): filled by
+    /// `fill_dense` for the interior-point solver, which alone reads them (a
+    /// warm-started step does not need the dense copy).
     pub matrix: Vec<f64>,
-    /// Sparsity of `matrix` (entry counts as structurally nonzero).
     pub pattern: Vec<bool>,
+    /// `matrix` and `pattern` hold this reduction's numbers.
+    dense_ready: bool,
+    /// The moment arms and zero threshold `nonzero`, `row_start` and
+    /// `row_muscles` were made from: a simulation step with the same pose
+    /// (an isometric trial) reuses them instead of scanning the dense `C`.
+    structure_of: Vec<f64>,
+    structure_zero_m: f64,
+    /// Per row, the muscles with a moment arm other than exactly zero
+    /// (`all_start` alike): the floor torques sum over these.
+    all_start: Vec<usize>,
+    all_muscles: Vec<usize>,
     /// The nonzeros of `matrix` by columns (the refinement and polish).
     pub columns: Columns,
     /// Scaled loads, unit 2-norm, one per active row.
@@ -108,16 +121,17 @@ impl Reduction {
         } else {
             self.min_activity.resize(n_m, 0.0);
         }
+        self.update_structure(c, n_m, options.moment_arm_zero_m);
         self.floor_torque.clear();
         self.shifted.clear();
         for (j, &r_j) in problem.required_n_m.iter().enumerate() {
-            let row = c.get(j * n_m..(j + 1) * n_m).unwrap_or(&[]);
-            let floor: f64 = row
+            // Exactly zero moment arms add nothing: the sum is the dense
+            // row's, term for term.
+            let floor: f64 = self
+                .row_entries(j)
                 .iter()
-                .zip(strengths)
-                .zip(&self.min_activity)
-                .filter(|(_, &a)| a != 0.0)
-                .map(|((c_ji, n_i), a_i)| c_ji * n_i * a_i)
+                .filter(|&&i| self.min_activity[i] != 0.0)
+                .map(|&i| c[j * n_m + i] * strengths[i] * self.min_activity[i])
                 .sum();
             self.floor_torque.push(floor);
             self.shifted.push(r_j - floor);
@@ -147,22 +161,10 @@ impl Reduction {
         }
         let zero_load = options.zero_load_rel * max_abs_load;
 
-        self.nonzero.clear();
-        self.nonzero
-            .extend(c.iter().map(|v| v.abs() > options.moment_arm_zero_m));
-        self.row_start.clear();
-        self.row_muscles.clear();
-        self.row_start.push(0);
         self.col_free.clear();
         self.col_free.resize(n_m, false);
-        if n_m > 0 {
-            for row in self.nonzero.chunks_exact(n_m) {
-                for (i, _) in row.iter().enumerate().filter(|(_, &nz)| nz) {
-                    self.row_muscles.push(i);
-                    self.col_free[i] = true;
-                }
-                self.row_start.push(self.row_muscles.len());
-            }
+        for &i in &self.row_muscles {
+            self.col_free[i] = true;
         }
         self.loaded.clear();
         self.loaded.extend(r.iter().map(|v| v.abs() > zero_load));
@@ -235,6 +237,43 @@ impl Reduction {
         self.lower
             .extend(self.free_cols.iter().map(|&i| self.min_activity[i] / scale));
         Ok(Outcome::Reduced)
+    }
+
+    /// The nonzero structure of `c` (`n_coordinates x n_m`, row-major), made
+    /// again only when `c` or the threshold changed since the last call.
+    fn update_structure(&mut self, c: &[f64], n_m: usize, zero_m: f64) {
+        if self.structure_zero_m == zero_m
+            && self.structure_of.len() == c.len()
+            && self.structure_of == c
+            && !self.row_start.is_empty()
+        {
+            return;
+        }
+        self.structure_of.clear();
+        self.structure_of.extend_from_slice(c);
+        self.structure_zero_m = zero_m;
+        self.nonzero.clear();
+        self.nonzero.extend(c.iter().map(|v| v.abs() > zero_m));
+        self.row_start.clear();
+        self.row_muscles.clear();
+        self.row_start.push(0);
+        self.all_start.clear();
+        self.all_muscles.clear();
+        self.all_start.push(0);
+        if n_m > 0 {
+            for (row, nonzero) in c.chunks_exact(n_m).zip(self.nonzero.chunks_exact(n_m)) {
+                for (i, (&c_ji, &nz)) in row.iter().zip(nonzero).enumerate() {
+                    if nz {
+                        self.row_muscles.push(i);
+                    }
+                    if c_ji != 0.0 {
+                        self.all_muscles.push(i);
+                    }
+                }
+                self.row_start.push(self.row_muscles.len());
+                self.all_start.push(self.all_muscles.len());
+            }
+        }
     }
 
     /// For messages about coordinate `j`: what the floor forces of the
@@ -384,20 +423,7 @@ impl Reduction {
             self.load.push(r[j] / max_abs_load * scale);
         }
         let m_e = self.active_rows.len();
-        self.matrix.clear();
-        self.matrix.resize(m_e * n_u, 0.0);
-        self.pattern.clear();
-        self.pattern.resize(m_e * n_u, false);
-        for a in 0..m_e {
-            let range = self.scaled_start[a]..self.scaled_start[a + 1];
-            for (&k, &value) in self.scaled_cols[range.clone()]
-                .iter()
-                .zip(&self.scaled_values[range])
-            {
-                self.matrix[a * n_u + k] = value;
-                self.pattern[a * n_u + k] = true;
-            }
-        }
+        self.dense_ready = false;
         self.columns.fill_from_rows(
             m_e,
             n_u,
@@ -423,6 +449,48 @@ impl Reduction {
             }
         }
         Ok(())
+    }
+}
+
+impl Reduction {
+    /// Fills the dense `matrix` and `pattern` from the reduced rows (once
+    /// per reduction).
+    pub fn fill_dense(&mut self) {
+        if self.dense_ready {
+            return;
+        }
+        let (m_e, n_u) = (self.active_rows.len(), self.free_cols.len());
+        self.matrix.clear();
+        self.matrix.resize(m_e * n_u, 0.0);
+        self.pattern.clear();
+        self.pattern.resize(m_e * n_u, false);
+        for a in 0..m_e {
+            let range = self.scaled_start[a]..self.scaled_start[a + 1];
+            for (&k, &value) in self.scaled_cols[range.clone()]
+                .iter()
+                .zip(&self.scaled_values[range])
+            {
+                self.matrix[a * n_u + k] = value;
+                self.pattern[a * n_u + k] = true;
+            }
+        }
+        self.dense_ready = true;
+    }
+
+    /// The muscles with a moment arm other than exactly zero about row `j`
+    /// of the last problem reduced (all rows, reduced or not).
+    pub fn row_entries(&self, j: usize) -> &[usize] {
+        match (self.all_start.get(j), self.all_start.get(j + 1)) {
+            (Some(&a), Some(&b)) => self.all_muscles.get(a..b).unwrap_or(&[]),
+            _ => &[],
+        }
+    }
+
+    /// The sparsity of the reduced matrix by rows: row `a`'s columns are
+    /// `cols[start[a]..start[a + 1]]` (with `free_cols` and `active_rows`,
+    /// the problem's shape).
+    pub fn structure(&self) -> (&[usize], &[usize]) {
+        (&self.scaled_start, &self.scaled_cols)
     }
 }
 

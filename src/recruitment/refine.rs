@@ -28,7 +28,7 @@
 //! this is the system above.
 
 use super::columns::{mirror_lower, Columns};
-use super::polish::solve_semidefinite;
+use super::polish::{factor_semidefinite, solve_factored, solve_semidefinite};
 
 /// Newton steps per active set.
 const NEWTON_STEPS: usize = 40;
@@ -36,6 +36,11 @@ const NEWTON_STEPS: usize = 40;
 const ACTIVE_SET_ROUNDS: usize = 4;
 /// Damped Newton steps of the dual ascent.
 const DUAL_ASCENT_STEPS: usize = 2000;
+/// Damped Newton steps of the dual ascent from the previous step's
+/// multipliers (`warm_ascent`): from that close a start it settles in a few;
+/// one that does not is left to the interior-point solver.
+const WARM_ASCENT_STEPS: usize = 60;
+
 /// Relative slack allowed in the KKT sign checks.
 const KKT_TOLERANCE: f64 = 1e-9;
 
@@ -76,6 +81,17 @@ pub(super) struct Refiner {
     floors: Vec<f64>,
     /// `sets` and `y` hold a converged state usable by `warm_start`.
     warm: bool,
+    /// The multipliers `warm_start` started from (the previous converged
+    /// state), kept for `warm_ascent`; empty when there were none.
+    warm_y: Vec<f64>,
+    /// The Cholesky factor of the last Newton Jacobian (`m_e x m_e`), and
+    /// whether a warm start may take chord steps with it (see `newton`).
+    factor: Vec<f64>,
+    chord: bool,
+    /// The last rounding tolerance computed (see `newton`).
+    tolerance_hint: Option<f64>,
+    /// The ascent's activities, kept while its active set is solved.
+    ascended: Vec<f64>,
 }
 
 impl Refiner {
@@ -102,6 +118,13 @@ impl Refiner {
             return false;
         }
         self.set_floors(floors, n_u);
+        // The buffers of the warm starts that follow, made here, where the
+        // interior-point solve allocates anyway: a warm step allocates
+        // nothing.
+        self.warm_y.reserve(m_e);
+        self.ascended.reserve(n_u);
+        self.factor.reserve(m_e * m_e);
+        self.jacobian.reserve(m_e * m_e);
         let u_max = upper.unwrap_or(f64::INFINITY);
         self.sets.clear();
         let floors = &self.floors;
@@ -146,17 +169,22 @@ impl Refiner {
             || matrix.n_cols() != n_u
             || matrix.n_rows() != m_e
         {
+            self.warm_y.clear();
             return false;
         }
+        self.warm_y.clone_from(&self.y);
         self.set_floors(floors, n_u);
-        self.iterate(
+        self.chord = self.factor.len() == m_e * m_e;
+        let settled = self.iterate(
             matrix,
             load,
             u,
             upper.unwrap_or(f64::INFINITY),
             p,
             OnInconsistentSets::Fail,
-        )
+        );
+        self.chord = false;
+        settled
     }
 
     /// Solves the problem without an active set to start from, by damped
@@ -188,23 +216,75 @@ impl Refiner {
         floors: &[f64],
         p: f64,
     ) -> bool {
-        let n_u = u.len();
         let m_e = load.len();
+        if !self.begin_ascent(matrix, m_e, u.len(), floors) {
+            return false;
+        }
+        let u_max = upper.unwrap_or(f64::INFINITY);
+        if u.iter().all(|v| *v <= 0.0) {
+            u.fill(1.0);
+        }
+        self.initial_multipliers(matrix, u, m_e, p);
+        self.ascend(matrix, load, u, u_max, p, DUAL_ASCENT_STEPS)
+    }
+
+    /// The dual ascent of `dual_ascent` started from the multipliers the
+    /// last `warm_start` started from, when that failed: the active set
+    /// changed more than its Newton iteration on fixed sets can follow (a
+    /// dynamic trial's turning point, a muscle leaving the slack set beside
+    /// a saturating one), but the previous step's multipliers are still close
+    /// to the new optimum. At most `WARM_ASCENT_STEPS` damped Newton steps;
+    /// `false` (and `u` to be overwritten) when there is no previous state or
+    /// the ascent does not settle in them.
+    pub fn warm_ascent(
+        &mut self,
+        matrix: &Columns,
+        load: &[f64],
+        u: &mut [f64],
+        upper: Option<f64>,
+        floors: &[f64],
+        p: f64,
+    ) -> bool {
+        let m_e = load.len();
+        if self.warm_y.len() != m_e || !self.begin_ascent(matrix, m_e, u.len(), floors) {
+            return false;
+        }
+        self.y.clone_from(&self.warm_y);
+        let u_max = upper.unwrap_or(f64::INFINITY);
+        self.ascend(matrix, load, u, u_max, p, WARM_ASCENT_STEPS)
+    }
+
+    /// The common start of the ascents: no warm state until one settles, the
+    /// shapes checked (`false` when they do not fit), the floors set and
+    /// every muscle free.
+    fn begin_ascent(&mut self, matrix: &Columns, m_e: usize, n_u: usize, floors: &[f64]) -> bool {
         self.warm = false;
         if n_u == 0 || m_e == 0 || matrix.n_cols() != n_u || matrix.n_rows() != m_e {
             return false;
         }
         self.set_floors(floors, n_u);
-        let u_max = upper.unwrap_or(f64::INFINITY);
         self.sets.clear();
         self.sets.resize(n_u, Set::Free);
-        if u.iter().all(|v| *v <= 0.0) {
-            u.fill(1.0);
-        }
-        self.initial_multipliers(matrix, u, m_e, p);
+        true
+    }
+
+    /// Damped Newton ascent on the dual from `self.y` (see `dual_ascent`),
+    /// then the exact solution on the active set it converges to.
+    #[allow(clippy::needless_range_loop)] // u, g and sets side by side
+    fn ascend(
+        &mut self,
+        matrix: &Columns,
+        load: &[f64],
+        u: &mut [f64],
+        u_max: f64,
+        p: f64,
+        max_steps: usize,
+    ) -> bool {
+        let n_u = u.len();
+        let m_e = load.len();
         let (mut value, mut norm) = self.dual_value(matrix, load, u, u_max, p);
         let mut converged = false;
-        for _ in 0..DUAL_ASCENT_STEPS {
+        for _ in 0..max_steps {
             let tolerance = self.ascent_tolerance(matrix, load, u, u_max, p);
             if norm <= tolerance {
                 converged = true;
@@ -263,9 +343,10 @@ impl Refiner {
         }
         // `ascent_tolerance` left the sets of the final `u` in `self.sets`:
         // the exact solution on that active set, when it settles.
-        let ascended = u.to_vec();
+        self.ascended.clear();
+        self.ascended.extend_from_slice(u);
         if !self.iterate(matrix, load, u, u_max, p, OnInconsistentSets::Fail) {
-            u.copy_from_slice(&ascended);
+            u.copy_from_slice(&self.ascended);
         }
         self.warm = true;
         true
@@ -339,6 +420,7 @@ impl Refiner {
     /// Forgets the state `warm_start` would start from.
     pub fn invalidate(&mut self) {
         self.warm = false;
+        self.factor.clear();
     }
 
     /// Copies the floors (all 0 when `floors` is empty).
@@ -496,6 +578,12 @@ impl Refiner {
             }
         }
         let mut norm = self.evaluate(matrix, n_u, p);
+        // A warm start first tries chord steps: the previous Jacobian's
+        // factor, which one step of a simulation hardly changes, instead of
+        // a new Jacobian and factor (most of a step's cost on the trunk). A
+        // chord step that does not halve the norm away from the rounding
+        // floor hands over to full Newton steps.
+        let mut chord = self.chord && self.factor.len() == m_e * m_e;
         for _ in 0..NEWTON_STEPS {
             if norm <= 1e-15 {
                 return true;
@@ -505,27 +593,58 @@ impl Refiner {
             // halve the norm (or a failed full step) ends the iteration
             // there, instead of up to NEWTON_STEPS Jacobians with 40
             // backtracking evaluations each (on the trunk with a shoulder
-            // girdle that was 90 % of a warm solve).
-            let at_floor = norm <= self.rounding_tolerance(matrix, n_u, p);
-            // Jacobian M_F diag(du/dg) M_F' (symmetric: the lower triangle
-            // is summed from each free muscle's column, then mirrored).
-            self.jacobian.clear();
-            self.jacobian.resize(m_e * m_e, 0.0);
-            for k in (0..n_u).filter(|&k| self.sets[k] == Set::Free) {
-                let g = self.g[k];
-                if g == 0.0 {
-                    continue;
+            // girdle that was 90 % of a warm solve). The tolerance costs an
+            // evaluation; far above the last one it is not computed (the
+            // iteration then takes one step more than needed at worst, and
+            // the final test below always computes it).
+            let at_floor = self.tolerance_hint.is_none_or(|t| norm <= 1e3 * t) && {
+                let tolerance = self.rounding_tolerance(matrix, n_u, p);
+                self.tolerance_hint = Some(tolerance);
+                norm <= tolerance
+            };
+            if !chord {
+                // Jacobian M_F diag(du/dg) M_F' (symmetric: the lower
+                // triangle is summed from each free muscle's column, then
+                // mirrored).
+                self.jacobian.clear();
+                self.jacobian.resize(m_e * m_e, 0.0);
+                for k in (0..n_u).filter(|&k| self.sets[k] == Set::Free) {
+                    let g = self.g[k];
+                    if g == 0.0 {
+                        continue;
+                    }
+                    let derivative = extended_activity(g, p) / ((p - 1.0) * g);
+                    matrix.add_outer_lower(k, derivative, &mut self.jacobian);
                 }
-                let derivative = extended_activity(g, p) / ((p - 1.0) * g);
-                matrix.add_outer_lower(k, derivative, &mut self.jacobian);
+                mirror_lower(&mut self.jacobian, m_e);
+                factor_semidefinite(&mut self.jacobian, m_e);
+                std::mem::swap(&mut self.jacobian, &mut self.factor);
             }
-            mirror_lower(&mut self.jacobian, m_e);
             self.step.clear();
             self.step.extend_from_slice(&self.equation);
-            solve_semidefinite(&mut self.jacobian, &mut self.step, m_e);
+            solve_factored(&self.factor, &mut self.step, m_e);
+            self.trial_y.clone_from(&self.y);
+            if chord {
+                for ((y, y0), s) in self.y.iter_mut().zip(&self.trial_y).zip(&self.step) {
+                    *y = y0 - s;
+                }
+                let trial = self.evaluate(matrix, n_u, p);
+                let halved = trial <= 0.5 * norm;
+                if halved || (at_floor && trial < norm) {
+                    norm = trial;
+                    if at_floor && !halved {
+                        return true;
+                    }
+                    continue;
+                }
+                // Back to the last iterate, and to Newton steps.
+                self.y.clone_from(&self.trial_y);
+                norm = self.evaluate(matrix, n_u, p);
+                chord = false;
+                continue;
+            }
             // Backtracking on the equation norm.
             let mut alpha = 1.0;
-            self.trial_y.clone_from(&self.y);
             let mut improved = false;
             let mut halved = false;
             for _ in 0..40 {

@@ -4,8 +4,7 @@
 //! Drawn on the CPU into an image (no GPU needed), with the embedded font.
 
 use super::text::{blend_pixel, draw_text, font, text_width};
-use crate::cohort::report::{CohortReport, FamilyReport, LoadStats, Measure};
-use crate::sim::validation::ElbowGroup;
+use crate::cohort::report::{published_mean, CohortReport, FamilyReport, LoadStats, Measure};
 use image::{Rgba, RgbaImage};
 
 const PANEL_W: u32 = 560;
@@ -31,25 +30,6 @@ pub fn panel_measure(family: &FamilyReport) -> Measure {
         Measure::MuscleCapacity
     } else {
         Measure::RegionCapacity
-    }
-}
-
-/// The published mean of a family's panel measure, where it is a number.
-fn published_mean(family: &FamilyReport, measure: Measure) -> Option<f64> {
-    let group = match family.group.as_str() {
-        "biceps" => ElbowGroup::Biceps,
-        "triceps" => ElbowGroup::Triceps,
-        _ => return (measure == Measure::UpperBackShift).then_some(1.0),
-    };
-    if !family.family.contains("-isometric") {
-        return None;
-    }
-    match measure {
-        Measure::MuscleCapacity => {
-            let (lo, hi) = group.published_ranges().1;
-            Some((lo + hi) / 2.0 * 100.0)
-        }
-        _ => None,
     }
 }
 
@@ -164,7 +144,7 @@ fn draw_panel(img: &mut RgbaImage, ox: f32, oy: f32, family: &FamilyReport) {
             img,
             &font,
             12.0,
-            plot_x1 - 70.0,
+            plot_x0 + 4.0,
             y - 6.0,
             "published",
             [30, 150, 80, 255],

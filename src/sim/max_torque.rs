@@ -8,7 +8,7 @@
 
 use super::error::{SimError, SolveFor};
 use super::loads::LoadGeometry;
-use crate::dynamics::{equilibrium_over, MotionState};
+use crate::dynamics::{equilibrium_named, MotionState, RowNames};
 use crate::model::Model;
 use crate::recruitment::{Criterion, Recruiter, RecruitmentOptions};
 
@@ -41,9 +41,10 @@ pub fn max_external_torque_n_m(
         source,
     })?;
     let state = MotionState::at_rest(q.to_vec());
+    let names = RowNames::new(model, rows);
     let mut activity_at = |torque: f64| -> Result<Option<f64>, SimError> {
         let load = geometry.load_for_torque(torque);
-        let eq = equilibrium_over(model, &state, &load, rows)?;
+        let eq = equilibrium_named(model, &state, &load, rows, &names)?;
         // The subject's maximum is the model's strength: no floors.
         let problem = eq.problem(strengths_n, &[]);
         match recruiter.solve(&problem) {

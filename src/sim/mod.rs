@@ -28,7 +28,7 @@ pub use max_torque::max_external_torque_n_m;
 pub use regions::{
     GroupActivation, RegionAnalysis, RegionAnalysisSpec, RegionForces, RegionRatio, WindowValues,
 };
-pub use simulation::{Simulation, MAX_STEPS};
+pub use simulation::{MaxTorqueTables, Simulation, MAX_STEPS};
 pub use summary::{MuscleSummary, RunSummary};
 pub mod trials;
 pub mod validation;

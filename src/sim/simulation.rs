@@ -6,7 +6,10 @@ use super::error::{SimError, SolveFor};
 use super::history::{History, RunKind, RunRecord, StepRecord};
 use super::loads::LoadGeometry;
 use super::max_torque::max_external_torque_n_m;
-use crate::dynamics::{equilibrium_over, Equilibrium, MotionState};
+use std::collections::HashMap;
+use std::sync::Mutex;
+
+use crate::dynamics::{equilibrium_named, Equilibrium, MotionState, RowNames};
 use crate::fatigue::{FatigueModel, JointClass, MuscleFatigueInput, MuscleFatigueState};
 use crate::import::resolve_source;
 use crate::model::{scaling::scale_model, Model, NodeLoad, Pose};
@@ -25,11 +28,16 @@ struct Run {
     model: Box<dyn FatigueModel>,
     states: Vec<MuscleFatigueState>,
     recruiter: Recruiter,
-    /// The strengths of the last problem this run solved and its solution,
-    /// while the equilibrium (pose, loads) stays the same: a run whose
-    /// strengths do not change either (the control run of a hold) poses
-    /// the same problem again, and gets the same answer without a solve.
-    last_solved: Option<(Vec<f64>, RecruitmentSolution)>,
+    /// The strengths of this step's problem (reused buffer).
+    strengths: Vec<f64>,
+    /// The last solution (its vectors reused by every solve) and the
+    /// strengths it was solved for, valid while `solved` and the
+    /// equilibrium (pose, loads) stays the same: a run whose strengths do
+    /// not change either (the control run of a hold) poses the same problem
+    /// again, and gets the same answer without a solve.
+    solution: RecruitmentSolution,
+    solved_for: Vec<f64>,
+    solved: bool,
 }
 
 /// A fatigue simulation with its control run and history.
@@ -43,6 +51,9 @@ pub struct Simulation {
     /// Coordinates whose moments the muscles balance (model's balanced
     /// coordinates minus those the protocol's rig supports).
     balanced_rows: Vec<usize>,
+    /// The names of those rows and of the muscles, shared by every step's
+    /// equilibrium.
+    row_names: RowNames,
     /// (angle rad, maximum external torque N m), sorted by angle.
     max_torque_table: Vec<(f64, f64)>,
     fatigued: Run,
@@ -90,6 +101,64 @@ fn joint_class(model: &Model, i: usize) -> Result<JointClass, SimError> {
     }
 }
 
+/// The angles (deg) of a protocol's maximum-torque table: its one angle, or
+/// its range in steps of at most `MAX_TORQUE_TABLE_STEP_DEG`; none for a
+/// measured protocol.
+fn table_angles_deg(kind: &ProtocolKind) -> Option<Vec<f64>> {
+    Some(match kind {
+        ProtocolKind::Isometric { angle_deg, .. } | ProtocolKind::Alternating { angle_deg, .. } => {
+            vec![*angle_deg]
+        }
+        ProtocolKind::Dynamic {
+            from_deg, to_deg, ..
+        } => {
+            let (lo, hi) = (from_deg.min(*to_deg), from_deg.max(*to_deg));
+            let n = ((hi - lo) / MAX_TORQUE_TABLE_STEP_DEG).ceil().max(1.0) as usize;
+            (0..=n)
+                .map(|k| lo + (hi - lo) * k as f64 / n as f64)
+                .collect()
+        }
+        ProtocolKind::Measured(_) => return None,
+    })
+}
+
+/// Most tables a [`MaxTorqueTables`] keeps.
+const MAX_TABLES_KEPT: usize = 256;
+
+/// Maximum-torque tables shared between simulations (see
+/// [`Simulation::with_model_and_tables`]); safe to share between threads.
+#[derive(Debug, Default)]
+pub struct MaxTorqueTables {
+    tables: Mutex<HashMap<String, Vec<(f64, f64)>>>,
+}
+
+impl MaxTorqueTables {
+    fn get(&self, key: &str) -> Option<Vec<(f64, f64)>> {
+        self.tables.lock().ok()?.get(key).cloned()
+    }
+
+    fn insert(&self, key: String, table: Vec<(f64, f64)>) {
+        if let Ok(mut tables) = self.tables.lock() {
+            // A key spells out every strength (kilobytes on the trunk): a
+            // study of thousands of subjects keeps only the recent ones
+            // (runs are taken roughly subject by subject).
+            if tables.len() >= MAX_TABLES_KEPT {
+                tables.clear();
+            }
+            tables.insert(key, table);
+        }
+    }
+
+    /// How many tables it holds.
+    pub fn len(&self) -> usize {
+        self.tables.lock().map(|t| t.len()).unwrap_or(0)
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
 impl Simulation {
     /// Load and scale the model, check the protocol against it and prepare
     /// both runs. The model is given by name or path in `config.model`.
@@ -99,7 +168,61 @@ impl Simulation {
     }
 
     /// As [`Simulation::new`] with an already loaded (unscaled) model.
-    pub fn with_model(mut config: SimConfig, base: &Model) -> Result<Simulation, SimError> {
+    pub fn with_model(config: SimConfig, base: &Model) -> Result<Simulation, SimError> {
+        let mut sim = Self::assemble(config, base)?;
+        sim.max_torque_table = sim.build_max_torque_table()?;
+        Ok(sim)
+    }
+
+    /// As [`Simulation::with_model`], taking the maximum-torque table from
+    /// `tables` when a simulation of the same subject, model and pose range
+    /// made it before (and adding it there otherwise). A cohort's trials at
+    /// several loads share one table per subject and trial: the search is
+    /// a few dozen min/max programmes per angle, up to a tenth of a run.
+    /// `tables` must only ever see simulations of the same `base` models
+    /// (its key names the model by `config.model`).
+    pub fn with_model_and_tables(
+        config: SimConfig,
+        base: &Model,
+        tables: &MaxTorqueTables,
+    ) -> Result<Simulation, SimError> {
+        let mut sim = Self::assemble(config, base)?;
+        let key = sim.max_torque_key();
+        sim.max_torque_table = match tables.get(&key) {
+            Some(table) => table,
+            None => {
+                let table = sim.build_max_torque_table()?;
+                tables.insert(key, table.clone());
+                table
+            }
+        };
+        Ok(sim)
+    }
+
+    /// Everything `build_max_torque_table` reads, as text: the model and
+    /// subject it was scaled from, the angles, the pose around them, the
+    /// load's node and direction, the strengths and the balanced rows.
+    fn max_torque_key(&self) -> String {
+        let p = &self.config.protocol;
+        let f_max: Vec<f64> = self.inputs.iter().map(|m| m.f_max_n).collect();
+        format!(
+            "{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}",
+            self.config.model,
+            self.config.subject,
+            self.config.max_torque,
+            table_angles_deg(&p.kind),
+            self.base_coordinates(),
+            self.driven_coordinate,
+            self.load_nodes,
+            p.resist,
+            p.node,
+            f_max,
+            self.balanced_rows,
+        )
+    }
+
+    /// The simulation without its maximum-torque table.
+    fn assemble(mut config: SimConfig, base: &Model) -> Result<Simulation, SimError> {
         config.protocol.validate()?;
         config.fatigue.validate()?;
         if !(config.dt_s.is_finite() && config.dt_s > 0.0 && config.dt_s <= 1.0) {
@@ -207,7 +330,10 @@ impl Simulation {
                 model: fm,
                 states,
                 recruiter,
-                last_solved: None,
+                strengths: Vec::new(),
+                solution: RecruitmentSolution::default(),
+                solved_for: Vec::new(),
+                solved: false,
             })
         };
         let fatigued = build_run(config.fatigue.build())?;
@@ -250,12 +376,14 @@ impl Simulation {
         }
         let n_steps = steps as usize;
         let notes = model.extent_notes(&p.coordinate_extents());
-        let mut sim = Simulation {
+        let row_names = RowNames::new(&model, &balanced_rows);
+        Ok(Simulation {
             config,
             model,
             inputs,
             driven_coordinate,
             load_nodes,
+            row_names,
             balanced_rows,
             max_torque_table: Vec::new(),
             fatigued,
@@ -267,9 +395,7 @@ impl Simulation {
             muscle_region,
             moment_coordinate,
             notes,
-        };
-        sim.max_torque_table = sim.build_max_torque_table()?;
-        Ok(sim)
+        })
     }
 
     fn build_max_torque_table(&self) -> Result<Vec<(f64, f64)>, SimError> {
@@ -279,20 +405,9 @@ impl Simulation {
             }
             return Ok(vec![(0.0, torque_n_m)]);
         }
-        let angles_deg: Vec<f64> = match &self.config.protocol.kind {
-            ProtocolKind::Isometric { angle_deg, .. }
-            | ProtocolKind::Alternating { angle_deg, .. } => vec![*angle_deg],
-            ProtocolKind::Dynamic {
-                from_deg, to_deg, ..
-            } => {
-                let (lo, hi) = (from_deg.min(*to_deg), from_deg.max(*to_deg));
-                let n = ((hi - lo) / MAX_TORQUE_TABLE_STEP_DEG).ceil().max(1.0) as usize;
-                (0..=n)
-                    .map(|k| lo + (hi - lo) * k as f64 / n as f64)
-                    .collect()
-            }
-            // Measured trials give the force itself; no percentage to convert.
-            ProtocolKind::Measured(_) => return Ok(vec![]),
+        // Measured trials give the force itself; no percentage to convert.
+        let Some(angles_deg) = table_angles_deg(&self.config.protocol.kind) else {
+            return Ok(vec![]);
         };
         let f_max: Vec<f64> = self.inputs.iter().map(|m| m.f_max_n).collect();
         let mut table = Vec::with_capacity(angles_deg.len());
@@ -459,10 +574,16 @@ impl Simulation {
             .as_ref()
             .is_some_and(|(s, l, _)| *s == state && *l == loads);
         if !reuse {
-            let eq = equilibrium_over(&self.model, &state, &loads, &self.balanced_rows)?;
+            let eq = equilibrium_named(
+                &self.model,
+                &state,
+                &loads,
+                &self.balanced_rows,
+                &self.row_names,
+            )?;
             self.last_equilibrium = Some((state.clone(), loads.clone(), eq));
-            self.fatigued.last_solved = None;
-            self.control.last_solved = None;
+            self.fatigued.solved = false;
+            self.control.solved = false;
         }
         let eq = match &self.last_equilibrium {
             Some((_, _, eq)) => eq,
@@ -477,30 +598,27 @@ impl Simulation {
         // The recruitment applies them only when `min_activation` is on;
         // the floor force follows the current strength F_cem.
         let floors = self.model.min_activations();
-        let solve = |run: &mut Run, kind: RunKind| -> Result<(RunRecord, Vec<f64>), SimError> {
-            let strengths: Vec<f64> = run.states.iter().map(|s| s.f_cem_n).collect();
-            let problem = eq.problem(&strengths, &floors);
-            let sol = match run.last_solved.take() {
-                // The same equilibrium and the same strengths: the same
-                // problem, so the same solution (no solver ran; the
-                // record keeps the solve's iterations, as a history
-                // recorded before this reuse does).
-                Some((last, sol)) if last == strengths => RecruitmentSolution {
-                    setup_time_s: 0.0,
-                    solve_time_s: 0.0,
-                    polish_time_s: 0.0,
-                    ..sol
-                },
-                _ => run
-                    .recruiter
-                    .solve(&problem)
+        let solve = |run: &mut Run, kind: RunKind| -> Result<RunRecord, SimError> {
+            run.strengths.clear();
+            run.strengths.extend(run.states.iter().map(|s| s.f_cem_n));
+            // The same equilibrium and the same strengths: the same problem,
+            // so the same solution (no solver runs; the record keeps the
+            // solve's iterations, as a history recorded before this reuse
+            // does).
+            if !(run.solved && run.solved_for == run.strengths) {
+                run.solved = false;
+                let problem = eq.problem(&run.strengths, &floors);
+                run.recruiter
+                    .solve_into(&problem, &mut run.solution)
                     .map_err(|source| SimError::Recruitment {
                         t_s,
                         run: SolveFor::Run(kind),
                         source,
-                    })?,
-            };
-            run.last_solved = Some((strengths.clone(), sol.clone()));
+                    })?;
+                run.solved_for.clone_from(&run.strengths);
+                run.solved = true;
+            }
+            let sol = &run.solution;
             let mut region_force_n = vec![0.0; n_regions];
             for (f, &k) in sol.forces_n.iter().zip(muscle_region) {
                 region_force_n[k] += f;
@@ -514,10 +632,10 @@ impl Simulation {
                     region_moment_n_m[k] += r * f;
                 }
             }
-            let record = RunRecord {
+            Ok(RunRecord {
                 force_n: sol.forces_n.clone(),
                 activity: sol.activities.clone(),
-                f_cem_n: strengths,
+                f_cem_n: run.strengths.clone(),
                 state_of_fatigue_percent: run
                     .states
                     .iter()
@@ -528,20 +646,16 @@ impl Simulation {
                 residual_rel: sol.residual_rel,
                 iterations: sol.iterations,
                 fallback: sol.fallback,
-            };
-            Ok((record, sol.forces_n))
+            })
         };
-        let (fat_rec, fat_forces) = solve(&mut self.fatigued, RunKind::Fatigued)?;
-        let (ctl_rec, ctl_forces) = solve(&mut self.control, RunKind::Control)?;
-        for (run, forces) in [
-            (&mut self.fatigued, &fat_forces),
-            (&mut self.control, &ctl_forces),
-        ] {
+        let fat_rec = solve(&mut self.fatigued, RunKind::Fatigued)?;
+        let ctl_rec = solve(&mut self.control, RunKind::Control)?;
+        for run in [&mut self.fatigued, &mut self.control] {
             for ((input, st), &f) in self
                 .inputs
                 .iter()
                 .zip(run.states.iter_mut())
-                .zip(forces.iter())
+                .zip(run.solution.forces_n.iter())
             {
                 run.model.step(input, st, f, dt);
                 crate::fatigue::keep_minimum_strength(input, st);
@@ -596,7 +710,7 @@ impl Simulation {
                 .iter()
                 .map(|m| run.model.initial_state(m))
                 .collect();
-            run.last_solved = None;
+            run.solved = false;
         }
         self.history.clear_records();
         self.step_index = 0;

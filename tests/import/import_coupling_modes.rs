@@ -77,8 +77,8 @@ fn constraint_couplings_project_loads_and_driver_couplings_keep_rows() {
     let q = vec![0.4, 0.0];
     let ed = equilibrium(&driver, &MotionState::at_rest(q.clone()), &[]).unwrap();
     let ec = equilibrium(&constraint, &MotionState::at_rest(q.clone()), &[]).unwrap();
-    assert_eq!(ed.coordinate_names, ["a", "b"]);
-    assert_eq!(ec.coordinate_names, ["a"]);
+    assert_eq!(*ed.coordinate_names, ["a", "b"]);
+    assert_eq!(*ec.coordinate_names, ["a"]);
     let slope = 0.5 + 2.0 * 0.3 * 0.4;
     let tau = &ed.generalized_forces_n_m;
     assert!((ec.required_n_m[0] - (tau[0] + tau[1] * slope)).abs() < 1e-12);

@@ -251,7 +251,7 @@ fn torso_equilibrium_projects_the_coupled_levels_onto_three_rows() {
         .unwrap();
     let eq = equilibrium(&m, &MotionState::at_rest(q.clone()), &[]).unwrap();
     assert_eq!(
-        eq.coordinate_names,
+        *eq.coordinate_names,
         ["flex_extension", "lat_bending", "axial_rotation"]
     );
     let p = Pose::new(&m, &q).unwrap();

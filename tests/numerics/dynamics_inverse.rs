@@ -155,7 +155,7 @@ fn equilibrium_rows_are_balanced_coordinates_with_inverse_dynamics_rhs() {
     let q = model.default_coordinates();
     let load = hand_load(&model, DVec3::new(0.0, -20.0, 0.0));
     let eq = equilibrium(&model, &MotionState::at_rest(q), &[load]).unwrap();
-    assert_eq!(eq.coordinate_names, vec!["shoulder_flex", "elbow_flex"]);
+    assert_eq!(*eq.coordinate_names, ["shoulder_flex", "elbow_flex"]);
     assert_eq!(eq.moment_arms_m.len(), 2 * 6);
     assert_eq!(eq.required_n_m, eq.generalized_forces_n_m);
 }

@@ -250,3 +250,56 @@ fn model_sources_keep_the_text_they_were_read_from() {
         "unknown built-in model 'armm' (built-in models: arm, trunk)"
     );
 }
+
+/// Simulations that share a maximum-torque table cache get the table a
+/// fresh set-up computes: the same maximum torque at every angle of a
+/// dynamic range and the same history, byte for byte. Loads share one
+/// table; a stronger subject, another angle or range gets its own.
+#[test]
+fn shared_maximum_torque_tables_equal_fresh_ones() {
+    use myofatigue::protocol::ProtocolKind;
+    use myofatigue::sim::MaxTorqueTables;
+    let model = fixture();
+    let dynamic = |load: f64| {
+        let mut c = config(load, 2.0);
+        c.protocol.kind = ProtocolKind::Dynamic {
+            from_deg: 40.0,
+            to_deg: 120.0,
+            velocity_deg_s: 40.0,
+            load_percent: load,
+            loaded_phase: Default::default(),
+            unloaded_torque_n_m: 0.0,
+        };
+        c
+    };
+    let tables = MaxTorqueTables::default();
+    for load in [30.0, 40.0, 50.0] {
+        let mut fresh = Simulation::with_model(dynamic(load), &model).unwrap();
+        let mut shared = Simulation::with_model_and_tables(dynamic(load), &model, &tables).unwrap();
+        for deg in [40.0_f64, 62.5, 80.0, 120.0] {
+            let a = deg.to_radians();
+            assert_eq!(fresh.max_torque_at(a), shared.max_torque_at(a), "{deg} deg");
+        }
+        fresh.run_to_end().unwrap();
+        shared.run_to_end().unwrap();
+        assert_eq!(
+            serde_json::to_string(fresh.history()).unwrap(),
+            serde_json::to_string(shared.history()).unwrap()
+        );
+    }
+    assert_eq!(tables.len(), 1, "the three loads share one table");
+    let mut stronger = dynamic(30.0);
+    stronger.subject.strength_factor = 1.5;
+    let strong = Simulation::with_model_and_tables(stronger.clone(), &model, &tables).unwrap();
+    let fresh_strong = Simulation::with_model(stronger, &model).unwrap();
+    let a = 90.0_f64.to_radians();
+    assert_eq!(strong.max_torque_at(a), fresh_strong.max_torque_at(a));
+    let weak = Simulation::with_model(dynamic(30.0), &model).unwrap();
+    assert!(strong.max_torque_at(a) > weak.max_torque_at(a) * 1.2);
+    Simulation::with_model_and_tables(config(30.0, 1.0), &model, &tables).unwrap();
+    assert_eq!(
+        tables.len(),
+        3,
+        "another subject and an isometric pose add theirs"
+    );
+}

@@ -132,7 +132,7 @@ pub struct ExportPlan {
 }
 
 /// `FILE.EXT` with `.TABLE` before the extension (`run.regions.csv`).
-fn table_path(path: &Path, table: &str, ext: &str) -> PathBuf {
+pub(crate) fn table_path(path: &Path, table: &str, ext: &str) -> PathBuf {
     let stem = path
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
