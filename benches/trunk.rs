@@ -34,7 +34,10 @@ const STEP_GOAL_US: f64 = 60.0;
 /// structure between poses and fell back to a damped dual ascent instead
 /// of the interior-point solver (release build on this 2-core machine,
 /// `simulate --trial trunk-isometric|trunk-dynamic`, (t(120 s) - t(1 s)) /
-/// 11 900 steps): the baseline the ratios below are taken to.
+/// 11 900 steps): the baseline the ratios below are taken to. This
+/// machine's speed drifts by up to 2x over a day: compare against the
+/// baseline binary rerun in the same hour (back to back, the change made
+/// the isometric step 1.37x and the dynamic step 1.6-1.7x faster).
 const BASELINE_ISOMETRIC_US: f64 = 156.0;
 const BASELINE_DYNAMIC_US: f64 = 750.0;
 /// A protocol long enough never to end while measured (1e6 steps of 0.01 s,
