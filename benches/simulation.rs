@@ -4,31 +4,25 @@
 //!
 //! Run: `cargo bench --bench simulation`
 
+#[path = "common/trial.rs"]
+mod trial;
+
 use criterion::{criterion_group, criterion_main, Criterion};
 use myofatigue::sim::{SimConfig, Simulation};
 use std::hint::black_box;
-use std::time::Instant;
 
 const GOAL_S: f64 = 1.0;
 
 fn bench(c: &mut Criterion) {
     let config = SimConfig::elbow_isometric(50.0, 92.0);
     // Whole trial, set-up (model, scaling, maximum-torque search) included.
-    let mut times = Vec::new();
-    for _ in 0..5 {
-        let t = Instant::now();
-        let mut sim = Simulation::new(config.clone()).expect("set-up");
-        sim.run_to_end().expect("run");
-        black_box(sim.history().len());
-        times.push(t.elapsed().as_secs_f64());
-    }
-    times.sort_by(f64::total_cmp);
-    let whole = times[2];
-    let t = Instant::now();
-    let sim = Simulation::new(config.clone()).expect("set-up");
-    let setup = t.elapsed().as_secs_f64();
-    let steps = sim.total_steps();
-    let per_step = (whole - setup) / steps as f64;
+    let timing = trial::time_trial(&config, 5);
+    let (whole, setup, steps, per_step) = (
+        timing.whole_s,
+        timing.setup_s,
+        timing.steps,
+        timing.per_step_s(),
+    );
     c.bench_function("arm step (fatigued + control)", |b| {
         let mut sim = Simulation::new(SimConfig::elbow_isometric(50.0, 1e4)).expect("set-up");
         b.iter(|| black_box(sim.step().map(|r| r.t_s).ok()))

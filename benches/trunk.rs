@@ -19,6 +19,9 @@
 //!
 //! Run: `cargo bench --bench trunk`
 
+#[path = "common/trial.rs"]
+mod trial;
+
 use criterion::{criterion_group, criterion_main, Criterion};
 use myofatigue::recruitment::Criterion as Recruitment;
 use myofatigue::sim::validation::Contraction;
@@ -50,27 +53,6 @@ fn config(criterion: Recruitment, duration_s: f64) -> SimConfig {
     c
 }
 
-/// Seconds per step of the whole `contraction` trial (median of 3 runs,
-/// set-up subtracted), with the whole run's time and the set-up's.
-fn trial_per_step(contraction: Contraction) -> (f64, f64, f64, usize) {
-    let trial = trunk_trial_config(contraction, 50.0, 120.0, 0.01);
-    let mut times = Vec::new();
-    for _ in 0..3 {
-        let t = Instant::now();
-        let mut sim = Simulation::new(trial.clone()).expect("set-up");
-        sim.run_to_end().expect("run");
-        black_box(sim.history().len());
-        times.push(t.elapsed().as_secs_f64());
-    }
-    times.sort_by(f64::total_cmp);
-    let whole = times[1];
-    let t = Instant::now();
-    let sim = Simulation::new(trial).expect("set-up");
-    let setup = t.elapsed().as_secs_f64();
-    let steps = sim.total_steps();
-    ((whole - setup) / steps as f64, whole, setup, steps)
-}
-
 /// Median time of `n` steps after `warm` warm-up steps (s per step).
 fn per_step(criterion: Recruitment, warm: usize, n: usize) -> f64 {
     let mut sim = Simulation::new(config(criterion, LONG_S)).expect("set-up");
@@ -88,8 +70,22 @@ fn per_step(criterion: Recruitment, warm: usize, n: usize) -> f64 {
 
 fn bench(c: &mut Criterion) {
     let p3 = Recruitment::Polynomial { p: 3.0 };
-    let (step, whole, setup, steps) = trial_per_step(Contraction::Isometric);
-    let (dynamic_step, dynamic_whole, dynamic_setup, _) = trial_per_step(Contraction::Dynamic);
+    let isometric = trial::time_trial(
+        &trunk_trial_config(Contraction::Isometric, 50.0, 120.0, 0.01),
+        3,
+    );
+    let dynamic = trial::time_trial(
+        &trunk_trial_config(Contraction::Dynamic, 50.0, 120.0, 0.01),
+        3,
+    );
+    let (step, whole, setup, steps) = (
+        isometric.per_step_s(),
+        isometric.whole_s,
+        isometric.setup_s,
+        isometric.steps,
+    );
+    let (dynamic_step, dynamic_whole, dynamic_setup) =
+        (dynamic.per_step_s(), dynamic.whole_s, dynamic.setup_s);
     c.bench_function("trunk step (fatigued + control), p = 3", |b| {
         let mut sim = Simulation::new(config(p3, LONG_S)).expect("set-up");
         b.iter(|| black_box(sim.step().map(|r| r.t_s).ok()))

@@ -242,11 +242,7 @@ impl Reduction {
     /// The nonzero structure of `c` (`n_coordinates x n_m`, row-major), made
     /// again only when `c` or the threshold changed since the last call.
     fn update_structure(&mut self, c: &[f64], n_m: usize, zero_m: f64) {
-        if self.structure_zero_m == zero_m
-            && self.structure_of.len() == c.len()
-            && self.structure_of == c
-            && !self.row_start.is_empty()
-        {
+        if self.structure_zero_m == zero_m && self.structure_of == c && !self.row_start.is_empty() {
             return;
         }
         self.structure_of.clear();

@@ -124,7 +124,6 @@ impl Refiner {
         self.warm_y.reserve(m_e);
         self.ascended.reserve(n_u);
         self.factor.reserve(m_e * m_e);
-        self.jacobian.reserve(m_e * m_e);
         let u_max = upper.unwrap_or(f64::INFINITY);
         self.sets.clear();
         let floors = &self.floors;
