@@ -15,10 +15,13 @@
 //! Analysis: `analyze` (the pipeline of `emg analyze`: offset, band-pass
 //! 20-450 Hz order 4 forward-backward, 0.1 s windows with RMS, median and
 //! mean power frequency, regressions, class) on the whole of one channel
-//! of 10 minutes at 2 kHz (6000 windows). Baseline: SciPy's
-//! `sosfiltfilt` and the windowed periodogram on the same signal take
-//! 62-66 ms in-process; the goal is five times faster. The bench prints our
-//! median time and the ratio 64 ms / ours.
+//! of 10 minutes at 2 kHz (6000 windows). Baseline: SciPy's `sosfiltfilt`
+//! and the windowed periodogram on the same signal, timed in-process by
+//! `scripts/emg_scipy_baseline.py` in the same run when a Python with NumPy
+//! and SciPy is found (`MYOFATIGUE_PYTHON`, else `python3`), which also
+//! checks that both computed the same series; without one, the 64 ms
+//! (62-66) SciPy took when the goal was set. The goal is five times faster;
+//! the bench prints our median time, SciPy's and the ratio.
 
 use std::f64::consts::PI;
 use std::hint::black_box;
@@ -36,7 +39,8 @@ const SCIPY_BASELINE_MS: f64 = 2.2;
 /// The text reader's time on the bench's recording before plain lines were
 /// read in one pass.
 const TEXT_BASELINE_S: f64 = 0.25;
-/// SciPy's filter and window pipeline on 10 minutes at 2 kHz, in-process.
+/// SciPy's filter and window pipeline on 10 minutes at 2 kHz, in-process,
+/// when the goal was set (used when no SciPy is found to time it again).
 const SCIPY_ANALYSIS_BASELINE_MS: f64 = 64.0;
 
 fn signal() -> Vec<f64> {
@@ -164,13 +168,82 @@ fn analysis(c: &mut Criterion) {
         .collect();
     times.sort_by(f64::total_cmp);
     let ours_ms = times[times.len() / 2];
-    let windows = analyze(&input, &params).expect("analyses").series.len();
+    let result = analyze(&input, &params).expect("analyses");
+    let windows = result.series.len();
+    let (baseline_ms, source) = match scipy_analysis(&emg, &result.series) {
+        Ok((ms, agreement)) => (ms, format!("SciPy in this run {ms:.1} ms ({agreement})")),
+        Err(why) => (
+            SCIPY_ANALYSIS_BASELINE_MS,
+            format!("SciPy not timed here ({why}); its {SCIPY_ANALYSIS_BASELINE_MS} ms when the goal was set"),
+        ),
+    };
     println!(
         "emg analysis: 10 min @ 2 kHz ({} samples, {windows} windows) in {ours_ms:.1} ms \
-         (median of 21); SciPy baseline {SCIPY_ANALYSIS_BASELINE_MS} ms; ratio {:.2}x (goal >= 5)",
+         (median of 21); {source}; ratio {:.2}x (goal >= 5)",
         emg.samples.len(),
-        SCIPY_ANALYSIS_BASELINE_MS / ours_ms
+        baseline_ms / ours_ms
     );
+}
+
+/// SciPy's median time in ms on the same signal (21 runs, in-process) and
+/// how far its series lie from ours, by `scripts/emg_scipy_baseline.py`.
+fn scipy_analysis(
+    emg: &Channel,
+    ours: &myofatigue::emg::WindowSeries,
+) -> Result<(f64, String), String> {
+    let python = std::env::var("MYOFATIGUE_PYTHON").unwrap_or_else(|_| "python3".into());
+    let dir = std::env::temp_dir().join(format!("myofatigue-emg-bench-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
+    let signal = dir.join("signal.f64");
+    let series = dir.join("series.f64");
+    let bytes: Vec<u8> = emg.samples.iter().flat_map(|x| x.to_le_bytes()).collect();
+    std::fs::write(&signal, bytes).map_err(|e| e.to_string())?;
+    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/scripts/emg_scipy_baseline.py");
+    let run = std::process::Command::new(&python)
+        .arg(script)
+        .arg(&signal)
+        .arg(emg.rate_hz.to_string())
+        .arg("21")
+        .arg(&series)
+        .output();
+    let read_back = std::fs::read(&series);
+    let _ = std::fs::remove_dir_all(&dir);
+    let run = run.map_err(|e| format!("{python}: {e}"))?;
+    if !run.status.success() {
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        return Err(format!(
+            "{python}: {}",
+            stderr.lines().last().unwrap_or("failed")
+        ));
+    }
+    let report: serde_json::Value =
+        serde_json::from_slice(&run.stdout).map_err(|e| format!("its report: {e}"))?;
+    let ms = report["median_ms"]
+        .as_f64()
+        .ok_or("its report has no median_ms")?;
+    let theirs: Vec<f64> = read_back
+        .map_err(|e| e.to_string())?
+        .chunks_exact(8)
+        .map(|b| f64::from_le_bytes(b.try_into().unwrap_or([0; 8])))
+        .collect();
+    let n = ours.len();
+    if theirs.len() != 3 * n {
+        return Err(format!("{} values back for {n} windows", theirs.len()));
+    }
+    let worst = |ours: &[f64], theirs: &[f64]| {
+        ours.iter()
+            .zip(theirs)
+            .map(|(a, b)| (a - b).abs() / b.abs().max(f64::MIN_POSITIVE))
+            .fold(0.0f64, f64::max)
+    };
+    let agreement = format!(
+        "SciPy {}; largest relative difference: RMS {:.1e}, median frequency {:.1e}, mean frequency {:.1e}",
+        report["scipy"].as_str().unwrap_or("?"),
+        worst(&ours.rms, &theirs[..n]),
+        worst(&ours.median_frequency_hz, &theirs[n..2 * n]),
+        worst(&ours.mean_frequency_hz, &theirs[2 * n..]),
+    );
+    Ok((ms, agreement))
 }
 
 fn main() {

@@ -21,6 +21,7 @@ use sci_rs::signal::filter::design::{
 use sci_rs::signal::filter::sosfilt_zi_dyn;
 use serde::Serialize;
 
+use crate::emg::sections::{run_pass, Section};
 use crate::emg::EmgError;
 
 /// Highest Butterworth order accepted (higher orders gain little for EMG and
@@ -330,30 +331,29 @@ pub fn filtfilt_centred(
             ),
         });
     }
-    if samples.iter().any(|x| !(x - mean).is_finite()) {
-        return Err(EmgError::Signal {
-            channel: channel.to_string(),
-            message: "missing or non-finite samples cannot be filtered".into(),
-        });
-    }
-    Ok(sosfiltfilt(samples, mean, sections))
+    sosfiltfilt(samples, mean, sections).ok_or_else(|| EmgError::Signal {
+        channel: channel.to_string(),
+        message: "missing or non-finite samples cannot be filtered".into(),
+    })
 }
 
 /// Forward-backward filtering through `sections` as SciPy's `sosfiltfilt`
 /// (and `sci-rs`'s `sosfiltfilt_dyn`) does it: odd extension of
 /// `3 * ntaps` samples at both ends, section states started at their step
 /// response's steady state ([`sosfilt_zi_dyn`]) scaled by the first sample
-/// of each pass, the same operations in the same order, so the same bits.
+/// of each pass, the same operations in the same order, so the same bits
+/// (to rounding, 1e-12 of the largest output, past the cuts of a signal
+/// long enough to be filtered in segments: [`crate::emg::sections`]).
 ///
 /// Written here rather than called from `sci-rs` for speed: its version
 /// copies the signal six times (through `nalgebra` matrices) and keeps the
-/// section states in memory; this one filters one buffer in place, the
-/// states of a chain of up to [`MAX_INLINE_SECTIONS`] sections in
-/// registers. The signal filtered is `samples[i] - mean`; `samples` holds
-/// more than `3 * ntaps` samples (checked by the caller).
-fn sosfiltfilt(samples: &[f64], mean: f64, sections: &[Sos<f64>]) -> Vec<f64> {
+/// section states in memory; this one filters one buffer in place, with
+/// the loops of [`crate::emg::sections`]. The signal filtered is `samples[i] - mean`; `samples` holds
+/// more than `3 * ntaps` samples (checked by the caller). `None` when a
+/// centred sample is not finite (found while the signal is copied).
+fn sosfiltfilt(samples: &[f64], mean: f64, sections: &[Sos<f64>]) -> Option<Vec<f64>> {
     let (Some(&first), Some(&last)) = (samples.first(), samples.last()) else {
-        return Vec::new();
+        return Some(Vec::new());
     };
     let (first, last) = (first - mean, last - mean);
     let at = |i: usize, or: f64| samples.get(i).map_or(or, |x| x - mean);
@@ -364,7 +364,15 @@ fn sosfiltfilt(samples: &[f64], mean: f64, sections: &[Sos<f64>]) -> Vec<f64> {
     let len = samples.len();
     let mut ext = Vec::with_capacity(len + 2 * edge);
     ext.extend((0..edge).map(|i| 2.0 * first - at(edge - i, first)));
-    ext.extend(samples.iter().map(|x| x - mean));
+    let mut finite = true;
+    ext.extend(samples.iter().map(|x| {
+        let v = x - mean;
+        finite &= v.is_finite();
+        v
+    }));
+    if !finite {
+        return None;
+    }
     ext.extend((0..edge).map(|k| 2.0 * last - at(len - 2 - k, last)));
 
     let mut steady = sections.to_vec();
@@ -381,78 +389,15 @@ fn sosfiltfilt(samples: &[f64], mean: f64, sections: &[Sos<f64>]) -> Vec<f64> {
             })
             .collect()
     };
-    let mut forward = start(ext.first().copied().unwrap_or(0.0));
-    run_chain(&mut forward, ext.iter_mut());
-    let mut backward = start(ext.last().copied().unwrap_or(0.0));
+    let forward = start(ext.first().copied().unwrap_or(0.0));
+    run_pass(&forward, &mut ext, false);
+    let backward = start(ext.last().copied().unwrap_or(0.0));
     // The backward pass's first `edge` outputs (the right padding) are
     // dropped, and so is everything below `edge`: filter down to `edge`.
-    run_chain(&mut backward, ext.iter_mut().skip(edge).rev());
+    run_pass(&backward, ext.get_mut(edge..).unwrap_or_default(), true);
     ext.copy_within(edge..edge + len, 0);
     ext.truncate(len);
-    ext
-}
-
-/// One second-order section in transposed direct form II with its state.
-#[derive(Clone, Copy)]
-struct Section {
-    b: [f64; 3],
-    a1: f64,
-    a2: f64,
-    z0: f64,
-    z1: f64,
-}
-
-impl Section {
-    /// One sample through the section (the operations of `sci-rs`'s `sosfilt`).
-    #[inline(always)]
-    fn step(&mut self, x: f64) -> f64 {
-        let y = self.b[0] * x + self.z0;
-        self.z0 = self.b[1] * x - self.a1 * y + self.z1;
-        self.z1 = self.b[2] * x - self.a2 * y;
-        y
-    }
-}
-
-/// Longest chain whose states are kept in registers (a band-pass of order
-/// up to 8, or order 4 with four notches).
-const MAX_INLINE_SECTIONS: usize = 8;
-
-/// Every sample of `samples`, in their order, through the chain, in place.
-fn run_chain<'a>(chain: &mut [Section], samples: impl Iterator<Item = &'a mut f64>) {
-    match chain.len() {
-        1 => run_fixed::<1>(chain, samples),
-        2 => run_fixed::<2>(chain, samples),
-        3 => run_fixed::<3>(chain, samples),
-        4 => run_fixed::<4>(chain, samples),
-        5 => run_fixed::<5>(chain, samples),
-        6 => run_fixed::<6>(chain, samples),
-        7 => run_fixed::<7>(chain, samples),
-        MAX_INLINE_SECTIONS => run_fixed::<MAX_INLINE_SECTIONS>(chain, samples),
-        _ => {
-            for x in samples {
-                *x = chain.iter_mut().fold(*x, |v, s| s.step(v));
-            }
-        }
-    }
-}
-
-/// [`run_chain`] for a chain of exactly `N` sections, copied into locals.
-fn run_fixed<'a, const N: usize>(
-    chain: &mut [Section],
-    samples: impl Iterator<Item = &'a mut f64>,
-) {
-    let Ok(chain) = <&mut [Section; N]>::try_from(chain) else {
-        return;
-    };
-    let mut local = *chain;
-    for x in samples {
-        let mut v = *x;
-        for s in local.iter_mut() {
-            v = s.step(v);
-        }
-        *x = v;
-    }
-    *chain = local;
+    Some(ext)
 }
 
 /// Steps 1 and 2 on one signal: its mean subtracted (as [`remove_offset`]
@@ -505,13 +450,24 @@ mod tests {
     use super::*;
 
     /// Our forward-backward filtering gives `sci-rs`'s `sosfiltfilt_dyn`
-    /// to the bit: band-passes of every order (chains of 1 to 10 sections,
-    /// in registers and not), with notches, and a low-pass, on noise with
-    /// an offset and on signals just long enough for the edge padding; and
-    /// the mean subtracted on the way gives what `remove_offset` then
-    /// `filtfilt` give.
+    /// (so SciPy's) to the bit: band-passes of every order (chains of 1 to
+    /// 10 sections, in registers, in lanes and not), with notches, and a
+    /// low-pass, on noise with an offset and on signals just long enough
+    /// for the edge padding; within 1e-12 of the largest output on signals
+    /// long enough to be cut in segments (filtered on two threads, each
+    /// after a warm-up from rest); and the mean subtracted on the way gives
+    /// what `remove_offset` then `filtfilt` give.
     #[test]
     fn emg_filtfilt_matches_sci_rs_to_the_bit() {
+        // Long signals are cut in segments filtered in parallel: on a pool of two.
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap();
+        pool.install(filtfilt_matches_sci_rs);
+    }
+
+    fn filtfilt_matches_sci_rs() {
         let mut s: u64 = 0x2545_f491_4f6c_dd1d;
         let mut noise = |n: usize| -> Vec<f64> {
             (0..n)
@@ -552,11 +508,34 @@ mod tests {
             apart.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
         );
         for sections in &chains {
-            for len in [min_len_for(sections), min_len_for(sections) + 7, 5000] {
+            let segmented = 3 * crate::emg::sections::SEGMENT_LEN + 123;
+            for len in [
+                min_len_for(sections),
+                min_len_for(sections) + 7,
+                5000,
+                segmented,
+            ] {
                 let x = noise(len);
                 let ours = filtfilt(&x, sections, "test").unwrap();
                 let theirs = sci_rs::signal::filter::sosfiltfilt_dyn(x.iter(), sections);
                 assert_eq!(ours.len(), theirs.len());
+                if len == segmented {
+                    // After each cut the warm-up's state differs from the
+                    // single pass's by rounding, which the recursion keeps
+                    // at its own rounding level (measured: at most 1.8e-13
+                    // of the largest output, on the 6 Hz low-pass).
+                    let scale = theirs.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                    let worst = ours
+                        .iter()
+                        .zip(&theirs)
+                        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+                    assert!(
+                        worst <= 1e-12 * scale,
+                        "{} sections, {len} samples: {worst:e} of {scale:e}",
+                        sections.len()
+                    );
+                    continue;
+                }
                 for (i, (a, b)) in ours.iter().zip(&theirs).enumerate() {
                     assert_eq!(
                         a.to_bits(),
@@ -567,5 +546,30 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// A long signal filters to the same bits on one thread and on two:
+    /// segments are cut by length, not by the threads at hand.
+    #[test]
+    fn emg_filtfilt_same_bits_on_any_number_of_threads() {
+        let rate = 2000.0;
+        let x: Vec<f64> = (0..5 * crate::emg::sections::SEGMENT_LEN + 17)
+            .map(|i| {
+                let t = i as f64 / rate;
+                (2.0 * std::f64::consts::PI * 80.0 * t).sin() + (i as f64 * 0.37).sin() * 0.3
+            })
+            .collect();
+        let sections = design(&FilterParams::default(), rate).unwrap();
+        let on = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let y = pool.install(|| filtfilt(&x, &sections, "test").unwrap());
+            y.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+        };
+        let one = on(1);
+        assert_eq!(one, on(2));
+        assert_eq!(one, on(3));
     }
 }

@@ -15,6 +15,7 @@ mod mvc;
 pub mod onsets;
 mod recruitment_pattern;
 mod regression;
+mod sections;
 pub mod stats;
 pub mod synth;
 mod windows;
