@@ -3,7 +3,7 @@
 //! text and the colour legend.
 
 use egui::{Color32, Pos2, Rect, Stroke, Vec2};
-use egui_plot::{uniform_grid_spacer, AxisHints, GridInput, Plot};
+use egui_plot::{uniform_grid_spacer, AxisHints, GridInput, GridMark, Plot};
 
 use crate::scene::Legend;
 
@@ -180,11 +180,27 @@ pub fn time_steps(input: GridInput) -> [f64; 3] {
     [large / 10.0, large / 2.0, large]
 }
 
+/// A time tick's label with the decimals its step needs (the fewest that
+/// write the step exactly): marks 0.25 s apart read "0.25", "0.75", 0.5 s
+/// apart "0.5", "1.5", where egui_plot's own formatter rounds -log10(step)
+/// and writes "0.2", "0.8" and "0", "2".
+pub fn time_label(mark: GridMark, _range: &std::ops::RangeInclusive<f64>) -> String {
+    let step = mark.step_size.abs();
+    let decimals = (0..=12)
+        .find(|&d| {
+            let scaled = step * 10f64.powi(d);
+            (scaled - scaled.round()).abs() <= 1e-6 * scaled.max(1.0)
+        })
+        .unwrap_or(12) as usize;
+    egui::emath::format_with_decimals_in_range(mark.value, decimals..=decimals)
+}
+
 /// A plot of something over time: time axis with labelled ticks, the y
 /// title in small type, no scroll zoom (the panel scrolls).
 pub fn time_plot(id: &str, y_title: &str) -> Plot<'static> {
     Plot::new(id.to_string())
         .custom_x_axes(vec![AxisHints::new_x()
+            .formatter(time_label)
             .label(egui::RichText::new(axis::TIME).size(11.5))
             .label_spacing(TIME_TICK_LABEL_GAP..=TIME_TICK_LABEL_GAP + 20.0)])
         .x_grid_spacer(uniform_grid_spacer(time_steps))
@@ -377,6 +393,25 @@ mod tests {
         assert!((large - 20.0).abs() < 1e-9, "{large}");
         assert!((mid - 10.0).abs() < 1e-9 && (thin - 2.0).abs() < 1e-9);
         assert!(large / per_point >= f64::from(TIME_TICK_LABEL_GAP));
+    }
+
+    /// Time ticks carry the decimals of their step: the half-step lines
+    /// too ("0.5", not "0").
+    #[test]
+    fn time_labels_keep_the_decimals_of_their_step() {
+        let label =
+            |value: f64, step_size: f64| time_label(GridMark { value, step_size }, &(0.0..=1.0));
+        assert_eq!(label(0.5, 0.5), "0.5");
+        assert_eq!(label(0.25, 0.25), "0.25");
+        assert_eq!(label(0.75, 0.25), "0.75");
+        assert_eq!(label(2.5, 2.5), "2.5");
+        assert_eq!(label(1.5, 0.5), "1.5");
+        assert_eq!(label(0.4, 0.2), "0.4");
+        assert_eq!(label(0.3, 0.1), "0.3");
+        assert_eq!(label(0.25, 0.05), "0.25");
+        assert_eq!(label(10.0, 5.0), "10");
+        assert_eq!(label(3.0, 1.0), "3");
+        assert_eq!(label(40.0, 20.0), "40");
     }
 
     /// Thinning keeps the first and last point, at most about the asked
