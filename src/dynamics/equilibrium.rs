@@ -9,7 +9,10 @@
 use std::sync::Arc;
 
 use super::inverse::{inverse_dynamics, MotionState};
-use crate::model::{projected_moment_arm_matrix, Model, ModelError, NodeLoad, Pose};
+use crate::model::{
+    projected_moment_arm_matrix, projected_moment_arm_matrix_kept, Model, ModelError,
+    MomentArmCache, NodeLoad, Pose,
+};
 use crate::recruitment::RecruitmentProblem;
 
 /// Equilibrium of the muscles at one instant: row j says
@@ -123,7 +126,7 @@ pub fn equilibrium_over(
 }
 
 /// [`equilibrium_over`] with the names made beforehand (`RowNames::new(model,
-/// rows)`): what a simulation calls every step.
+/// rows)`).
 pub fn equilibrium_named(
     model: &Model,
     state: &MotionState,
@@ -131,9 +134,37 @@ pub fn equilibrium_named(
     rows: &[usize],
     names: &RowNames,
 ) -> Result<Equilibrium, ModelError> {
+    build(model, state, loads, rows, names, None)
+}
+
+/// [`equilibrium_named`] with the moment arms of muscles whose coordinates
+/// have not moved taken from `kept` (the same numbers): what a simulation
+/// calls every step.
+pub fn equilibrium_kept(
+    model: &Model,
+    state: &MotionState,
+    loads: &[NodeLoad],
+    rows: &[usize],
+    names: &RowNames,
+    kept: &mut MomentArmCache,
+) -> Result<Equilibrium, ModelError> {
+    build(model, state, loads, rows, names, Some(kept))
+}
+
+fn build(
+    model: &Model,
+    state: &MotionState,
+    loads: &[NodeLoad],
+    rows: &[usize],
+    names: &RowNames,
+    kept: Option<&mut MomentArmCache>,
+) -> Result<Equilibrium, ModelError> {
     let (tau, pose) = inverse_dynamics(model, state, loads)?;
     let rows = rows.to_vec();
-    let moment_arms_m = projected_moment_arm_matrix(model, &pose, &rows);
+    let moment_arms_m = match kept {
+        Some(kept) => projected_moment_arm_matrix_kept(model, &pose, &rows, kept),
+        None => projected_moment_arm_matrix(model, &pose, &rows),
+    };
     let required_n_m = rows
         .iter()
         .map(|&j| {

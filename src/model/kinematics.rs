@@ -136,19 +136,172 @@ pub fn moment_arm_matrix(model: &Model, pose: &Pose, rows: &[usize]) -> Vec<f64>
 /// [`moment_arm_matrix`] for models without constraint-mode couplings.
 pub fn projected_moment_arm_matrix(model: &Model, pose: &Pose, rows: &[usize]) -> Vec<f64> {
     let n = model.muscles.len();
-    let projections: Vec<Vec<(usize, f64)>> = rows
-        .iter()
-        .map(|&row| model.row_projection(row, &pose.q))
-        .collect();
+    let projections = row_projections(model, pose, rows);
     let mut c = vec![0.0; rows.len() * n];
     for i in 0..n {
-        let r = moment_arms(model, pose, i);
-        for (j, terms) in projections.iter().enumerate() {
-            c[j * n + i] = terms
+        project_into(&mut c, n, i, &moment_arms(model, pose, i), &projections);
+    }
+    c
+}
+
+/// [`projected_moment_arm_matrix`] with each muscle's moment arms taken
+/// from `kept` where none of the coordinates its path reads has moved since
+/// they were computed (the same numbers, to the bit); `kept` belongs to
+/// `model`.
+pub fn projected_moment_arm_matrix_kept(
+    model: &Model,
+    pose: &Pose,
+    rows: &[usize],
+    kept: &mut MomentArmCache,
+) -> Vec<f64> {
+    let n = model.muscles.len();
+    let projections = row_projections(model, pose, rows);
+    let mut c = vec![0.0; rows.len() * n];
+    for i in 0..n {
+        match kept.arms(model, pose, i) {
+            Some(r) => project_into(&mut c, n, i, r, &projections),
+            None => project_into(&mut c, n, i, &moment_arms(model, pose, i), &projections),
+        }
+    }
+    c
+}
+
+fn row_projections(model: &Model, pose: &Pose, rows: &[usize]) -> Vec<Vec<(usize, f64)>> {
+    rows.iter()
+        .map(|&row| model.row_projection(row, &pose.q))
+        .collect()
+}
+
+/// Column `i` of the projected matrix `c` (`n` muscles) from the muscle's
+/// moment arms `r` about every coordinate.
+fn project_into(c: &mut [f64], n: usize, i: usize, r: &[f64], projections: &[Vec<(usize, f64)>]) {
+    for (j, terms) in projections.iter().enumerate() {
+        if let Some(cell) = c.get_mut(j * n + i) {
+            *cell = terms
                 .iter()
                 .map(|&(k, w)| r.get(k).copied().unwrap_or(0.0) * w)
                 .sum();
         }
     }
-    c
+}
+
+/// Every muscle's moment arms at the last pose they were computed for,
+/// with the coordinates each muscle's path reads: a simulation that moves
+/// one joint (an elbow curl) computes again only the muscles that cross
+/// it, and a search over loads at one pose (the maximum torque) computes
+/// each once.
+///
+/// A muscle's path and moment arms read the pose only through the frames
+/// of the segments its path points, wrapping surfaces and side points sit
+/// on, the axes of the coordinates that carry those segments, and the
+/// values of the coordinates its moving or conditional points follow; a
+/// frame depends only on the coordinates of the segment and its ancestors.
+/// Those coordinates' values (`Pose::q`, couplings applied) are the key,
+/// compared bit for bit.
+#[derive(Debug, Clone)]
+pub struct MomentArmCache {
+    /// The model's muscle and coordinate counts (a cache of another
+    /// model's shape is never used).
+    shape: (usize, usize),
+    /// Per muscle: the coordinates its path reads.
+    reads: Vec<Vec<usize>>,
+    /// Per muscle: those coordinates' values (bits) and the moment arms
+    /// about every coordinate there.
+    kept: Vec<Option<(Vec<u64>, Vec<f64>)>>,
+}
+
+impl MomentArmCache {
+    /// An empty cache for `model`.
+    pub fn new(model: &Model) -> Self {
+        let reads = model
+            .muscles
+            .iter()
+            .map(|m| coordinates_read(model, m))
+            .collect();
+        Self {
+            shape: (model.muscles.len(), model.coordinates.len()),
+            reads,
+            kept: vec![None; model.muscles.len()],
+        }
+    }
+
+    /// The coordinates muscle `i`'s path reads (sorted).
+    pub fn reads(&self, muscle: usize) -> &[usize] {
+        self.reads.get(muscle).map_or(&[], Vec::as_slice)
+    }
+
+    /// Muscle `i`'s moment arms at `pose`, computed again only when a
+    /// coordinate it reads has moved; `None` when the cache is not
+    /// `model`'s shape.
+    fn arms(&mut self, model: &Model, pose: &Pose, muscle: usize) -> Option<&[f64]> {
+        if self.shape != (model.muscles.len(), model.coordinates.len()) {
+            return None;
+        }
+        let reads = self.reads.get(muscle)?;
+        let slot = self.kept.get_mut(muscle)?;
+        let same = slot.as_ref().is_some_and(|(key, _)| {
+            key.len() == reads.len()
+                && reads
+                    .iter()
+                    .zip(key)
+                    .all(|(&j, &bits)| pose.q.get(j).map(|v| v.to_bits()) == Some(bits))
+        });
+        if !same {
+            let key = reads
+                .iter()
+                .map(|&j| pose.q.get(j).copied().unwrap_or(f64::NAN).to_bits())
+                .collect();
+            *slot = Some((key, moment_arms(model, pose, muscle)));
+        }
+        slot.as_ref().map(|(_, arms)| arms.as_slice())
+    }
+}
+
+/// The coordinates a muscle's path reads: those carrying a segment its path
+/// points, wraps or side points sit on (the segment's own and its
+/// ancestors'), and those its moving and conditional points follow.
+fn coordinates_read(model: &Model, muscle: &Muscle) -> Vec<usize> {
+    let mut chain = vec![false; model.segments.len()];
+    let mut mark = |segment: usize| {
+        let mut cur = Some(segment);
+        while let Some(s) = cur {
+            match chain.get_mut(s) {
+                Some(seen) if !*seen => *seen = true,
+                _ => break,
+            }
+            cur = model.segments.get(s).and_then(|seg| seg.parent);
+        }
+    };
+    let mut followed = Vec::new();
+    for p in &muscle.path {
+        mark(p.segment);
+        if let Some(moving) = &p.moving {
+            followed.extend(moving.components.iter().flatten().map(|(c, _)| *c));
+        }
+        if let Some(range) = &p.active {
+            followed.push(range.coordinate);
+        }
+    }
+    for w in &muscle.wraps {
+        if let Some(object) = model.wraps.get(w.wrap) {
+            mark(object.segment);
+        }
+        if let Some(side) = &w.side {
+            mark(side.segment);
+        }
+    }
+    let mut reads: Vec<usize> = (0..model.coordinates.len())
+        .filter(|&j| {
+            model
+                .coordinates
+                .get(j)
+                .and_then(|c| chain.get(c.segment))
+                .copied()
+                .unwrap_or(false)
+        })
+        .chain(followed)
+        .collect();
+    reads.sort_unstable();
+    reads.dedup();
+    reads
 }

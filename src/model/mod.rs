@@ -25,7 +25,7 @@ pub use file::{anterior_for, load_model_file, parse_model, up_from_gravity, FORM
 pub(crate) use file::{ground_segment, line_at};
 pub use kinematics::{
     moment_arm_matrix, moment_arms, muscle_length, muscle_path_world, projected_moment_arm_matrix,
-    total_moment_arms,
+    projected_moment_arm_matrix_kept, total_moment_arms, MomentArmCache,
 };
 pub use pose::Pose;
 pub use scaling::{ReferenceBody, Sex, Subject, SubjectLengths};

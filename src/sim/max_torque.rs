@@ -8,8 +8,8 @@
 
 use super::error::{SimError, SolveFor};
 use super::loads::LoadGeometry;
-use crate::dynamics::{equilibrium_named, MotionState, RowNames};
-use crate::model::Model;
+use crate::dynamics::{equilibrium_kept, MotionState, RowNames};
+use crate::model::{Model, MomentArmCache};
 use crate::recruitment::{Criterion, Recruiter, RecruitmentOptions};
 
 /// Relative precision of the bisection.
@@ -42,9 +42,11 @@ pub fn max_external_torque_n_m(
     })?;
     let state = MotionState::at_rest(q.to_vec());
     let names = RowNames::new(model, rows);
+    // One pose for every load tried: each muscle's moment arms once.
+    let mut moment_arms = MomentArmCache::new(model);
     let mut activity_at = |torque: f64| -> Result<Option<f64>, SimError> {
         let load = geometry.load_for_torque(torque);
-        let eq = equilibrium_named(model, &state, &load, rows, &names)?;
+        let eq = equilibrium_kept(model, &state, &load, rows, &names, &mut moment_arms)?;
         // The subject's maximum is the model's strength: no floors.
         let problem = eq.problem(strengths_n, &[]);
         match recruiter.solve(&problem) {

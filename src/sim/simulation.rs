@@ -9,10 +9,10 @@ use super::max_torque::max_external_torque_n_m;
 use std::collections::HashMap;
 use std::sync::Mutex;
 
-use crate::dynamics::{equilibrium_named, Equilibrium, MotionState, RowNames};
+use crate::dynamics::{equilibrium_kept, Equilibrium, MotionState, RowNames};
 use crate::fatigue::{FatigueModel, JointClass, MuscleFatigueInput, MuscleFatigueState};
 use crate::import::resolve_source;
-use crate::model::{scaling::scale_model, Model, NodeLoad, Pose};
+use crate::model::{scaling::scale_model, Model, MomentArmCache, NodeLoad, Pose};
 use crate::protocol::{LoadDemand, ProtocolKind};
 use crate::recruitment::{Recruiter, RecruitmentSolution};
 
@@ -65,6 +65,10 @@ pub struct Simulation {
     /// isometric trial holds pose and load, so its moment arms and required
     /// moments are computed once, not every step.
     last_equilibrium: Option<(MotionState, Vec<NodeLoad>, Equilibrium)>,
+    /// Each muscle's moment arms at the pose they were last computed for:
+    /// a trial that moves one joint computes only the muscles crossing it
+    /// again.
+    moment_arms: MomentArmCache,
     /// Each muscle's index in `history.regions`.
     muscle_region: Vec<usize>,
     /// Model index of the balanced coordinate whose moment contributions
@@ -377,6 +381,7 @@ impl Simulation {
         let n_steps = steps as usize;
         let notes = model.extent_notes(&p.coordinate_extents());
         let row_names = RowNames::new(&model, &balanced_rows);
+        let moment_arms = MomentArmCache::new(&model);
         Ok(Simulation {
             config,
             model,
@@ -392,6 +397,7 @@ impl Simulation {
             n_steps,
             history,
             last_equilibrium: None,
+            moment_arms,
             muscle_region,
             moment_coordinate,
             notes,
@@ -574,12 +580,13 @@ impl Simulation {
             .as_ref()
             .is_some_and(|(s, l, _)| *s == state && *l == loads);
         if !reuse {
-            let eq = equilibrium_named(
+            let eq = equilibrium_kept(
                 &self.model,
                 &state,
                 &loads,
                 &self.balanced_rows,
                 &self.row_names,
+                &mut self.moment_arms,
             )?;
             self.last_equilibrium = Some((state.clone(), loads.clone(), eq));
             self.fatigued.solved = false;

@@ -16,6 +16,7 @@ mod fatigue_study;
 mod model_file;
 mod model_kinematics;
 mod model_scaling;
+mod moment_arm_cache;
 mod protocol;
 mod recruitment_arm;
 mod recruitment_core;
