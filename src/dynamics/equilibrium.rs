@@ -122,24 +122,12 @@ pub fn equilibrium_over(
     loads: &[NodeLoad],
     rows: &[usize],
 ) -> Result<Equilibrium, ModelError> {
-    equilibrium_named(model, state, loads, rows, &RowNames::new(model, rows))
+    build(model, state, loads, rows, &RowNames::new(model, rows), None)
 }
 
 /// [`equilibrium_over`] with the names made beforehand (`RowNames::new(model,
-/// rows)`).
-pub fn equilibrium_named(
-    model: &Model,
-    state: &MotionState,
-    loads: &[NodeLoad],
-    rows: &[usize],
-    names: &RowNames,
-) -> Result<Equilibrium, ModelError> {
-    build(model, state, loads, rows, names, None)
-}
-
-/// [`equilibrium_named`] with the moment arms of muscles whose coordinates
-/// have not moved taken from `kept` (the same numbers): what a simulation
-/// calls every step.
+/// rows)`) and the moment arms of muscles whose coordinates have not moved
+/// taken from `kept` (the same numbers): what a simulation calls every step.
 pub fn equilibrium_kept(
     model: &Model,
     state: &MotionState,

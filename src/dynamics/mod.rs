@@ -5,7 +5,5 @@
 mod equilibrium;
 mod inverse;
 
-pub use equilibrium::{
-    equilibrium, equilibrium_kept, equilibrium_named, equilibrium_over, Equilibrium, RowNames,
-};
+pub use equilibrium::{equilibrium, equilibrium_kept, equilibrium_over, Equilibrium, RowNames};
 pub use inverse::{inverse_dynamics, MotionState};

@@ -348,9 +348,10 @@ pub fn filtfilt_centred(
 /// Written here rather than called from `sci-rs` for speed: its version
 /// copies the signal six times (through `nalgebra` matrices) and keeps the
 /// section states in memory; this one filters one buffer in place, with
-/// the loops of [`crate::emg::sections`]. The signal filtered is `samples[i] - mean`; `samples` holds
-/// more than `3 * ntaps` samples (checked by the caller). `None` when a
-/// centred sample is not finite (found while the signal is copied).
+/// the loops of [`crate::emg::sections`]. The signal filtered is
+/// `samples[i] - mean`; `samples` holds more than `3 * ntaps` samples
+/// (checked by the caller). `None` when a centred sample is not finite
+/// (found while the signal is copied).
 fn sosfiltfilt(samples: &[f64], mean: f64, sections: &[Sos<f64>]) -> Option<Vec<f64>> {
     let (Some(&first), Some(&last)) = (samples.first(), samples.last()) else {
         return Some(Vec::new());

@@ -5,7 +5,7 @@
 //! segments and exposes the per-muscle quantities.
 
 use super::error::ModelError;
-use super::path::{length_gradient, resolve_path};
+use super::path::{length_gradient, resolve_path, Chain};
 use super::pose::Pose;
 use super::types::*;
 use glam::DVec3;
@@ -261,20 +261,10 @@ impl MomentArmCache {
 /// points, wraps or side points sit on (the segment's own and its
 /// ancestors'), and those its moving and conditional points follow.
 fn coordinates_read(model: &Model, muscle: &Muscle) -> Vec<usize> {
-    let mut chain = vec![false; model.segments.len()];
-    let mut mark = |segment: usize| {
-        let mut cur = Some(segment);
-        while let Some(s) = cur {
-            match chain.get_mut(s) {
-                Some(seen) if !*seen => *seen = true,
-                _ => break,
-            }
-            cur = model.segments.get(s).and_then(|seg| seg.parent);
-        }
-    };
+    let mut chain = Chain::default();
     let mut followed = Vec::new();
     for p in &muscle.path {
-        mark(p.segment);
+        chain.add(model, p.segment);
         if let Some(moving) = &p.moving {
             followed.extend(moving.components.iter().flatten().map(|(c, _)| *c));
         }
@@ -284,21 +274,18 @@ fn coordinates_read(model: &Model, muscle: &Muscle) -> Vec<usize> {
     }
     for w in &muscle.wraps {
         if let Some(object) = model.wraps.get(w.wrap) {
-            mark(object.segment);
+            chain.add(model, object.segment);
         }
         if let Some(side) = &w.side {
-            mark(side.segment);
+            chain.add(model, side.segment);
         }
     }
-    let mut reads: Vec<usize> = (0..model.coordinates.len())
-        .filter(|&j| {
-            model
-                .coordinates
-                .get(j)
-                .and_then(|c| chain.get(c.segment))
-                .copied()
-                .unwrap_or(false)
-        })
+    let mut reads: Vec<usize> = model
+        .coordinates
+        .iter()
+        .enumerate()
+        .filter(|(_, c)| chain.carries(c.segment))
+        .map(|(j, _)| j)
         .chain(followed)
         .collect();
     reads.sort_unstable();

@@ -227,16 +227,22 @@ fn point_follows(muscle: &Muscle, a: &Anchor, j: usize) -> bool {
 /// anchor's chain. Marked once per anchor instead of walking the chain once
 /// per coordinate (that walk was most of a moment-arm evaluation).
 #[derive(Default)]
-struct Chain(Vec<bool>);
+pub(super) struct Chain(Vec<bool>);
 
 impl Chain {
-    fn mark(&mut self, model: &Model, segment: usize) {
+    /// The chain of `segment` alone.
+    pub(super) fn mark(&mut self, model: &Model, segment: usize) {
         self.0.clear();
+        self.add(model, segment);
+    }
+
+    /// `segment`'s chain added to the segments marked already.
+    pub(super) fn add(&mut self, model: &Model, segment: usize) {
         self.0.resize(model.segments.len(), false);
         let mut cur = Some(segment);
         while let Some(s) = cur {
             match self.0.get_mut(s) {
-                // A repeated segment would be a cycle: stop there.
+                // Marked already (its ancestors too), or a cycle: stop there.
                 Some(seen) if !*seen => *seen = true,
                 _ => break,
             }
@@ -244,7 +250,7 @@ impl Chain {
         }
     }
 
-    fn carries(&self, segment: usize) -> bool {
+    pub(super) fn carries(&self, segment: usize) -> bool {
         self.0.get(segment).copied().unwrap_or(false)
     }
 }

@@ -78,10 +78,12 @@ pub(super) struct Reduction {
     pub pattern: Vec<bool>,
     /// `matrix` and `pattern` hold this reduction's numbers.
     dense_ready: bool,
-    /// The moment arms and zero threshold `nonzero`, `row_start` and
-    /// `row_muscles` were made from: a simulation step with the same pose
-    /// (an isometric trial) reuses them instead of scanning the dense `C`.
+    /// The moment arms, muscle count and zero threshold `nonzero`,
+    /// `row_start` and `row_muscles` were made from: a simulation step with
+    /// the same pose (an isometric trial) reuses them instead of scanning
+    /// the dense `C`.
     structure_of: Vec<f64>,
+    structure_n_m: usize,
     structure_zero_m: f64,
     /// Per row, the muscles with a moment arm other than exactly zero
     /// (`all_start` alike): the floor torques sum over these.
@@ -240,13 +242,19 @@ impl Reduction {
     }
 
     /// The nonzero structure of `c` (`n_coordinates x n_m`, row-major), made
-    /// again only when `c` or the threshold changed since the last call.
+    /// again only when `c`, its shape or the threshold changed since the
+    /// last call.
     fn update_structure(&mut self, c: &[f64], n_m: usize, zero_m: f64) {
-        if self.structure_zero_m == zero_m && self.structure_of == c && !self.row_start.is_empty() {
+        if self.structure_zero_m == zero_m
+            && self.structure_n_m == n_m
+            && self.structure_of == c
+            && !self.row_start.is_empty()
+        {
             return;
         }
         self.structure_of.clear();
         self.structure_of.extend_from_slice(c);
+        self.structure_n_m = n_m;
         self.structure_zero_m = zero_m;
         self.nonzero.clear();
         self.nonzero.extend(c.iter().map(|v| v.abs() > zero_m));
