@@ -24,6 +24,14 @@ const PASSES: usize = 4;
 /// Residual, relative to the load's norm, at which the passes stop.
 const ROUNDING_FLOOR: f64 = 1e-15;
 
+/// Residual, relative to the load's norm, below which a point that Newton's
+/// method solved to its rounding floor is left as it is
+/// (`Polisher::polish_converged`): its iteration stops at an equation norm
+/// of 1e-15 or at the rounding floor of the equations' terms, and a pass
+/// (a Gram matrix and its factor, as costly as a Newton step) would only
+/// trade the last digits.
+const CONVERGED_FLOOR: f64 = 1e-14;
+
 /// What the polish does with muscles whose activity is not above their
 /// lower-bound dual before it corrects onto the equilibrium.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -64,6 +72,36 @@ fn subtract_product(matrix: &Columns, u: &[f64], out: &mut [f64]) {
 }
 
 impl Polisher {
+    /// `polish` (slack muscles kept, no duals) for a point Newton's method
+    /// converged: nothing is done when it balances the load to
+    /// `CONVERGED_FLOOR` already, with every activity within its limits.
+    pub fn polish_converged(
+        &mut self,
+        matrix: &Columns,
+        load: &[f64],
+        u: &mut [f64],
+        upper: Option<f64>,
+        floors: &[f64],
+    ) {
+        let limit = upper.unwrap_or(f64::INFINITY);
+        let within = u.iter().enumerate().all(|(k, &x)| {
+            // (a negative zero too would be made +0 by the polish)
+            (x > 0.0 || x.to_bits() == 0)
+                && x <= (limit - floors.get(k).copied().unwrap_or(0.0)).max(0.0)
+        });
+        if within && matrix.n_cols() == u.len() && matrix.n_rows() == load.len() {
+            self.residual.clear();
+            self.residual.extend_from_slice(load);
+            subtract_product(matrix, u, &mut self.residual);
+            let norm = self.residual.iter().map(|v| v * v).sum::<f64>().sqrt();
+            let load_norm = load.iter().map(|v| v * v).sum::<f64>().sqrt();
+            if norm <= (CONVERGED_FLOOR * load_norm).max(1e-16) {
+                return;
+            }
+        }
+        self.polish(matrix, load, u, &[], upper, floors, SlackMuscles::Keep);
+    }
+
     /// Polishes `u` in place: sets muscles whose activity is not above their
     /// lower-bound dual to zero (with `SlackMuscles::Zero`), then corrects onto
     /// `M u = load` within `0 <= u_k <= upper - floors_k` (`u` being the

@@ -44,6 +44,13 @@ impl RecruitmentProblem<'_> {
     /// Checks the dimensions, finiteness and strengths, naming the offending
     /// muscle or coordinate.
     pub fn validate(&self) -> Result<(), RecruitmentError> {
+        self.validate_except_moment_arms()?;
+        self.validate_moment_arms()
+    }
+
+    /// `validate` without the finiteness of `C` (the recruiter checks `C`
+    /// only when it differs from the last problem's, which passed).
+    pub(super) fn validate_except_moment_arms(&self) -> Result<(), RecruitmentError> {
         let n_c = self.n_coordinates();
         let n_m = self.n_muscles();
         let checks = [
@@ -91,6 +98,12 @@ impl RecruitmentProblem<'_> {
                 });
             }
         }
+        Ok(())
+    }
+
+    /// Every moment arm is finite (the dimensions checked already).
+    pub(super) fn validate_moment_arms(&self) -> Result<(), RecruitmentError> {
+        let n_m = self.n_muscles();
         if n_m > 0 {
             for (coordinate, row) in self
                 .coordinate_names

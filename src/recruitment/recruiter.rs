@@ -137,7 +137,9 @@ impl Recruiter {
         solution: &mut RecruitmentSolution,
     ) -> Result<(), RecruitmentError> {
         let start = Instant::now();
-        problem.validate()?;
+        // The moment arms are checked by the reduction, and only when they
+        // differ from the last problem's (a held pose poses the same `C`).
+        problem.validate_except_moment_arms()?;
         let n_m = problem.n_muscles();
         solution.forces_n.clear();
         solution.forces_n.resize(n_m, 0.0);
@@ -363,14 +365,12 @@ impl Recruiter {
         if !settled {
             return false;
         }
-        self.polisher.polish(
+        self.polisher.polish_converged(
             &reduction.columns,
             &reduction.load,
             &mut self.u,
-            &[],
             bound,
             &reduction.lower,
-            SlackMuscles::Keep,
         );
         true
     }
@@ -719,17 +719,20 @@ impl Recruiter {
         let mut residual_sq = 0.0;
         let mut load_sq = 0.0;
         let mut terms_sq = 0.0;
+        let c = problem.moment_arms_m;
+        let forces = &solution.forces_n;
         for (j, &required) in problem.required_n_m.iter().enumerate() {
-            let row = problem
-                .moment_arms_m
-                .get(j * n_m..(j + 1) * n_m)
-                .unwrap_or(&[]);
-            let supplied: f64 = row.iter().zip(&solution.forces_n).map(|(c, f)| c * f).sum();
-            let magnitude: f64 = row
-                .iter()
-                .zip(&solution.forces_n)
-                .map(|(c, f)| (c * f).abs())
-                .sum();
+            // Over the row's moment arms other than exactly zero, in order:
+            // the dense row's sums term for term while the forces are
+            // finite (a zero arm adds a zero), and a non-finite force is an
+            // error whatever the residual. A muscle spans few coordinates.
+            let (mut supplied, mut magnitude) = (0.0, 0.0);
+            for &i in reduction.row_entries(j) {
+                if let (Some(&c_ji), Some(&f)) = (c.get(j * n_m + i), forces.get(i)) {
+                    supplied += c_ji * f;
+                    magnitude += (c_ji * f).abs();
+                }
+            }
             residual_sq += (supplied - required).powi(2);
             load_sq += required * required;
             terms_sq += magnitude * magnitude;

@@ -123,7 +123,7 @@ impl Reduction {
         } else {
             self.min_activity.resize(n_m, 0.0);
         }
-        self.update_structure(c, n_m, options.moment_arm_zero_m);
+        self.update_structure(problem, options.moment_arm_zero_m)?;
         self.floor_torque.clear();
         self.shifted.clear();
         for (j, &r_j) in problem.required_n_m.iter().enumerate() {
@@ -241,17 +241,27 @@ impl Reduction {
         Ok(Outcome::Reduced)
     }
 
-    /// The nonzero structure of `c` (`n_coordinates x n_m`, row-major), made
-    /// again only when `c`, its shape or the threshold changed since the
-    /// last call.
-    fn update_structure(&mut self, c: &[f64], n_m: usize, zero_m: f64) {
+    /// The nonzero structure of the problem's `C` (`n_coordinates x n_m`,
+    /// row-major), made again only when `C`, its shape or the threshold
+    /// changed since the last call; a new `C` is checked for finiteness
+    /// first (`RecruitmentProblem::validate` less what the caller checked).
+    fn update_structure(
+        &mut self,
+        problem: &RecruitmentProblem,
+        zero_m: f64,
+    ) -> Result<(), RecruitmentError> {
+        let (c, n_m) = (problem.moment_arms_m, problem.n_muscles());
         if self.structure_zero_m == zero_m
             && self.structure_n_m == n_m
             && self.structure_of == c
             && !self.row_start.is_empty()
         {
-            return;
+            return Ok(());
         }
+        // Forgotten until the new one is made: a failed check leaves no
+        // structure to match the next problem against.
+        self.row_start.clear();
+        problem.validate_moment_arms()?;
         self.structure_of.clear();
         self.structure_of.extend_from_slice(c);
         self.structure_n_m = n_m;
@@ -278,6 +288,7 @@ impl Reduction {
                 self.all_start.push(self.all_muscles.len());
             }
         }
+        Ok(())
     }
 
     /// For messages about coordinate `j`: what the floor forces of the

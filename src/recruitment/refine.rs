@@ -41,6 +41,18 @@ const DUAL_ASCENT_STEPS: usize = 2000;
 /// one that does not is left to the interior-point solver.
 const WARM_ASCENT_STEPS: usize = 60;
 
+/// A chord step (the last factor reused) that shrinks the equations' norm
+/// by less than this factor is kept, but the next step takes a fresh
+/// Jacobian: the old one has gone stale (on the trunk's dynamic trial a
+/// factor kept for many steps contracted by only 0.35 per step, some twenty
+/// evaluations where two Newton steps do).
+const CHORD_CONTRACTION: f64 = 0.1;
+
+/// A predicted start (see `newton`) is taken without comparing it with the
+/// previous solution while its norm is at most this many times the last
+/// warm start's starting norm.
+const PREDICTION_ACCEPT: f64 = 10.0;
+
 /// Relative slack allowed in the KKT sign checks.
 const KKT_TOLERANCE: f64 = 1e-9;
 
@@ -90,6 +102,15 @@ pub(super) struct Refiner {
     chord: bool,
     /// The last rounding tolerance computed (see `newton`).
     tolerance_hint: Option<f64>,
+    /// The converged multipliers of the warm start before the last one
+    /// (empty when that was no warm start of this shape): with `y` they
+    /// extrapolate the next step's multipliers (see `newton`).
+    previous_y: Vec<f64>,
+    /// The first Newton iteration of this warm start starts from the
+    /// extrapolated multipliers.
+    predict: bool,
+    /// The equations' norm the last warm start started from.
+    start_norm: Option<f64>,
     /// The ascent's activities, kept while its active set is solved.
     ascended: Vec<f64>,
 }
@@ -118,10 +139,13 @@ impl Refiner {
             return false;
         }
         self.set_floors(floors, n_u);
+        self.previous_y.clear();
+        self.start_norm = None;
         // The buffers of the warm starts that follow, made here, where the
         // interior-point solve allocates anyway: a warm step allocates
         // nothing.
         self.warm_y.reserve(m_e);
+        self.previous_y.reserve(m_e);
         self.ascended.reserve(n_u);
         self.factor.reserve(m_e * m_e);
         let u_max = upper.unwrap_or(f64::INFINITY);
@@ -174,6 +198,7 @@ impl Refiner {
         self.warm_y.clone_from(&self.y);
         self.set_floors(floors, n_u);
         self.chord = self.factor.len() == m_e * m_e;
+        self.predict = self.previous_y.len() == m_e;
         let settled = self.iterate(
             matrix,
             load,
@@ -183,6 +208,13 @@ impl Refiner {
             OnInconsistentSets::Fail,
         );
         self.chord = false;
+        self.predict = false;
+        if settled {
+            self.previous_y.clone_from(&self.warm_y);
+        } else {
+            self.previous_y.clear();
+            self.start_norm = None;
+        }
         settled
     }
 
@@ -258,10 +290,13 @@ impl Refiner {
     /// every muscle free.
     fn begin_ascent(&mut self, matrix: &Columns, m_e: usize, n_u: usize, floors: &[f64]) -> bool {
         self.warm = false;
+        self.previous_y.clear();
+        self.start_norm = None;
         if n_u == 0 || m_e == 0 || matrix.n_cols() != n_u || matrix.n_rows() != m_e {
             return false;
         }
         self.set_floors(floors, n_u);
+        self.previous_y.reserve(m_e);
         self.sets.clear();
         self.sets.resize(n_u, Set::Free);
         true
@@ -420,6 +455,8 @@ impl Refiner {
     pub fn invalidate(&mut self) {
         self.warm = false;
         self.factor.clear();
+        self.previous_y.clear();
+        self.start_norm = None;
     }
 
     /// Copies the floors (all 0 when `floors` is empty).
@@ -576,13 +613,24 @@ impl Refiner {
                 _ => {}
             }
         }
-        let mut norm = self.evaluate(matrix, n_u, p);
-        // A warm start first tries chord steps: the previous Jacobian's
-        // factor, which one step of a simulation hardly changes, instead of
-        // a new Jacobian and factor (most of a step's cost on the trunk). A
-        // chord step that does not halve the norm away from the rounding
-        // floor hands over to full Newton steps.
-        let mut chord = self.chord && self.factor.len() == m_e * m_e;
+        let mut norm = if self.predict {
+            self.predict = false;
+            self.predicted_start(matrix, n_u, p)
+        } else {
+            self.evaluate(matrix, n_u, p)
+        };
+        if self.chord {
+            self.start_norm = Some(norm);
+        }
+        // A warm start takes chord steps: the last Jacobian's factor, which
+        // one step of a simulation hardly changes, instead of a new Jacobian
+        // and factor (most of a step's cost on the trunk). A chord step that
+        // does not shrink the norm hands over to a full Newton step from the
+        // last iterate, one that shrinks it by less than CHORD_CONTRACTION
+        // is kept but the next step takes a fresh Jacobian, and after a
+        // full Newton step the next one tries that step's factor again.
+        let warm = self.chord;
+        let mut chord = warm && self.factor.len() == m_e * m_e;
         for _ in 0..NEWTON_STEPS {
             if norm <= 1e-15 {
                 return true;
@@ -593,14 +641,10 @@ impl Refiner {
             // there, instead of up to NEWTON_STEPS Jacobians with 40
             // backtracking evaluations each (on the trunk with a shoulder
             // girdle that was 90 % of a warm solve). The tolerance costs an
-            // evaluation; far above the last one it is not computed (the
-            // iteration then takes one step more than needed at worst, and
-            // the final test below always computes it).
-            let at_floor = self.tolerance_hint.is_none_or(|t| norm <= 1e3 * t) && {
-                let tolerance = self.rounding_tolerance(matrix, n_u, p);
-                self.tolerance_hint = Some(tolerance);
-                norm <= tolerance
-            };
+            // evaluation, so a chord step asks for it only when it did not
+            // halve the norm (the only case its answer decides), and a full
+            // step before the backtracking that it decides.
+            let at_floor = !chord && self.at_rounding_floor(matrix, n_u, p, norm);
             if !chord {
                 // Jacobian M_F diag(du/dg) M_F' (symmetric: the lower
                 // triangle is summed from each free muscle's column, then
@@ -628,12 +672,18 @@ impl Refiner {
                     *y = y0 - s;
                 }
                 let trial = self.evaluate(matrix, n_u, p);
-                let halved = trial <= 0.5 * norm;
-                if halved || (at_floor && trial < norm) {
+                if trial <= 0.5 * norm {
+                    chord = trial <= CHORD_CONTRACTION * norm;
                     norm = trial;
-                    if at_floor && !halved {
+                    continue;
+                }
+                if trial < norm {
+                    let at_floor = self.at_rounding_floor(matrix, n_u, p, norm);
+                    norm = trial;
+                    if at_floor {
                         return true;
                     }
+                    chord = false;
                     continue;
                 }
                 // Back to the last iterate, and to Newton steps.
@@ -670,8 +720,52 @@ impl Refiner {
             if at_floor && !halved {
                 return true;
             }
+            // A full step that halved the norm: the next may reuse its
+            // factor. A damped one (far from the solution, the active set
+            // just changed) keeps to Newton steps.
+            chord = warm && alpha == 1.0 && halved;
         }
         norm <= self.rounding_tolerance(matrix, n_u, p)
+    }
+
+    /// Whether `norm` is within the rounding tolerance (`rounding_tolerance`
+    /// at the current point); far above the last tolerance computed it is
+    /// not computed (the iteration then takes one step more than needed at
+    /// worst, and the final tests always compute it).
+    fn at_rounding_floor(&mut self, matrix: &Columns, n_u: usize, p: f64, norm: f64) -> bool {
+        self.tolerance_hint.is_none_or(|t| norm <= 1e3 * t) && {
+            let tolerance = self.rounding_tolerance(matrix, n_u, p);
+            self.tolerance_hint = Some(tolerance);
+            norm <= tolerance
+        }
+    }
+
+    /// The first point of a warm start's Newton iteration, evaluated (its
+    /// norm returned): the multipliers extrapolated linearly from the last
+    /// two steps' (`2 y - previous_y`), which on a smooth trajectory start
+    /// about a hundred times closer (on the trunk's dynamic trial 1e-5
+    /// against 2e-3), unless that is far worse than the last warm start's
+    /// start (a turning point of the motion, a jump of the load): then
+    /// whichever of it and the last solution is closer.
+    fn predicted_start(&mut self, matrix: &Columns, n_u: usize, p: f64) -> f64 {
+        self.trial_y.clone_from(&self.y);
+        for (y, previous) in self.y.iter_mut().zip(&self.previous_y) {
+            *y += *y - previous;
+        }
+        let predicted = self.evaluate(matrix, n_u, p);
+        if self
+            .start_norm
+            .is_some_and(|start| predicted <= PREDICTION_ACCEPT * start)
+        {
+            return predicted;
+        }
+        std::mem::swap(&mut self.y, &mut self.trial_y);
+        let plain = self.evaluate(matrix, n_u, p);
+        if plain <= predicted {
+            return plain;
+        }
+        std::mem::swap(&mut self.y, &mut self.trial_y);
+        self.evaluate(matrix, n_u, p)
     }
 
     /// The residual norm at which a stalled Newton iteration counts as
