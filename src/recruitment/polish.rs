@@ -27,10 +27,12 @@ const ROUNDING_FLOOR: f64 = 1e-15;
 /// Residual, relative to the load's norm, below which a point that Newton's
 /// method solved to its rounding floor is left as it is
 /// (`Polisher::polish_converged`): its iteration stops at an equation norm
-/// of 1e-15 or at the rounding floor of the equations' terms, and a pass
-/// (a Gram matrix and its factor, as costly as a Newton step) would only
-/// trade the last digits.
-const CONVERGED_FLOOR: f64 = 1e-14;
+/// of 1e-15 or at the rounding floor of the equations' terms (on the trunk
+/// 1e-13 to 1e-12 of the load), and a pass (a Gram matrix and its factor,
+/// as costly as a Newton step; 12 % of a trunk isometric step) would only
+/// trade those last digits: the forces it leaves differ by ~1e-11 relative,
+/// four orders below the accepted residual (`max_residual_rel`, 1e-8).
+const CONVERGED_FLOOR: f64 = 1e-12;
 
 /// What the polish does with muscles whose activity is not above their
 /// lower-bound dual before it corrects onto the equilibrium.
@@ -303,5 +305,39 @@ mod tests {
         assert_eq!(u[2], 0.0);
         assert!(residual_norm(&matrix, &load, &u) < 1e-14);
         assert!((u[0] - 0.6).abs() < 1e-7 && (u[1] - 0.8).abs() < 1e-7);
+    }
+
+    /// A converged point is left to the bit while it balances the load to
+    /// `CONVERGED_FLOOR` within its limits; one further off, one with a
+    /// negative activity or one above its bound is polished (to 1e-14).
+    #[test]
+    fn converged_points_are_left_unless_off_or_out_of_bounds() {
+        let matrix = Columns::from_dense(&[0.6, 0.8], 1, 2);
+        let load = [1.0];
+        let mut polisher = Polisher::default();
+        // Residual 0.6 * 1e-13 = 6e-14 of the unit load: left as it is.
+        let mut u = vec![0.6 + 1e-13, 0.8];
+        let kept = u.clone();
+        polisher.polish_converged(&matrix, &load, &mut u, None, &[]);
+        assert_eq!(u, kept);
+        // Residual 6e-10: corrected.
+        let mut u = vec![0.6 + 1e-9, 0.8];
+        polisher.polish_converged(&matrix, &load, &mut u, None, &[]);
+        assert!(residual_norm(&matrix, &load, &u) < 1e-14);
+        // Balanced, but one activity below zero or above the bound.
+        for (start, upper) in [
+            ([1.0 / 0.6 + 0.8 / 0.6 * 1e-3, -1e-3], None),
+            ([0.2, 1.1], Some(1.0)),
+        ] {
+            let mut u = start.to_vec();
+            assert!(residual_norm(&matrix, &load, &u) < 1e-12);
+            polisher.polish_converged(&matrix, &load, &mut u, upper, &[]);
+            assert!(
+                u.iter()
+                    .all(|&x| x >= 0.0 && x <= upper.unwrap_or(f64::INFINITY)),
+                "{u:?}"
+            );
+            assert!(residual_norm(&matrix, &load, &u) < 1e-14, "{u:?}");
+        }
     }
 }
