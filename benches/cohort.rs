@@ -8,6 +8,11 @@
 //! Run: `cargo bench --bench cohort`
 
 use myofatigue::cohort::{Cohort, RunOptions, Shard};
+
+/// The allocator the `myofatigue` binary runs with (see `src/main.rs`), so
+/// the figures are the command's.
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 

@@ -22,6 +22,11 @@
 #[path = "common/trial.rs"]
 mod trial;
 
+/// The allocator the `myofatigue` binary runs with (see `src/main.rs`), so
+/// the figures are the command's.
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 use criterion::{criterion_group, criterion_main, Criterion};
 use myofatigue::recruitment::Criterion as Recruitment;
 use myofatigue::sim::validation::Contraction;

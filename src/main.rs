@@ -5,6 +5,14 @@
 
 mod cli;
 
+/// mimalloc instead of the system allocator: a simulation records a dozen
+/// per-muscle vectors a step and frees them all with its history, a pattern
+/// glibc's allocator serves slowly (its bins for chunks of a few hundred
+/// bytes consolidate on every free; on a cohort of the elbow plan malloc
+/// and free were ~16 % of the time).
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 use clap::{Parser, Subcommand};
 
 #[derive(Parser)]
