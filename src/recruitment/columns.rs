@@ -22,6 +22,12 @@ pub(super) struct Columns {
     values: Vec<f64>,
     /// `fill_from_rows`: the next free slot of each column.
     next: Vec<usize>,
+    /// The row structure `fill_from_rows` last sorted (`row_start`, `cols`)
+    /// and each of its entries' slot: the same structure again (a held
+    /// pose, or a moving one whose nonzeros stay) only scatters the values.
+    from_start: Vec<usize>,
+    from_cols: Vec<usize>,
+    slot: Vec<usize>,
 }
 
 impl Columns {
@@ -29,6 +35,7 @@ impl Columns {
     /// entry that is not exactly zero.
     #[cfg(test)]
     pub fn fill_from_dense(&mut self, matrix: &[f64], n_rows: usize, n_cols: usize) {
+        self.from_start.clear();
         self.n_rows = n_rows;
         self.start.clear();
         self.rows.clear();
@@ -57,6 +64,18 @@ impl Columns {
         cols: &[usize],
         values: &[f64],
     ) {
+        if self.n_rows == n_rows
+            && self.n_cols() == n_cols
+            && !self.from_start.is_empty()
+            && self.from_start == row_start
+            && self.from_cols == cols
+            && values.len() == cols.len()
+        {
+            for (&slot, &value) in self.slot.iter().zip(values) {
+                self.values[slot] = value;
+            }
+            return;
+        }
         self.n_rows = n_rows;
         self.start.clear();
         self.start.resize(n_cols + 1, 0);
@@ -73,14 +92,24 @@ impl Columns {
         self.values.resize(nnz, 0.0);
         self.next.clear();
         self.next.extend_from_slice(&self.start[..n_cols]);
+        self.slot.clear();
         for a in 0..n_rows.min(row_start.len().saturating_sub(1)) {
             for entry in row_start[a]..row_start[a + 1] {
                 let k = cols[entry];
                 let slot = self.next[k];
                 self.rows[slot] = a;
                 self.values[slot] = values[entry];
+                self.slot.push(slot);
                 self.next[k] += 1;
             }
+        }
+        // Kept for the next call only when every entry has its slot (rows
+        // beyond `n_rows` leave theirs unsorted).
+        self.from_start.clear();
+        self.from_cols.clear();
+        if self.slot.len() == nnz && row_start.first() == Some(&0) {
+            self.from_start.extend_from_slice(row_start);
+            self.from_cols.extend_from_slice(cols);
         }
     }
 
@@ -196,5 +225,33 @@ mod tests {
                 assert_eq!(gram[a * 3 + b], dense, "({a}, {b})");
             }
         }
+    }
+
+    /// Refilling with the same structure scatters the new values into the
+    /// kept slots; another structure of the same size is sorted afresh:
+    /// both equal a fresh fill.
+    #[test]
+    fn refills_equal_fresh_fills() {
+        let fresh = |start: &[usize], cols: &[usize], values: &[f64]| {
+            let mut c = Columns::default();
+            c.fill_from_rows(3, 4, start, cols, values);
+            c
+        };
+        let start = [0, 2, 4, 6];
+        let cols = [0, 2, 1, 2, 0, 3];
+        let mut kept = Columns::default();
+        kept.fill_from_rows(3, 4, &start, &cols, &[1.0, 2.0, 3.0, -1.0, 4.0, 5.0]);
+        let values = [7.0, -2.0, 0.5, 9.0, -4.0, 1.5];
+        kept.fill_from_rows(3, 4, &start, &cols, &values);
+        let want = fresh(&start, &cols, &values);
+        let other_cols = [1, 3, 0, 2, 1, 2];
+        let mut moved = kept.clone();
+        moved.fill_from_rows(3, 4, &start, &other_cols, &values);
+        let want_moved = fresh(&start, &other_cols, &values);
+        for k in 0..4 {
+            assert_eq!(kept.column(k), want.column(k), "column {k}");
+            assert_eq!(moved.column(k), want_moved.column(k), "moved column {k}");
+        }
+        assert_ne!(moved.column(3), want.column(3));
     }
 }

@@ -82,7 +82,8 @@ pub(super) struct Reduction {
     /// `row_start` and `row_muscles` were made from: a simulation step with
     /// the same pose (an isometric trial) reuses them instead of scanning
     /// the dense `C`.
-    structure_of: Vec<f64>,
+    /// (The bits of the moment arms: compared as integers, which vectorise.)
+    structure_of: Vec<u64>,
     structure_n_m: usize,
     structure_zero_m: f64,
     /// Per row, the muscles with a moment arm other than exactly zero
@@ -253,7 +254,7 @@ impl Reduction {
         let (c, n_m) = (problem.moment_arms_m, problem.n_muscles());
         if self.structure_zero_m == zero_m
             && self.structure_n_m == n_m
-            && self.structure_of == c
+            && same_bits(c, &self.structure_of)
             && !self.row_start.is_empty()
         {
             return Ok(());
@@ -263,7 +264,7 @@ impl Reduction {
         self.row_start.clear();
         problem.validate_moment_arms()?;
         self.structure_of.clear();
-        self.structure_of.extend_from_slice(c);
+        self.structure_of.extend(c.iter().map(|v| v.to_bits()));
         self.structure_n_m = n_m;
         self.structure_zero_m = zero_m;
         self.nonzero.clear();
@@ -414,8 +415,22 @@ impl Reduction {
                 if !self.col_free[i] {
                     continue;
                 }
-                let value = c[j * n_m + i] * strengths[i];
-                if !value.is_finite() {
+                self.scaled_cols.push(self.col_index[i]);
+                self.scaled_values.push(c[j * n_m + i] * strengths[i]);
+            }
+            // Every active row has at least one free nonzero entry (checked in
+            // `reduce`), so the norm is positive, and finite unless a product
+            // overflowed (the inputs are finite): then the first such product
+            // is named.
+            let scale = 1.0 / norm2(&self.scaled_values[start..]);
+            if !(scale.is_finite() && scale > 0.0) {
+                let row = &self.row_muscles[self.row_start[j]..self.row_start[j + 1]];
+                let overflowed = row
+                    .iter()
+                    .filter(|&&i| self.col_free[i])
+                    .map(|&i| (i, c[j * n_m + i] * strengths[i]))
+                    .find(|(_, value)| !value.is_finite());
+                if let Some((i, value)) = overflowed {
                     return Err(RecruitmentError::NonFinite {
                         what: format!(
                             "moment arm times strength of muscle {} about coordinate {}",
@@ -424,12 +439,7 @@ impl Reduction {
                         value,
                     });
                 }
-                self.scaled_cols.push(self.col_index[i]);
-                self.scaled_values.push(value);
             }
-            // Every active row has at least one free nonzero entry (checked in
-            // `reduce`), so the norm is positive.
-            let scale = 1.0 / norm2(&self.scaled_values[start..]);
             for value in &mut self.scaled_values[start..] {
                 *value *= scale;
             }
@@ -509,11 +519,69 @@ impl Reduction {
     }
 }
 
-/// Euclidean norm with max-abs scaling (no overflow or underflow of squares).
+/// Euclidean norm with max-abs scaling (no overflow or underflow of squares)
+/// where the values are so large or small that their squares could leave
+/// the floating-point range; the plain sum of squares otherwise (a division
+/// per value was a tenth of a trunk step's reduction).
 fn norm2(values: &[f64]) -> f64 {
     let max = values.iter().fold(0.0_f64, |acc, v| acc.max(v.abs()));
     if max == 0.0 || !max.is_finite() {
         return max;
     }
+    if (1e-100..=1e100).contains(&max) {
+        return values.iter().map(|v| v * v).sum::<f64>().sqrt();
+    }
     max * values.iter().map(|v| (v / max).powi(2)).sum::<f64>().sqrt()
+}
+
+/// Whether `values` have exactly the `bits` (`f64::to_bits`): compared in
+/// blocks without an early exit inside a block, which the compiler
+/// vectorises (an `f64` slice comparison goes value by value; on a trunk
+/// pose, 8 700 moment arms a recruitment).
+fn same_bits(values: &[f64], bits: &[u64]) -> bool {
+    values.len() == bits.len()
+        && values.chunks(64).zip(bits.chunks(64)).all(|(a, b)| {
+            a.iter()
+                .zip(b)
+                .fold(0u64, |acc, (v, w)| acc | (v.to_bits() ^ w))
+                == 0
+        })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The norm agrees with the scaled one to rounding in the plain range
+    /// and stays finite and exact where squares would overflow or
+    /// underflow.
+    #[test]
+    fn norm_is_exact_across_the_range() {
+        assert_eq!(norm2(&[3.0, 4.0]), 5.0);
+        let close = |got: f64, want: f64| (got - want).abs() <= 4.0 * f64::EPSILON * want;
+        assert!(close(norm2(&[3e200, -4e200]), 5e200));
+        assert!(close(norm2(&[3e-200, 4e-200]), 5e-200));
+        assert_eq!(norm2(&[0.0, -0.0]), 0.0);
+        assert_eq!(norm2(&[f64::INFINITY, 1.0]), f64::INFINITY);
+        let v = [0.3, -1.7, 2.9e-3, 41.0];
+        let scaled = 41.0 * v.iter().map(|x| (x / 41.0_f64).powi(2)).sum::<f64>().sqrt();
+        assert!(close(norm2(&v), scaled));
+    }
+
+    /// Equal bits only: a changed value anywhere in any block, a signed
+    /// zero or another length differ.
+    #[test]
+    fn same_bits_compares_every_value() {
+        let values: Vec<f64> = (0..300).map(|k| k as f64 * 0.1 - 7.0).collect();
+        let bits: Vec<u64> = values.iter().map(|v| v.to_bits()).collect();
+        assert!(same_bits(&values, &bits));
+        for k in [0, 63, 64, 150, 299] {
+            let mut other = values.clone();
+            other[k] = f64::from_bits(other[k].to_bits() ^ 1);
+            assert!(!same_bits(&other, &bits), "value {k}");
+        }
+        assert!(!same_bits(&[-0.0], &[0.0_f64.to_bits()]));
+        assert!(!same_bits(&values[..299], &bits));
+        assert!(same_bits(&[], &[]));
+    }
 }
