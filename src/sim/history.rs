@@ -107,7 +107,12 @@ pub struct RecordBudget {
     /// Whether the last record lies between the kept ones (to be replaced
     /// by the next step's).
     tail_between: bool,
+    /// Records the run will push (0: unknown; see `History::expect_steps`).
+    expected_steps: usize,
 }
+
+/// The most records reserved ahead for a run whose budget is unbounded.
+const MAX_RESERVED_RECORDS: usize = 1 << 16;
 
 fn one() -> u64 {
     1
@@ -203,6 +208,14 @@ impl History {
         self.budget.max_records = 0;
     }
 
+    /// Tells the history how many steps its run will record, so that its
+    /// first record reserves room for them all (as many as the budget
+    /// keeps) instead of the record list growing by copies, each a
+    /// reallocation of every record so far (0: unknown).
+    pub fn expect_steps(&mut self, steps: usize) {
+        self.budget.expected_steps = steps;
+    }
+
     /// Steps recorded so far, kept or not.
     pub fn steps_recorded(&self) -> u64 {
         self.steps.max(self.records.len() as u64)
@@ -226,6 +239,15 @@ impl History {
         self.steps = index + 1;
         if self.budget.tail_between {
             self.records.pop();
+        }
+        if self.records.capacity() == 0 && self.budget.expected_steps > 0 {
+            let keep = match self.budget.max_records {
+                0 => MAX_RESERVED_RECORDS,
+                // (thinning happens once one record more is kept)
+                max => max + 1,
+            };
+            self.records
+                .reserve_exact(self.budget.expected_steps.min(keep));
         }
         self.records.push(record);
         let every = self.record_every.max(1);

@@ -379,6 +379,8 @@ impl Simulation {
             });
         }
         let n_steps = steps as usize;
+        // Steps 0 to n_steps.
+        history.expect_steps(n_steps + 1);
         let notes = model.extent_notes(&p.coordinate_extents());
         let row_names = RowNames::new(&model, &balanced_rows);
         let moment_arms = MomentArmCache::new(&model);

@@ -220,6 +220,28 @@ fn a_history_budget_thins_the_records_evenly_and_keeps_the_latest() {
     assert_eq!(sim.history().steps_recorded(), 1);
 }
 
+/// A run reserves room for all its records at its first step, so the
+/// record list never grows by copies: its capacity after the first step
+/// holds every step of the run and stays; under a budget only what the
+/// budget keeps is reserved.
+#[test]
+fn a_run_reserves_its_records_at_the_first_step() {
+    let mut sim = Simulation::with_model(config(40.0, 30.0), &fixture()).unwrap();
+    let total = sim.total_steps();
+    sim.step().unwrap();
+    let capacity = sim.history().records.capacity();
+    assert!(capacity >= total, "{capacity} for {total} steps");
+    sim.run_to_end().unwrap();
+    assert_eq!(sim.history().records.len(), total);
+    assert_eq!(sim.history().records.capacity(), capacity);
+    let mut bounded = Simulation::with_model(config(40.0, 30.0), &fixture()).unwrap();
+    let per_record = sim.history().records[0].bytes();
+    bounded.set_history_budget_bytes(40 * per_record);
+    bounded.step().unwrap();
+    let capacity = bounded.history().records.capacity();
+    assert!((41..total).contains(&capacity), "{capacity}");
+}
+
 /// A model source reads as a built-in where the text is a built-in's name
 /// and as a path otherwise, and writes back (as text and as JSON) as the
 /// text it was read from.
