@@ -613,13 +613,16 @@ impl Refiner {
                 _ => {}
             }
         }
+        let first_round = self.predict;
         let mut norm = if self.predict {
             self.predict = false;
             self.predicted_start(matrix, n_u, p)
         } else {
             self.evaluate(matrix, n_u, p)
         };
-        if self.chord {
+        // The warm start's own starting norm (not a later active-set
+        // round's), what the next prediction is judged against.
+        if self.chord && (first_round || self.start_norm.is_none()) {
             self.start_norm = Some(norm);
         }
         // A warm start takes chord steps: the last Jacobian's factor, which
@@ -761,7 +764,7 @@ impl Refiner {
         }
         std::mem::swap(&mut self.y, &mut self.trial_y);
         let plain = self.evaluate(matrix, n_u, p);
-        if plain <= predicted {
+        if plain <= predicted || predicted.is_nan() {
             return plain;
         }
         std::mem::swap(&mut self.y, &mut self.trial_y);

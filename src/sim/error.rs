@@ -62,6 +62,8 @@ pub enum SimError {
     CannotHoldOwnWeight { model: String },
     #[error("maximum torque is unbounded: check muscle strengths")]
     UnboundedMaxTorque,
+    #[error("model '{model}' holds no external torque against this load at this pose with activities <= 1 (its maximum is below {min_n_m} N m)")]
+    NoTorqueHeld { model: String, min_n_m: f64 },
     #[error("a measured protocol has no angle to take the maximum force at")]
     MeasuredProtocolHasNoAngle,
     #[error("a measured maximum force must be positive, got {force_n} N")]

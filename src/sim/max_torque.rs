@@ -68,11 +68,23 @@ pub fn max_external_torque_n_m(
             model: model.name.clone(),
         });
     };
-    largest_within(s0, activity_at)?.ok_or(SimError::UnboundedMaxTorque)
+    match largest_within(s0, activity_at)? {
+        None => Err(SimError::UnboundedMaxTorque),
+        Some(t) if t < MIN_TORQUE_N_M => Err(SimError::NoTorqueHeld {
+            model: model.name.clone(),
+            min_n_m: MIN_TORQUE_N_M,
+        }),
+        Some(t) => Ok(t),
+    }
 }
 
 /// Torques above this (N m) count as no maximum at all.
 const MAX_TORQUE_N_M: f64 = 1e7;
+
+/// Below this (N m) the bracket's precision is absolute: a maximum of zero
+/// (a model that holds its own weight but no load) ends the search there
+/// instead of halving the bracket towards 0 for ever.
+const MIN_TORQUE_N_M: f64 = 1e-6;
 
 /// After this many evaluations that did not halve the bracket, one bisects.
 const STALLED_TRIES: usize = 3;
@@ -80,8 +92,8 @@ const STALLED_TRIES: usize = 3;
 /// The largest `t >= 0` with `s(t) <= 1`, for a convex `s` with
 /// `s(0) = s0 <= 1` (`None` from `s`: no solution there, counted as above
 /// 1), to `REL_TOL`: the largest point found at or below 1, within `REL_TOL`
-/// of the smallest found above it. `None` when no point up to
-/// `MAX_TORQUE_N_M` is above 1.
+/// of the smallest found above it (or below `MIN_TORQUE_N_M` when that is
+/// smaller). `None` when the largest held point is `MAX_TORQUE_N_M` or more.
 ///
 /// The bracket `[lo, hi]` shrinks by two lines that convexity puts on the
 /// right side of the root: the chord from `lo` to `hi` lies above `s`, so
@@ -133,8 +145,9 @@ fn largest_within<E>(
             continue;
         };
         let width = hi - lo;
-        if width <= REL_TOL * hi {
-            return Ok(Some(lo));
+        if width <= REL_TOL * hi || hi <= MIN_TORQUE_N_M {
+            // (found, but beyond the largest maximum taken as one)
+            return Ok((lo < MAX_TORQUE_N_M).then_some(lo));
         }
         if width <= 0.5 * mark {
             (mark, tries) = (width, 0);
@@ -265,6 +278,19 @@ mod tests {
             s(above).unwrap()
         );
         assert!(count < 200, "{count}");
+    }
+
+    /// A maximum of zero (held at 0, nothing held beyond) ends the search
+    /// at the absolute floor, and a maximum beyond MAX_TORQUE_N_M counts as
+    /// none.
+    #[test]
+    fn a_zero_or_huge_maximum_ends_the_search() {
+        let (found, count) = search(|t| (t == 0.0).then_some(0.5));
+        assert!(found.is_some_and(|t| t < MIN_TORQUE_N_M), "{found:?}");
+        assert!(count < 60, "{count}");
+        let (found, count) = search(|t| Some(t / 1.5e7));
+        assert_eq!(found, None);
+        assert!(count < 60, "{count}");
     }
 
     /// A function that never exceeds 1 has no maximum.
