@@ -73,7 +73,21 @@ fn subtract_product(matrix: &Columns, u: &[f64], out: &mut [f64]) {
     }
 }
 
+/// Muscle `k`'s upper limit in the reduced units: the bound less its floor
+/// (`floors` empty for none), at least 0.
+fn limit(upper: f64, floors: &[f64], k: usize) -> f64 {
+    (upper - floors.get(k).copied().unwrap_or(0.0)).max(0.0)
+}
+
 impl Polisher {
+    /// `load - M u` into `self.residual`; returns its Euclidean norm.
+    fn residual_of(&mut self, matrix: &Columns, load: &[f64], u: &[f64]) -> f64 {
+        self.residual.clear();
+        self.residual.extend_from_slice(load);
+        subtract_product(matrix, u, &mut self.residual);
+        self.residual.iter().map(|v| v * v).sum::<f64>().sqrt()
+    }
+
     /// `polish` (slack muscles kept, no duals) for a point Newton's method
     /// converged: nothing is done when it balances the load to
     /// `CONVERGED_FLOOR` already, with every activity within its limits.
@@ -85,17 +99,13 @@ impl Polisher {
         upper: Option<f64>,
         floors: &[f64],
     ) {
-        let limit = upper.unwrap_or(f64::INFINITY);
+        let bound = upper.unwrap_or(f64::INFINITY);
         let within = u.iter().enumerate().all(|(k, &x)| {
             // (a negative zero too would be made +0 by the polish)
-            (x > 0.0 || x.to_bits() == 0)
-                && x <= (limit - floors.get(k).copied().unwrap_or(0.0)).max(0.0)
+            (x > 0.0 || x.to_bits() == 0) && x <= limit(bound, floors, k)
         });
         if within && matrix.n_cols() == u.len() && matrix.n_rows() == load.len() {
-            self.residual.clear();
-            self.residual.extend_from_slice(load);
-            subtract_product(matrix, u, &mut self.residual);
-            let norm = self.residual.iter().map(|v| v * v).sum::<f64>().sqrt();
+            let norm = self.residual_of(matrix, load, u);
             let load_norm = load.iter().map(|v| v * v).sum::<f64>().sqrt();
             if norm <= (CONVERGED_FLOOR * load_norm).max(1e-16) {
                 return;
@@ -128,7 +138,7 @@ impl Polisher {
         let upper = upper.unwrap_or(f64::INFINITY);
         self.limits.clear();
         self.limits
-            .extend((0..n_u).map(|k| (upper - floors.get(k).copied().unwrap_or(0.0)).max(0.0)));
+            .extend((0..n_u).map(|k| limit(upper, floors, k)));
         for (k, value) in u.iter_mut().enumerate() {
             let dual = lower_duals.get(k).copied().unwrap_or(0.0);
             if *value <= 0.0 || (slack == SlackMuscles::Zero && *value <= dual) {
@@ -142,10 +152,7 @@ impl Polisher {
         let load_norm = load.iter().map(|v| v * v).sum::<f64>().sqrt();
         let floor = (ROUNDING_FLOOR * load_norm).max(1e-16);
         for _ in 0..PASSES {
-            self.residual.clear();
-            self.residual.extend_from_slice(load);
-            subtract_product(matrix, u, &mut self.residual);
-            let norm = self.residual.iter().map(|v| v * v).sum::<f64>().sqrt();
+            let norm = self.residual_of(matrix, load, u);
             if norm <= floor {
                 break;
             }

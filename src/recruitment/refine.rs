@@ -139,8 +139,7 @@ impl Refiner {
             return false;
         }
         self.set_floors(floors, n_u);
-        self.previous_y.clear();
-        self.start_norm = None;
+        self.forget_prediction();
         // The buffers of the warm starts that follow, made here, where the
         // interior-point solve allocates anyway: a warm step allocates
         // nothing.
@@ -212,8 +211,7 @@ impl Refiner {
         if settled {
             self.previous_y.clone_from(&self.warm_y);
         } else {
-            self.previous_y.clear();
-            self.start_norm = None;
+            self.forget_prediction();
         }
         settled
     }
@@ -290,8 +288,7 @@ impl Refiner {
     /// every muscle free.
     fn begin_ascent(&mut self, matrix: &Columns, m_e: usize, n_u: usize, floors: &[f64]) -> bool {
         self.warm = false;
-        self.previous_y.clear();
-        self.start_norm = None;
+        self.forget_prediction();
         if n_u == 0 || m_e == 0 || matrix.n_cols() != n_u || matrix.n_rows() != m_e {
             return false;
         }
@@ -455,6 +452,12 @@ impl Refiner {
     pub fn invalidate(&mut self) {
         self.warm = false;
         self.factor.clear();
+        self.forget_prediction();
+    }
+
+    /// Forgets the last steps' multipliers and starting norm: the next warm
+    /// start begins from the plain last solution.
+    fn forget_prediction(&mut self) {
         self.previous_y.clear();
         self.start_norm = None;
     }

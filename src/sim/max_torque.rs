@@ -130,7 +130,7 @@ fn largest_within<E>(
         };
         let (lo, s_lo) = below.1;
         // Where the line through the last two points below crosses 1.
-        let extrapolated = below.0.and_then(|(t0, s0)| crossing((t0, s0), (lo, s_lo)));
+        let extrapolated = below.0.and_then(|first| crossing(first, below.1));
         let Some((hi, s_hi)) = above else {
             if lo >= MAX_TORQUE_N_M {
                 return Ok(None);
