@@ -131,6 +131,12 @@ impl Columns {
         self.start.len().saturating_sub(1)
     }
 
+    /// The column starts and row indices, and the values to overwrite in
+    /// place (the structure stays).
+    pub fn parts_mut(&mut self) -> (&[usize], &[usize], &mut [f64]) {
+        (&self.start, &self.rows, &mut self.values)
+    }
+
     /// The row indices and values of column `k`.
     #[inline]
     pub fn column(&self, k: usize) -> (&[usize], &[f64]) {

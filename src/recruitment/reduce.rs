@@ -92,6 +92,20 @@ pub(super) struct Reduction {
     all_muscles: Vec<usize>,
     /// The nonzeros of `matrix` by columns (the refinement and polish).
     pub columns: Columns,
+    /// Which rows and columns the last successful reduction kept, and for
+    /// which loads (bits of the shifted load `r`, and `zero_load_rel`): a
+    /// step that changes only the strengths (an isometric trial) keeps them
+    /// and rescales the kept matrix (`rescale`).
+    decided: bool,
+    decided_load: Vec<u64>,
+    decided_zero_rel: f64,
+    /// Per nonzero of `columns` (its slots): the moment arm it scales, and
+    /// per active row the sums `rescale` takes its norms from; `column_arms`
+    /// is gathered at the first rescale after a full build.
+    column_arms: Vec<f64>,
+    column_arms_ready: bool,
+    row_squares: Vec<f64>,
+    row_max: Vec<f64>,
     /// Scaled loads, unit 2-norm, one per active row.
     pub load: Vec<f64>,
     /// The 2-norm of the row-scaled loads: activities of the reduced problem
@@ -116,17 +130,35 @@ impl Reduction {
         options: &RecruitmentOptions,
     ) -> Result<Outcome, RecruitmentError> {
         let n_m = problem.n_muscles();
-        let c = problem.moment_arms_m;
-        let strengths = problem.strengths_n;
         self.min_activity.clear();
         if options.min_activation && problem.min_activities.len() == n_m {
             self.min_activity.extend_from_slice(problem.min_activities);
         } else {
             self.min_activity.resize(n_m, 0.0);
         }
-        self.update_structure(problem, options.moment_arm_zero_m)?;
+        let kept = self.update_structure(problem, options.moment_arm_zero_m)?;
         self.floor_torque.clear();
         self.shifted.clear();
+        if self.min_activity.iter().all(|&a| a == 0.0) {
+            // No floor forces: the sums below are all empty.
+            let none: f64 = std::iter::empty::<f64>().sum();
+            self.floor_torque.resize(problem.required_n_m.len(), none);
+            self.shifted
+                .extend(problem.required_n_m.iter().map(|&r_j| r_j - none));
+        } else {
+            self.fill_floor_torques(problem);
+        }
+        let shifted = std::mem::take(&mut self.shifted);
+        let outcome = self.reduce_shifted(problem, options, &shifted, kept);
+        self.shifted = shifted;
+        outcome
+    }
+
+    /// The floor torques `C (a_min N)` and the loads left after them.
+    fn fill_floor_torques(&mut self, problem: &RecruitmentProblem) {
+        let n_m = problem.n_muscles();
+        let c = problem.moment_arms_m;
+        let strengths = problem.strengths_n;
         for (j, &r_j) in problem.required_n_m.iter().enumerate() {
             // Exactly zero moment arms add nothing: the sum is the dense
             // row's, term for term.
@@ -139,31 +171,62 @@ impl Reduction {
             self.floor_torque.push(floor);
             self.shifted.push(r_j - floor);
         }
-        let shifted = std::mem::take(&mut self.shifted);
-        let outcome = self.reduce_shifted(problem, options, &shifted);
-        self.shifted = shifted;
-        outcome
     }
 
-    /// `reduce` for the load `r` left after the floor forces.
+    /// `reduce` for the load `r` left after the floor forces; `kept`: the
+    /// moment arms' structure is the last call's.
     fn reduce_shifted(
         &mut self,
         problem: &RecruitmentProblem,
         options: &RecruitmentOptions,
         r: &[f64],
+        kept: bool,
     ) -> Result<Outcome, RecruitmentError> {
-        let n_c = problem.n_coordinates();
-        let n_m = problem.n_muscles();
-        let c = problem.moment_arms_m;
-        let strengths = problem.strengths_n;
-
         self.lower.clear();
         let max_abs_load = r.iter().fold(0.0_f64, |acc, v| acc.max(v.abs()));
         if max_abs_load == 0.0 {
             return Ok(Outcome::NoLoad);
         }
-        let zero_load = options.zero_load_rel * max_abs_load;
+        // Which rows and muscles stay depends on the moment arms' signs and
+        // structure and on which rows are loaded, not on the strengths: the
+        // same structure and loads keep the last decisions.
+        let decided = std::mem::take(&mut self.decided)
+            && kept
+            && self.decided_zero_rel == options.zero_load_rel
+            && same_bits(r, &self.decided_load);
+        if !decided {
+            self.decide(problem, options, r, max_abs_load)?;
+        }
+        if options.upper_bound {
+            self.check_capacities(problem, r)?;
+        }
+        if !(decided && self.rescale(problem, r, max_abs_load)) {
+            self.build_scaled(problem, r, max_abs_load)?;
+        }
+        let scale = self.load_scale;
+        self.lower
+            .extend(self.free_cols.iter().map(|&i| self.min_activity[i] / scale));
+        self.decided = true;
+        self.decided_zero_rel = options.zero_load_rel;
+        self.decided_load.clear();
+        self.decided_load.extend(r.iter().map(|v| v.to_bits()));
+        Ok(Outcome::Reduced)
+    }
 
+    /// The rows and muscles the reduced problem keeps (`col_free`,
+    /// `row_active`, `forced_by`), or the error of a row no muscle can
+    /// balance.
+    fn decide(
+        &mut self,
+        problem: &RecruitmentProblem,
+        options: &RecruitmentOptions,
+        r: &[f64],
+        max_abs_load: f64,
+    ) -> Result<(), RecruitmentError> {
+        let n_c = problem.n_coordinates();
+        let n_m = problem.n_muscles();
+        let c = problem.moment_arms_m;
+        let zero_load = options.zero_load_rel * max_abs_load;
         self.col_free.clear();
         self.col_free.resize(n_m, false);
         for &i in &self.row_muscles {
@@ -199,11 +262,23 @@ impl Reduction {
                 }
             }
             if !changed {
-                break;
+                return Ok(());
             }
         }
+    }
 
-        if options.upper_bound {
+    /// With the upper bound on: the error of a loaded row whose muscles at
+    /// full strength cannot supply its load.
+    fn check_capacities(
+        &self,
+        problem: &RecruitmentProblem,
+        r: &[f64],
+    ) -> Result<(), RecruitmentError> {
+        let n_c = problem.n_coordinates();
+        let n_m = problem.n_muscles();
+        let c = problem.moment_arms_m;
+        let strengths = problem.strengths_n;
+        {
             for j in (0..n_c).filter(|&j| self.row_active[j] && self.loaded[j]) {
                 let mut capacity_pos = 0.0;
                 let mut capacity_neg = 0.0;
@@ -234,30 +309,26 @@ impl Reduction {
                 }
             }
         }
-
-        self.build_scaled(problem, r, max_abs_load)?;
-        let scale = self.load_scale;
-        self.lower
-            .extend(self.free_cols.iter().map(|&i| self.min_activity[i] / scale));
-        Ok(Outcome::Reduced)
+        Ok(())
     }
 
     /// The nonzero structure of the problem's `C` (`n_coordinates x n_m`,
     /// row-major), made again only when `C`, its shape or the threshold
     /// changed since the last call; a new `C` is checked for finiteness
     /// first (`RecruitmentProblem::validate` less what the caller checked).
+    /// Returns whether it kept the last structure.
     fn update_structure(
         &mut self,
         problem: &RecruitmentProblem,
         zero_m: f64,
-    ) -> Result<(), RecruitmentError> {
+    ) -> Result<bool, RecruitmentError> {
         let (c, n_m) = (problem.moment_arms_m, problem.n_muscles());
         if self.structure_zero_m == zero_m
             && self.structure_n_m == n_m
             && same_bits(c, &self.structure_of)
             && !self.row_start.is_empty()
         {
-            return Ok(());
+            return Ok(true);
         }
         // Forgotten until the new one is made: a failed check leaves no
         // structure to match the next problem against.
@@ -289,7 +360,7 @@ impl Reduction {
                 self.all_start.push(self.all_muscles.len());
             }
         }
-        Ok(())
+        Ok(false)
     }
 
     /// For messages about coordinate `j`: what the floor forces of the
@@ -448,7 +519,6 @@ impl Reduction {
             self.load.push(r[j] / max_abs_load * scale);
         }
         let m_e = self.active_rows.len();
-        self.dense_ready = false;
         self.columns.fill_from_rows(
             m_e,
             n_u,
@@ -456,6 +526,85 @@ impl Reduction {
             &self.scaled_cols,
             &self.scaled_values,
         );
+        self.column_arms_ready = false;
+        self.finish_scaling(problem, max_abs_load)
+    }
+
+    /// `build_scaled` for the rows and columns of the last one and new
+    /// strengths: the kept columns' values are the moment arms times the
+    /// strengths, scaled by the rows' norms, computed in the columns' order
+    /// (each row's squares summed in the same order as by rows, so the
+    /// numbers are `build_scaled`'s to the bit) without gathering or
+    /// sorting. Returns `false`, changing nothing the caller reads, where a
+    /// row's values leave the range of the plain norm (`build_scaled` then
+    /// scales them, or names the overflow).
+    fn rescale(&mut self, problem: &RecruitmentProblem, r: &[f64], max_abs_load: f64) -> bool {
+        let n_m = problem.n_muscles();
+        let c = problem.moment_arms_m;
+        let strengths = problem.strengths_n;
+        let m_e = self.active_rows.len();
+        if !self.column_arms_ready {
+            self.column_arms.clear();
+            for (k, &i) in self.free_cols.iter().enumerate() {
+                let (rows, _) = self.columns.column(k);
+                self.column_arms
+                    .extend(rows.iter().map(|&a| c[self.active_rows[a] * n_m + i]));
+            }
+            self.column_arms_ready = true;
+        }
+        self.row_squares.clear();
+        self.row_squares.resize(m_e, 0.0);
+        self.row_max.clear();
+        self.row_max.resize(m_e, 0.0);
+        let (start, rows, values) = self.columns.parts_mut();
+        for (k, &i) in self.free_cols.iter().enumerate() {
+            let strength = strengths[i];
+            let range = start[k]..start[k + 1];
+            for ((&a, value), &arm) in rows[range.clone()]
+                .iter()
+                .zip(&mut values[range.clone()])
+                .zip(&self.column_arms[range])
+            {
+                let v = arm * strength;
+                *value = v;
+                self.row_squares[a] += v * v;
+                self.row_max[a] = self.row_max[a].max(v.abs());
+            }
+        }
+        if !self
+            .row_max
+            .iter()
+            .all(|max| (PLAIN_NORM_MIN..=PLAIN_NORM_MAX).contains(max))
+        {
+            // The values are rewritten by `build_scaled`, which also forgets
+            // the gathered moment arms no more than it must.
+            return false;
+        }
+        self.row_scale.clear();
+        self.row_scale
+            .extend(self.row_squares.iter().map(|squares| 1.0 / squares.sqrt()));
+        for (&a, value) in rows.iter().zip(values.iter_mut()) {
+            *value *= self.row_scale[a];
+        }
+        self.load.clear();
+        self.load.extend(
+            self.active_rows
+                .iter()
+                .zip(&self.row_scale)
+                .map(|(&j, &scale)| r[j] / max_abs_load * scale),
+        );
+        // Out of range after all: `build_scaled` names it.
+        self.finish_scaling(problem, max_abs_load).is_ok()
+    }
+
+    /// The loads scaled to unit norm and the checks of the scales, the end
+    /// of `build_scaled` and `rescale`.
+    fn finish_scaling(
+        &mut self,
+        problem: &RecruitmentProblem,
+        max_abs_load: f64,
+    ) -> Result<(), RecruitmentError> {
+        self.dense_ready = false;
         let load_norm = norm2(&self.load);
         for value in &mut self.load {
             *value /= load_norm;
@@ -489,12 +638,9 @@ impl Reduction {
         self.matrix.resize(m_e * n_u, 0.0);
         self.pattern.clear();
         self.pattern.resize(m_e * n_u, false);
-        for a in 0..m_e {
-            let range = self.scaled_start[a]..self.scaled_start[a + 1];
-            for (&k, &value) in self.scaled_cols[range.clone()]
-                .iter()
-                .zip(&self.scaled_values[range])
-            {
+        for k in 0..n_u {
+            let (rows, values) = self.columns.column(k);
+            for (&a, &value) in rows.iter().zip(values) {
                 self.matrix[a * n_u + k] = value;
                 self.pattern[a * n_u + k] = true;
             }
@@ -519,6 +665,10 @@ impl Reduction {
     }
 }
 
+/// The largest values' range in which `norm2` sums plain squares.
+const PLAIN_NORM_MIN: f64 = 1e-100;
+const PLAIN_NORM_MAX: f64 = 1e100;
+
 /// Euclidean norm with max-abs scaling (no overflow or underflow of squares)
 /// where the values are so large or small that their squares could leave
 /// the floating-point range; the plain sum of squares otherwise (a division
@@ -528,7 +678,7 @@ fn norm2(values: &[f64]) -> f64 {
     if max == 0.0 || !max.is_finite() {
         return max;
     }
-    if (1e-100..=1e100).contains(&max) {
+    if (PLAIN_NORM_MIN..=PLAIN_NORM_MAX).contains(&max) {
         return values.iter().map(|v| v * v).sum::<f64>().sqrt();
     }
     max * values.iter().map(|v| (v / max).powi(2)).sum::<f64>().sqrt()
@@ -566,6 +716,112 @@ mod tests {
         let v = [0.3, -1.7, 2.9e-3, 41.0];
         let scaled = 41.0 * v.iter().map(|x| (x / 41.0_f64).powi(2)).sum::<f64>().sqrt();
         assert!(close(norm2(&v), scaled));
+    }
+
+    /// Everything a solver reads from a reduction, as bits.
+    fn snapshot(reduction: &mut Reduction) -> Vec<u64> {
+        reduction.fill_dense();
+        let mut bits: Vec<u64> = Vec::new();
+        let sizes = [reduction.free_cols.len(), reduction.active_rows.len()];
+        bits.extend(sizes.iter().map(|&n| n as u64));
+        bits.extend(reduction.free_cols.iter().map(|&i| i as u64));
+        bits.extend(reduction.active_rows.iter().map(|&j| j as u64));
+        for k in 0..reduction.free_cols.len() {
+            let (rows, values) = reduction.columns.column(k);
+            bits.extend(rows.iter().map(|&a| a as u64));
+            bits.extend(values.iter().map(|v| v.to_bits()));
+        }
+        for values in [
+            &reduction.row_scale,
+            &reduction.load,
+            &reduction.lower,
+            &reduction.matrix,
+        ] {
+            bits.extend(values.iter().map(|v| v.to_bits()));
+        }
+        bits.extend(reduction.pattern.iter().map(|&p| u64::from(p)));
+        bits.push(reduction.load_scale.to_bits());
+        bits
+    }
+
+    /// A reduction reused for new strengths of the same moment arms and
+    /// loads (the rescaling path) equals a fresh one to the bit; so do
+    /// reductions after the loads change which rows stay, after strengths
+    /// whose products leave the plain norm's range (the full build's scaled
+    /// norm), with minimum activations, and after a failed reduction.
+    #[test]
+    fn rescaled_reductions_equal_fresh_ones() {
+        let names = |prefix: &str, n: usize| -> Vec<String> {
+            (0..n).map(|k| format!("{prefix}{k}")).collect()
+        };
+        let (coordinates, muscles) = (names("q", 4), names("m", 6));
+        // Row 2 is one-signed and unloaded in the first loads (its muscles 4
+        // and 5 are forced slack); row 3 has no muscle at all.
+        #[rustfmt::skip]
+        let c = [
+            0.03, -0.02, 0.0, 0.01, 0.0, 0.0,
+            0.0, 0.04, -0.05, 0.02, 1e-12, 0.0,
+            0.0, 0.0, 0.0, 0.0, 0.03, 0.02,
+            0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+        ];
+        let floors = [0.01, 0.02, 0.0, 0.05, 0.01, 0.0];
+        let solve = |reduction: &mut Reduction,
+                     r: &[f64],
+                     strengths: &[f64],
+                     min_activation: bool|
+         -> Result<Vec<u64>, RecruitmentError> {
+            let problem = RecruitmentProblem {
+                coordinate_names: &coordinates,
+                muscle_names: &muscles,
+                moment_arms_m: &c,
+                required_n_m: r,
+                strengths_n: strengths,
+                min_activities: &floors,
+            };
+            let options = RecruitmentOptions {
+                min_activation,
+                ..RecruitmentOptions::default()
+            };
+            reduction.reduce(&problem, &options)?;
+            Ok(snapshot(reduction))
+        };
+        let fresh = |r: &[f64], strengths: &[f64], min_activation: bool| {
+            solve(&mut Reduction::default(), r, strengths, min_activation)
+        };
+        let mut kept = Reduction::default();
+        let r = [3.0, -1.5, 0.0, 0.0];
+        let mut strengths = vec![900.0, 650.0, 300.0, 1200.0, 400.0, 800.0];
+        for step in 0..5 {
+            let reused = solve(&mut kept, &r, &strengths, false).unwrap();
+            assert_eq!(reused, fresh(&r, &strengths, false).unwrap(), "step {step}");
+            for (i, n) in strengths.iter_mut().enumerate() {
+                *n *= 1.0 - 0.013 * (i + 1) as f64;
+            }
+        }
+        assert!(kept.column_arms_ready, "the rescaling path ran");
+        // Row 2 loaded: muscles 4 and 5 join.
+        let loaded = [3.0, -1.5, 0.7, 0.0];
+        let reused = solve(&mut kept, &loaded, &strengths, false).unwrap();
+        assert_eq!(reused, fresh(&loaded, &strengths, false).unwrap());
+        assert_eq!(kept.free_cols.len(), 6);
+        // Products below the plain norm's range, then back.
+        let tiny: Vec<f64> = strengths.iter().map(|n| n * 1e-110).collect();
+        let reused = solve(&mut kept, &loaded, &tiny, false).unwrap();
+        assert_eq!(reused, fresh(&loaded, &tiny, false).unwrap());
+        let reused = solve(&mut kept, &loaded, &strengths, false).unwrap();
+        assert_eq!(reused, fresh(&loaded, &strengths, false).unwrap());
+        // Minimum activations shift the loads by strength-dependent floors.
+        for step in 0..3 {
+            strengths[step] *= 0.9;
+            let reused = solve(&mut kept, &loaded, &strengths, true).unwrap();
+            assert_eq!(reused, fresh(&loaded, &strengths, true).unwrap());
+        }
+        // A load on the muscle-less row fails, and the next call starts over.
+        let unbalanced = [3.0, -1.5, 0.7, 2.0];
+        assert!(solve(&mut kept, &unbalanced, &strengths, false).is_err());
+        assert!(!kept.decided);
+        let reused = solve(&mut kept, &loaded, &strengths, false).unwrap();
+        assert_eq!(reused, fresh(&loaded, &strengths, false).unwrap());
     }
 
     /// Equal bits only: a changed value anywhere in any block, a signed

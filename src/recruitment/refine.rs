@@ -53,6 +53,18 @@ const CHORD_CONTRACTION: f64 = 0.1;
 /// warm start's starting norm.
 const PREDICTION_ACCEPT: f64 = 10.0;
 
+/// The equations' norm (the load has unit norm) at which Newton's method
+/// stops: the least rounding tolerance (`rounding_tolerance` never asks for
+/// less), so every point this close is accepted, and a step further only
+/// trades rounding noise. (Iterating on towards 1e-15 cost the trunk's
+/// isometric steps two to four evaluations, a tolerance and often a
+/// Jacobian each, for digits below 1e-13 of the load.)
+const SETTLED_NORM: f64 = 1e-13;
+
+/// The rounding tolerance's share of the terms the equations sum (see
+/// `rounding_tolerance`).
+const TERMS_TOLERANCE: f64 = 1e-11;
+
 /// Relative slack allowed in the KKT sign checks.
 const KKT_TOLERANCE: f64 = 1e-9;
 
@@ -106,6 +118,9 @@ pub(super) struct Refiner {
     /// (empty when that was no warm start of this shape): with `y` they
     /// extrapolate the next step's multipliers (see `newton`).
     previous_y: Vec<f64>,
+    /// The converged multipliers of the warm start before that one (empty
+    /// alike): with `previous_y` and `y` a quadratic extrapolation.
+    older_y: Vec<f64>,
     /// The first Newton iteration of this warm start starts from the
     /// extrapolated multipliers.
     predict: bool,
@@ -145,6 +160,7 @@ impl Refiner {
         // nothing.
         self.warm_y.reserve(m_e);
         self.previous_y.reserve(m_e);
+        self.older_y.reserve(m_e);
         self.ascended.reserve(n_u);
         self.factor.reserve(m_e * m_e);
         let u_max = upper.unwrap_or(f64::INFINITY);
@@ -209,6 +225,7 @@ impl Refiner {
         self.chord = false;
         self.predict = false;
         if settled {
+            std::mem::swap(&mut self.older_y, &mut self.previous_y);
             self.previous_y.clone_from(&self.warm_y);
         } else {
             self.forget_prediction();
@@ -294,6 +311,7 @@ impl Refiner {
         }
         self.set_floors(floors, n_u);
         self.previous_y.reserve(m_e);
+        self.older_y.reserve(m_e);
         self.sets.clear();
         self.sets.resize(n_u, Set::Free);
         true
@@ -459,6 +477,7 @@ impl Refiner {
     /// start begins from the plain last solution.
     fn forget_prediction(&mut self) {
         self.previous_y.clear();
+        self.older_y.clear();
         self.start_norm = None;
     }
 
@@ -638,7 +657,7 @@ impl Refiner {
         let warm = self.chord;
         let mut chord = warm && self.factor.len() == m_e * m_e;
         for _ in 0..NEWTON_STEPS {
-            if norm <= 1e-15 {
+            if norm <= SETTLED_NORM {
                 return true;
             }
             // At the rounding floor of the equations' terms a Newton step
@@ -721,7 +740,7 @@ impl Refiner {
             if !improved {
                 self.y.clone_from(&self.trial_y);
                 self.evaluate(matrix, n_u, p);
-                return norm <= self.rounding_tolerance(matrix, n_u, p);
+                return self.within_rounding(matrix, n_u, p, norm);
             }
             if at_floor && !halved {
                 return true;
@@ -731,7 +750,22 @@ impl Refiner {
             // just changed) keeps to Newton steps.
             chord = warm && alpha == 1.0 && halved;
         }
-        norm <= self.rounding_tolerance(matrix, n_u, p)
+        self.within_rounding(matrix, n_u, p, norm)
+    }
+
+    /// `norm <= rounding_tolerance(..)`, without computing the tolerance
+    /// when `norm` is below its lower bound `1e-11 ||target||` (the terms'
+    /// sums include the target's entries): on the trunk the full tolerance,
+    /// two passes over the columns, was a tenth of a step.
+    fn within_rounding(&mut self, matrix: &Columns, n_u: usize, p: f64, norm: f64) -> bool {
+        norm <= self.tolerance_lower_bound() || norm <= self.rounding_tolerance(matrix, n_u, p)
+    }
+
+    /// A lower bound of `rounding_tolerance` that costs one pass over the
+    /// target.
+    fn tolerance_lower_bound(&self) -> f64 {
+        let target = self.target.iter().map(|t| t * t).sum::<f64>().sqrt();
+        (TERMS_TOLERANCE * target).max(SETTLED_NORM)
     }
 
     /// Whether `norm` is within the rounding tolerance (`rounding_tolerance`
@@ -739,6 +773,9 @@ impl Refiner {
     /// not computed (the iteration then takes one step more than needed at
     /// worst, and the final tests always compute it).
     fn at_rounding_floor(&mut self, matrix: &Columns, n_u: usize, p: f64, norm: f64) -> bool {
+        if norm <= self.tolerance_lower_bound() {
+            return true;
+        }
         self.tolerance_hint.is_none_or(|t| norm <= 1e3 * t) && {
             let tolerance = self.rounding_tolerance(matrix, n_u, p);
             self.tolerance_hint = Some(tolerance);
@@ -747,16 +784,26 @@ impl Refiner {
     }
 
     /// The first point of a warm start's Newton iteration, evaluated (its
-    /// norm returned): the multipliers extrapolated linearly from the last
-    /// two steps' (`2 y - previous_y`), which on a smooth trajectory start
-    /// about a hundred times closer (on the trunk's dynamic trial 1e-5
-    /// against 2e-3), unless that is far worse than the last warm start's
+    /// norm returned): the multipliers extrapolated from the last three
+    /// steps' by the quadratic through them (`3 (y - previous_y) +
+    /// older_y`; linearly, `2 y - previous_y`, from two), which on a smooth
+    /// trajectory start far closer (on the trunk's dynamic trial the linear
+    /// one 1e-5 against 2e-3; on its isometric trial the quadratic 2e-12
+    /// where the linear one starts at 2e-8, a chord step instead of three
+    /// and a tolerance), unless that is far worse than the last warm start's
     /// start (a turning point of the motion, a jump of the load): then
     /// whichever of it and the last solution is closer.
     fn predicted_start(&mut self, matrix: &Columns, n_u: usize, p: f64) -> f64 {
         self.trial_y.clone_from(&self.y);
-        for (y, previous) in self.y.iter_mut().zip(&self.previous_y) {
-            *y += *y - previous;
+        if self.older_y.len() == self.y.len() {
+            for ((y, previous), older) in self.y.iter_mut().zip(&self.previous_y).zip(&self.older_y)
+            {
+                *y = 3.0 * (*y - previous) + older;
+            }
+        } else {
+            for (y, previous) in self.y.iter_mut().zip(&self.previous_y) {
+                *y += *y - previous;
+            }
         }
         let predicted = self.evaluate(matrix, n_u, p);
         if self
@@ -793,7 +840,7 @@ impl Refiner {
             }
         }
         let sum_squares: f64 = self.column.iter().map(|m| m * m).sum();
-        let terms = (1e-11 * sum_squares.sqrt()).max(1e-13);
+        let terms = (TERMS_TOLERANCE * sum_squares.sqrt()).max(SETTLED_NORM);
         // The rounding the multipliers carry into the free activities: g_k
         // = M_k' y is a sum whose terms can be many orders of magnitude
         // larger than the result (an exhausted muscle beside fresh ones
@@ -874,8 +921,10 @@ mod tests {
 
     /// From a rough guess with wrong duals, the refinement finds the exact
     /// p = 3 optimum of one row with two muscles (closed form
-    /// u_k = (m_k y / 3)^(1/2), m . u = b), to 1e-14, and a bound that forces
-    /// saturation is handled by the active-set correction.
+    /// u_k = (m_k y / 3)^(1/2), m . u = b), to 2e-13 (Newton's method stops
+    /// once the equation balances to `SETTLED_NORM`, 1e-13, which a column
+    /// entry of 0.6 turns into at most 1.7e-13 of an activity), and a bound
+    /// that forces saturation is handled by the active-set correction.
     #[test]
     fn refinement_reaches_the_closed_form_and_handles_saturation() {
         let matrix = [0.6, 0.8];
@@ -889,7 +938,7 @@ mod tests {
         let mut refiner = Refiner::default();
         assert!(refiner.refine(&matrix, &load, &mut u, &[0.0, 0.0], &[], None, &[], 3.0));
         for k in 0..2 {
-            assert!((u[k] - want[k]).abs() < 1e-14, "{} vs {}", u[k], want[k]);
+            assert!((u[k] - want[k]).abs() < 2e-13, "{} vs {}", u[k], want[k]);
         }
         // With u <= 0.74 muscle 1 (unbounded optimum 0.758) saturates and
         // muscle 0 takes the rest: (1 - 0.8 * 0.74) / 0.6 = 0.68.
@@ -905,7 +954,7 @@ mod tests {
             3.0
         ));
         assert!((u[1] - 0.74).abs() < 1e-15);
-        assert!((u[0] - (1.0 - 0.8 * 0.74) / 0.6).abs() < 1e-14, "{}", u[0]);
+        assert!((u[0] - (1.0 - 0.8 * 0.74) / 0.6).abs() < 2e-13, "{}", u[0]);
     }
 
     /// The dual ascent finds the closed-form p = 3 optimum from no guess at
