@@ -275,7 +275,10 @@ pub fn length_gradient(model: &Model, pose: &Pose, path: &ResolvedPath) -> Vec<f
         if len < 1e-12 {
             continue;
         }
-        let rigid = a.segment == b.segment && !is_moving(m, a) && !is_moving(m, b);
+        // (Whether the ends are moving points is asked once per stretch, not
+        // once per coordinate: only a moving point can follow one.)
+        let (a_moving, b_moving) = (is_moving(m, a), is_moving(m, b));
+        let rigid = a.segment == b.segment && !a_moving && !b_moving;
         if rigid {
             continue;
         }
@@ -285,10 +288,11 @@ pub fn length_gradient(model: &Model, pose: &Pose, path: &ResolvedPath) -> Vec<f
         for (j, out_j) in out.iter_mut().enumerate() {
             let segment = model.coordinates[j].segment;
             let (ca, cb) = (chain_a.carries(segment), chain_b.carries(segment));
-            let (ma, mb) = (ca || point_follows(m, a, j), cb || point_follows(m, b, j));
+            let ma = ca || (a_moving && point_follows(m, a, j));
+            let mb = cb || (b_moving && point_follows(m, b, j));
             // Both ends carried rigidly by the same DOF: the stretch keeps
             // its length (skipped so the moment arm is exactly zero).
-            if ma == mb && (!ma || (!is_moving(m, a) && !is_moving(m, b))) {
+            if ma == mb && (!ma || (!a_moving && !b_moving)) {
                 continue;
             }
             let va = if ma {

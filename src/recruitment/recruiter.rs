@@ -108,6 +108,18 @@ impl Recruiter {
         })
     }
 
+    /// Forgets what the last solves leave for the next (the warm start's
+    /// multipliers and their extrapolation, the last Jacobian, the rounding
+    /// tolerance's hint): the next solve starts as a new recruiter's does,
+    /// so a simulation started over repeats its numbers exactly (a warm
+    /// start converges only to the rounding tolerance, so its result
+    /// depends, in the last digits, on where it starts). The
+    /// interior-point solvers' set-ups are kept: they carry no results.
+    pub fn forget_previous_solves(&mut self) {
+        self.refiner = Refiner::default();
+        self.polisher = Polisher::default();
+    }
+
     /// The options this solver was made with.
     pub fn options(&self) -> &RecruitmentOptions {
         &self.options

@@ -92,18 +92,24 @@ pub(super) struct Reduction {
     all_muscles: Vec<usize>,
     /// The nonzeros of `matrix` by columns (the refinement and polish).
     pub columns: Columns,
+    /// Per moment arm: its class (see `arm_class`), what the structure and
+    /// the decisions below read of it; `new_classes` is the next problem's.
+    classes: Vec<u8>,
+    new_classes: Vec<u8>,
     /// Which rows and columns the last successful reduction kept, and for
-    /// which loads (bits of the shifted load `r`, and `zero_load_rel`): a
-    /// step that changes only the strengths (an isometric trial) keeps them
-    /// and rescales the kept matrix (`rescale`).
+    /// which loads: which rows were loaded and with which sign (and
+    /// `zero_load_rel`). A step whose moment arms keep their classes and
+    /// whose loads keep those (an isometric trial, most steps of a dynamic
+    /// one) keeps them and rescales the kept columns (`rescale`).
     decided: bool,
-    decided_load: Vec<u64>,
+    decided_positive: Vec<bool>,
+    decided_loaded: Vec<bool>,
     decided_zero_rel: f64,
-    /// Per nonzero of `columns` (its slots): the moment arm it scales, and
-    /// per active row the sums `rescale` takes its norms from; `column_arms`
-    /// is gathered at the first rescale after a full build.
-    column_arms: Vec<f64>,
-    column_arms_ready: bool,
+    /// Per nonzero of `columns` (its slots): the index of the moment arm it
+    /// scales in `C`, made at the first rescale after a full build; and per
+    /// active row the sums `rescale` takes its norms from.
+    slot_arm: Vec<usize>,
+    slot_arm_ready: bool,
     row_squares: Vec<f64>,
     row_max: Vec<f64>,
     /// Scaled loads, unit 2-norm, one per active row.
@@ -174,7 +180,7 @@ impl Reduction {
     }
 
     /// `reduce` for the load `r` left after the floor forces; `kept`: the
-    /// moment arms' structure is the last call's.
+    /// moment arms' classes are the last call's.
     fn reduce_shifted(
         &mut self,
         problem: &RecruitmentProblem,
@@ -190,10 +196,16 @@ impl Reduction {
         // Which rows and muscles stay depends on the moment arms' signs and
         // structure and on which rows are loaded, not on the strengths: the
         // same structure and loads keep the last decisions.
+        let zero_load = options.zero_load_rel * max_abs_load;
         let decided = std::mem::take(&mut self.decided)
             && kept
             && self.decided_zero_rel == options.zero_load_rel
-            && same_bits(r, &self.decided_load);
+            && self.decided_loaded.len() == r.len()
+            && r.iter()
+                .zip(self.decided_loaded.iter().zip(&self.decided_positive))
+                .all(|(&r_j, (&loaded, &positive))| {
+                    (r_j.abs() > zero_load) == loaded && (r_j > 0.0) == positive
+                });
         if !decided {
             self.decide(problem, options, r, max_abs_load)?;
         }
@@ -208,8 +220,9 @@ impl Reduction {
             .extend(self.free_cols.iter().map(|&i| self.min_activity[i] / scale));
         self.decided = true;
         self.decided_zero_rel = options.zero_load_rel;
-        self.decided_load.clear();
-        self.decided_load.extend(r.iter().map(|v| v.to_bits()));
+        self.decided_loaded.clone_from(&self.loaded);
+        self.decided_positive.clear();
+        self.decided_positive.extend(r.iter().map(|&r_j| r_j > 0.0));
         Ok(Outcome::Reduced)
     }
 
@@ -313,29 +326,43 @@ impl Reduction {
     }
 
     /// The nonzero structure of the problem's `C` (`n_coordinates x n_m`,
-    /// row-major), made again only when `C`, its shape or the threshold
-    /// changed since the last call; a new `C` is checked for finiteness
-    /// first (`RecruitmentProblem::validate` less what the caller checked).
-    /// Returns whether it kept the last structure.
+    /// row-major), made again only when the classes of `C`'s values, its
+    /// shape or the threshold changed since the last call; a new `C` is
+    /// checked for finiteness first (`RecruitmentProblem::validate` less
+    /// what the caller checked). Returns whether it kept the last
+    /// structure (same classes, the values maybe not).
     fn update_structure(
         &mut self,
         problem: &RecruitmentProblem,
         zero_m: f64,
     ) -> Result<bool, RecruitmentError> {
         let (c, n_m) = (problem.moment_arms_m, problem.n_muscles());
-        if self.structure_zero_m == zero_m
+        let same_shape = self.structure_zero_m == zero_m
             && self.structure_n_m == n_m
-            && same_bits(c, &self.structure_of)
-            && !self.row_start.is_empty()
-        {
+            && !self.row_start.is_empty();
+        if same_shape && same_bits(c, &self.structure_of) {
             return Ok(true);
         }
         // Forgotten until the new one is made: a failed check leaves no
         // structure to match the next problem against.
-        self.row_start.clear();
-        problem.validate_moment_arms()?;
+        self.new_classes.clear();
+        self.new_classes
+            .extend(c.iter().map(|&v| arm_class(v, zero_m)));
+        if self
+            .new_classes
+            .iter()
+            .any(|&class| class >= CLASS_NOT_FINITE)
+        {
+            self.row_start.clear();
+            self.structure_of.clear();
+            problem.validate_moment_arms()?;
+        }
         self.structure_of.clear();
         self.structure_of.extend(c.iter().map(|v| v.to_bits()));
+        std::mem::swap(&mut self.classes, &mut self.new_classes);
+        if same_shape && self.classes == self.new_classes {
+            return Ok(true);
+        }
         self.structure_n_m = n_m;
         self.structure_zero_m = zero_m;
         self.nonzero.clear();
@@ -526,7 +553,12 @@ impl Reduction {
             &self.scaled_cols,
             &self.scaled_values,
         );
-        self.column_arms_ready = false;
+        self.slot_arm_ready = false;
+        // The rescaling path's buffers, made here where the full build
+        // allocates anyway: a rescale allocates nothing.
+        self.slot_arm.reserve(self.scaled_cols.len());
+        self.row_squares.reserve(m_e);
+        self.row_max.reserve(m_e);
         self.finish_scaling(problem, max_abs_load)
     }
 
@@ -543,14 +575,14 @@ impl Reduction {
         let c = problem.moment_arms_m;
         let strengths = problem.strengths_n;
         let m_e = self.active_rows.len();
-        if !self.column_arms_ready {
-            self.column_arms.clear();
+        if !self.slot_arm_ready {
+            self.slot_arm.clear();
             for (k, &i) in self.free_cols.iter().enumerate() {
                 let (rows, _) = self.columns.column(k);
-                self.column_arms
-                    .extend(rows.iter().map(|&a| c[self.active_rows[a] * n_m + i]));
+                self.slot_arm
+                    .extend(rows.iter().map(|&a| self.active_rows[a] * n_m + i));
             }
-            self.column_arms_ready = true;
+            self.slot_arm_ready = true;
         }
         self.row_squares.clear();
         self.row_squares.resize(m_e, 0.0);
@@ -563,9 +595,9 @@ impl Reduction {
             for ((&a, value), &arm) in rows[range.clone()]
                 .iter()
                 .zip(&mut values[range.clone()])
-                .zip(&self.column_arms[range])
+                .zip(&self.slot_arm[range])
             {
-                let v = arm * strength;
+                let v = c[arm] * strength;
                 *value = v;
                 self.row_squares[a] += v * v;
                 self.row_max[a] = self.row_max[a].max(v.abs());
@@ -576,8 +608,7 @@ impl Reduction {
             .iter()
             .all(|max| (PLAIN_NORM_MIN..=PLAIN_NORM_MAX).contains(max))
         {
-            // The values are rewritten by `build_scaled`, which also forgets
-            // the gathered moment arms no more than it must.
+            // The values are rewritten by `build_scaled`.
             return false;
         }
         self.row_scale.clear();
@@ -665,6 +696,22 @@ impl Reduction {
     }
 }
 
+/// What the reduction reads of a moment arm: exactly zero (no term of the
+/// floor torques), at most the zero threshold (no entry of the reduced
+/// problem), positive, negative, or not finite (an error).
+/// (Sums of comparisons rather than branches: the compiler vectorises them,
+/// and a dynamic trial classifies every moment arm every step.)
+fn arm_class(value: f64, zero_m: f64) -> u8 {
+    u8::from(value != 0.0)
+        + u8::from(value.abs() > zero_m)
+        + u8::from(value < -zero_m)
+        + CLASS_NOT_FINITE * u8::from(!value.is_finite())
+}
+
+/// Added to `arm_class` for a NaN or infinite moment arm (the finite
+/// classes are 0 to 3).
+const CLASS_NOT_FINITE: u8 = 4;
+
 /// The largest values' range in which `norm2` sums plain squares.
 const PLAIN_NORM_MIN: f64 = 1e-100;
 const PLAIN_NORM_MAX: f64 = 1e100;
@@ -745,10 +792,12 @@ mod tests {
     }
 
     /// A reduction reused for new strengths of the same moment arms and
-    /// loads (the rescaling path) equals a fresh one to the bit; so do
-    /// reductions after the loads change which rows stay, after strengths
-    /// whose products leave the plain norm's range (the full build's scaled
-    /// norm), with minimum activations, and after a failed reduction.
+    /// loads, or for new moment arms of the same classes and loads of the
+    /// same signs (the rescaling path), equals a fresh one to the bit; so do
+    /// reductions after the loads change which rows stay, after a moment
+    /// arm changes class, after strengths whose products leave the plain
+    /// norm's range (the full build's scaled norm), with minimum
+    /// activations, and after a failed reduction.
     #[test]
     fn rescaled_reductions_equal_fresh_ones() {
         let names = |prefix: &str, n: usize| -> Vec<String> {
@@ -758,18 +807,20 @@ mod tests {
         // Row 2 is one-signed and unloaded in the first loads (its muscles 4
         // and 5 are forced slack); row 3 has no muscle at all.
         #[rustfmt::skip]
-        let c = [
+        let arms = vec![
             0.03, -0.02, 0.0, 0.01, 0.0, 0.0,
             0.0, 0.04, -0.05, 0.02, 1e-12, 0.0,
             0.0, 0.0, 0.0, 0.0, 0.03, 0.02,
             0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
         ];
+        let c = std::cell::RefCell::new(arms.clone());
         let floors = [0.01, 0.02, 0.0, 0.05, 0.01, 0.0];
         let solve = |reduction: &mut Reduction,
                      r: &[f64],
                      strengths: &[f64],
                      min_activation: bool|
          -> Result<Vec<u64>, RecruitmentError> {
+            let c = c.borrow();
             let problem = RecruitmentProblem {
                 coordinate_names: &coordinates,
                 muscle_names: &muscles,
@@ -798,7 +849,7 @@ mod tests {
                 *n *= 1.0 - 0.013 * (i + 1) as f64;
             }
         }
-        assert!(kept.column_arms_ready, "the rescaling path ran");
+        assert!(kept.slot_arm_ready, "the rescaling path ran");
         // Row 2 loaded: muscles 4 and 5 join.
         let loaded = [3.0, -1.5, 0.7, 0.0];
         let reused = solve(&mut kept, &loaded, &strengths, false).unwrap();
@@ -816,6 +867,35 @@ mod tests {
             let reused = solve(&mut kept, &loaded, &strengths, true).unwrap();
             assert_eq!(reused, fresh(&loaded, &strengths, true).unwrap());
         }
+        // Moment arms that move (a dynamic trial) but keep their classes,
+        // with loads that move too: the rescaling path again.
+        for step in 1..4 {
+            for (k, arm) in c.borrow_mut().iter_mut().enumerate() {
+                if *arm != 0.0 && arms[k].abs() > 1e-9 {
+                    *arm = arms[k] * (1.0 + 0.01 * (step * (k % 5)) as f64);
+                }
+            }
+            let moved = [3.0 + 0.1 * step as f64, -1.5, 0.7 - 0.05 * step as f64, 0.0];
+            let reused = solve(&mut kept, &moved, &strengths, false).unwrap();
+            assert!(kept.slot_arm_ready, "step {step}: the rescaling path ran");
+            assert_eq!(
+                reused,
+                fresh(&moved, &strengths, false).unwrap(),
+                "step {step}"
+            );
+        }
+        // A moment arm changes sign: the structure and decisions are made again.
+        c.borrow_mut()[1] = 0.02;
+        let reused = solve(&mut kept, &loaded, &strengths, false).unwrap();
+        assert!(!kept.slot_arm_ready, "a full build");
+        assert_eq!(reused, fresh(&loaded, &strengths, false).unwrap());
+        c.borrow_mut()[1] = -0.02;
+        // A NaN moment arm is named, and the next problem starts afresh.
+        c.borrow_mut()[3] = f64::NAN;
+        assert!(solve(&mut kept, &loaded, &strengths, false).is_err());
+        c.borrow_mut()[3] = 0.01;
+        let reused = solve(&mut kept, &loaded, &strengths, false).unwrap();
+        assert_eq!(reused, fresh(&loaded, &strengths, false).unwrap());
         // A load on the muscle-less row fails, and the next call starts over.
         let unbalanced = [3.0, -1.5, 0.7, 2.0];
         assert!(solve(&mut kept, &unbalanced, &strengths, false).is_err());

@@ -96,6 +96,9 @@ pub(super) struct Refiner {
     g: Vec<f64>,
     target: Vec<f64>,
     equation: Vec<f64>,
+    /// `g` and `equation` of the iterate before a chord step (see `newton`).
+    last_g: Vec<f64>,
+    last_equation: Vec<f64>,
     jacobian: Vec<f64>,
     /// Per equation: the magnitude of its terms (rounding tolerance).
     column: Vec<f64>,
@@ -121,6 +124,7 @@ pub(super) struct Refiner {
     /// The converged multipliers of the warm start before that one (empty
     /// alike): with `previous_y` and `y` a quadratic extrapolation.
     older_y: Vec<f64>,
+    oldest_y: Vec<f64>,
     /// The first Newton iteration of this warm start starts from the
     /// extrapolated multipliers.
     predict: bool,
@@ -161,6 +165,9 @@ impl Refiner {
         self.warm_y.reserve(m_e);
         self.previous_y.reserve(m_e);
         self.older_y.reserve(m_e);
+        self.oldest_y.reserve(m_e);
+        self.last_g.reserve(n_u);
+        self.last_equation.reserve(m_e);
         self.ascended.reserve(n_u);
         self.factor.reserve(m_e * m_e);
         let u_max = upper.unwrap_or(f64::INFINITY);
@@ -225,6 +232,7 @@ impl Refiner {
         self.chord = false;
         self.predict = false;
         if settled {
+            std::mem::swap(&mut self.oldest_y, &mut self.older_y);
             std::mem::swap(&mut self.older_y, &mut self.previous_y);
             self.previous_y.clone_from(&self.warm_y);
         } else {
@@ -312,6 +320,9 @@ impl Refiner {
         self.set_floors(floors, n_u);
         self.previous_y.reserve(m_e);
         self.older_y.reserve(m_e);
+        self.oldest_y.reserve(m_e);
+        self.last_g.reserve(n_u);
+        self.last_equation.reserve(m_e);
         self.sets.clear();
         self.sets.resize(n_u, Set::Free);
         true
@@ -478,6 +489,7 @@ impl Refiner {
     fn forget_prediction(&mut self) {
         self.previous_y.clear();
         self.older_y.clear();
+        self.oldest_y.clear();
         self.start_norm = None;
     }
 
@@ -696,6 +708,9 @@ impl Refiner {
                 for ((y, y0), s) in self.y.iter_mut().zip(&self.trial_y).zip(&self.step) {
                     *y = y0 - s;
                 }
+                // The last iterate's terms are kept for going back to it.
+                std::mem::swap(&mut self.g, &mut self.last_g);
+                std::mem::swap(&mut self.equation, &mut self.last_equation);
                 let trial = self.evaluate(matrix, n_u, p);
                 if trial <= 0.5 * norm {
                     chord = trial <= CHORD_CONTRACTION * norm;
@@ -711,9 +726,15 @@ impl Refiner {
                     chord = false;
                     continue;
                 }
-                // Back to the last iterate, and to Newton steps.
+                // Back to the last iterate: converged there when it lies
+                // within the rounding tolerance (a step from it only trades
+                // rounding noise), otherwise on with Newton steps.
                 self.y.clone_from(&self.trial_y);
-                norm = self.evaluate(matrix, n_u, p);
+                std::mem::swap(&mut self.g, &mut self.last_g);
+                std::mem::swap(&mut self.equation, &mut self.last_equation);
+                if self.at_rounding_floor(matrix, n_u, p, norm) {
+                    return true;
+                }
                 chord = false;
                 continue;
             }
@@ -795,7 +816,17 @@ impl Refiner {
     /// whichever of it and the last solution is closer.
     fn predicted_start(&mut self, matrix: &Columns, n_u: usize, p: f64) -> f64 {
         self.trial_y.clone_from(&self.y);
-        if self.older_y.len() == self.y.len() {
+        if self.oldest_y.len() == self.y.len() {
+            for (((y, previous), older), oldest) in self
+                .y
+                .iter_mut()
+                .zip(&self.previous_y)
+                .zip(&self.older_y)
+                .zip(&self.oldest_y)
+            {
+                *y = 4.0 * (*y + older) - 6.0 * previous - oldest;
+            }
+        } else if self.older_y.len() == self.y.len() {
             for ((y, previous), older) in self.y.iter_mut().zip(&self.previous_y).zip(&self.older_y)
             {
                 *y = 3.0 * (*y - previous) + older;

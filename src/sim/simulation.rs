@@ -720,6 +720,7 @@ impl Simulation {
                 .map(|m| run.model.initial_state(m))
                 .collect();
             run.solved = false;
+            run.recruiter.forget_previous_solves();
         }
         self.history.clear_records();
         self.step_index = 0;
