@@ -40,6 +40,20 @@ pub(super) enum Outcome {
     Reduced,
 }
 
+/// How much of the last problem's moment arms a new one keeps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Kept {
+    /// Every value, to the bit.
+    Values,
+    /// Every value's class (`arm_class`).
+    Classes,
+    /// The classes but for signs (a moment arm that passed through zero
+    /// within the step): the structure stays, the decisions may not.
+    Structure,
+    /// Not the structure.
+    Nothing,
+}
+
 /// Buffers of the reduced problem, reused between calls.
 #[derive(Debug, Default, Clone)]
 pub(super) struct Reduction {
@@ -94,8 +108,8 @@ pub(super) struct Reduction {
     pub columns: Columns,
     /// Per moment arm: its class (see `arm_class`), what the structure and
     /// the decisions below read of it; `new_classes` is the next problem's.
-    classes: Vec<u8>,
-    new_classes: Vec<u8>,
+    classes: Vec<u64>,
+    new_classes: Vec<u64>,
     /// Which rows and columns the last successful reduction kept, and for
     /// which loads: which rows were loaded and with which sign (and
     /// `zero_load_rel`). A step whose moment arms keep their classes and
@@ -105,6 +119,12 @@ pub(super) struct Reduction {
     decided_positive: Vec<bool>,
     decided_loaded: Vec<bool>,
     decided_zero_rel: f64,
+    /// The decisions (`col_free`, `row_active`) `columns` was built from,
+    /// while `columns_built`: new decisions equal to them keep the columns'
+    /// structure (the rescaling path).
+    built_col_free: Vec<bool>,
+    built_row_active: Vec<bool>,
+    columns_built: bool,
     /// Per nonzero of `columns` (its slots): the index of the moment arm it
     /// scales in `C`, made at the first rescale after a full build; and per
     /// active row the sums `rescale` takes its norms from.
@@ -179,14 +199,14 @@ impl Reduction {
         }
     }
 
-    /// `reduce` for the load `r` left after the floor forces; `kept`: the
-    /// moment arms' classes are the last call's.
+    /// `reduce` for the load `r` left after the floor forces; `kept`: what
+    /// the moment arms keep of the last call's.
     fn reduce_shifted(
         &mut self,
         problem: &RecruitmentProblem,
         options: &RecruitmentOptions,
         r: &[f64],
-        kept: bool,
+        kept: Kept,
     ) -> Result<Outcome, RecruitmentError> {
         self.lower.clear();
         let max_abs_load = r.iter().fold(0.0_f64, |acc, v| acc.max(v.abs()));
@@ -198,7 +218,7 @@ impl Reduction {
         // same structure and loads keep the last decisions.
         let zero_load = options.zero_load_rel * max_abs_load;
         let decided = std::mem::take(&mut self.decided)
-            && kept
+            && matches!(kept, Kept::Values | Kept::Classes)
             && self.decided_zero_rel == options.zero_load_rel
             && self.decided_loaded.len() == r.len()
             && r.iter()
@@ -212,7 +232,15 @@ impl Reduction {
         if options.upper_bound {
             self.check_capacities(problem, r)?;
         }
-        if !(decided && self.rescale(problem, r, max_abs_load)) {
+        // New decisions that come out as the columns' own (a load or a
+        // moment arm changed sign, but no row or muscle left or joined)
+        // keep the columns too.
+        let columns_fit = self.columns_built
+            && kept != Kept::Nothing
+            && (decided
+                || (self.col_free == self.built_col_free
+                    && self.row_active == self.built_row_active));
+        if !(columns_fit && self.rescale(problem, r, max_abs_load)) {
             self.build_scaled(problem, r, max_abs_load)?;
         }
         let scale = self.load_scale;
@@ -329,40 +357,47 @@ impl Reduction {
     /// row-major), made again only when the classes of `C`'s values, its
     /// shape or the threshold changed since the last call; a new `C` is
     /// checked for finiteness first (`RecruitmentProblem::validate` less
-    /// what the caller checked). Returns whether it kept the last
-    /// structure (same classes, the values maybe not).
+    /// what the caller checked). Returns how much of the last one it kept.
     fn update_structure(
         &mut self,
         problem: &RecruitmentProblem,
         zero_m: f64,
-    ) -> Result<bool, RecruitmentError> {
+    ) -> Result<Kept, RecruitmentError> {
         let (c, n_m) = (problem.moment_arms_m, problem.n_muscles());
         let same_shape = self.structure_zero_m == zero_m
             && self.structure_n_m == n_m
             && !self.row_start.is_empty();
         if same_shape && same_bits(c, &self.structure_of) {
-            return Ok(true);
+            return Ok(Kept::Values);
         }
         // Forgotten until the new one is made: a failed check leaves no
         // structure to match the next problem against.
-        self.new_classes.clear();
-        self.new_classes
-            .extend(c.iter().map(|&v| arm_class(v, zero_m)));
-        if self
-            .new_classes
-            .iter()
-            .any(|&class| class >= CLASS_NOT_FINITE)
-        {
+        if !all_finite(c) {
             self.row_start.clear();
             self.structure_of.clear();
             problem.validate_moment_arms()?;
         }
         self.structure_of.clear();
         self.structure_of.extend(c.iter().map(|v| v.to_bits()));
+        self.new_classes.clear();
+        self.new_classes
+            .extend(c.iter().map(|&v| arm_class(v, zero_m)));
         std::mem::swap(&mut self.classes, &mut self.new_classes);
         if same_shape && self.classes == self.new_classes {
-            return Ok(true);
+            return Ok(Kept::Classes);
         }
+        // Positive and negative (2 and 3) alike: the same entries.
+        if same_shape
+            && self.classes.len() == self.new_classes.len()
+            && self
+                .classes
+                .iter()
+                .zip(&self.new_classes)
+                .all(|(a, b)| (*a).min(2) == (*b).min(2))
+        {
+            return Ok(Kept::Structure);
+        }
+        self.columns_built = false;
         self.structure_n_m = n_m;
         self.structure_zero_m = zero_m;
         self.nonzero.clear();
@@ -387,7 +422,7 @@ impl Reduction {
                 self.all_start.push(self.all_muscles.len());
             }
         }
-        Ok(false)
+        Ok(Kept::Nothing)
     }
 
     /// For messages about coordinate `j`: what the floor forces of the
@@ -489,6 +524,7 @@ impl Reduction {
         let n_c = problem.n_coordinates();
         let c = problem.moment_arms_m;
         let strengths = problem.strengths_n;
+        self.columns_built = false;
         self.free_cols.clear();
         self.free_cols
             .extend((0..n_m).filter(|&i| self.col_free[i]));
@@ -554,6 +590,9 @@ impl Reduction {
             &self.scaled_values,
         );
         self.slot_arm_ready = false;
+        self.built_col_free.clone_from(&self.col_free);
+        self.built_row_active.clone_from(&self.row_active);
+        self.columns_built = true;
         // The rescaling path's buffers, made here where the full build
         // allocates anyway: a rescale allocates nothing.
         self.slot_arm.reserve(self.scaled_cols.len());
@@ -696,21 +735,25 @@ impl Reduction {
     }
 }
 
-/// What the reduction reads of a moment arm: exactly zero (no term of the
-/// floor torques), at most the zero threshold (no entry of the reduced
-/// problem), positive, negative, or not finite (an error).
-/// (Sums of comparisons rather than branches: the compiler vectorises them,
-/// and a dynamic trial classifies every moment arm every step.)
-fn arm_class(value: f64, zero_m: f64) -> u8 {
-    u8::from(value != 0.0)
-        + u8::from(value.abs() > zero_m)
-        + u8::from(value < -zero_m)
-        + CLASS_NOT_FINITE * u8::from(!value.is_finite())
+/// What the reduction reads of a finite moment arm: exactly zero (0: no
+/// term of the floor torques), at most the zero threshold (1: no entry of
+/// the reduced problem), positive (2) or negative (3).
+/// (Sums of comparisons rather than branches, as wide as the values, which
+/// the compiler vectorises: a dynamic trial classifies every moment arm
+/// every step.)
+fn arm_class(value: f64, zero_m: f64) -> u64 {
+    u64::from(value != 0.0) + u64::from(value.abs() > zero_m) + u64::from(value < -zero_m)
 }
 
-/// Added to `arm_class` for a NaN or infinite moment arm (the finite
-/// classes are 0 to 3).
-const CLASS_NOT_FINITE: u8 = 4;
+/// Whether every value is finite (folded without an early exit, in blocks,
+/// so that it vectorises).
+fn all_finite(values: &[f64]) -> bool {
+    values.chunks(64).all(|block| {
+        block
+            .iter()
+            .fold(true, |finite, v| finite & (v.abs() < f64::INFINITY))
+    })
+}
 
 /// The largest values' range in which `norm2` sums plain squares.
 const PLAIN_NORM_MIN: f64 = 1e-100;
@@ -884,12 +927,24 @@ mod tests {
                 "step {step}"
             );
         }
-        // A moment arm changes sign: the structure and decisions are made again.
+        // A moment arm changes sign, but every row and muscle stays: the
+        // decisions are made again and the columns kept.
         c.borrow_mut()[1] = 0.02;
         let reused = solve(&mut kept, &loaded, &strengths, false).unwrap();
-        assert!(!kept.slot_arm_ready, "a full build");
+        assert!(kept.slot_arm_ready, "the columns kept");
         assert_eq!(reused, fresh(&loaded, &strengths, false).unwrap());
         c.borrow_mut()[1] = -0.02;
+        // One that makes the unloaded row 2 two-signed frees its muscles:
+        // new columns.
+        let step = solve(&mut kept, &r, &strengths, false).unwrap();
+        assert_eq!(step, fresh(&r, &strengths, false).unwrap());
+        assert_eq!(kept.free_cols.len(), 4);
+        c.borrow_mut()[2 * 6 + 5] = -0.02;
+        let reused = solve(&mut kept, &r, &strengths, false).unwrap();
+        assert!(!kept.slot_arm_ready, "a full build");
+        assert_eq!(kept.free_cols.len(), 6);
+        assert_eq!(reused, fresh(&r, &strengths, false).unwrap());
+        c.borrow_mut()[2 * 6 + 5] = 0.02;
         // A NaN moment arm is named, and the next problem starts afresh.
         c.borrow_mut()[3] = f64::NAN;
         assert!(solve(&mut kept, &loaded, &strengths, false).is_err());

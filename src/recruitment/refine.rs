@@ -905,12 +905,17 @@ impl Refiner {
     /// Sets `g = M' y` and `equation = M_F u_F(y) - target`; returns its norm.
     fn evaluate(&mut self, matrix: &Columns, n_u: usize, p: f64) -> f64 {
         self.g.clear();
-        self.g.extend((0..n_u).map(|k| matrix.dot(k, &self.y)));
         self.equation.clear();
         self.equation.extend(self.target.iter().map(|t| -t));
-        for k in (0..n_u).filter(|&k| self.sets[k] == Set::Free) {
-            let u = extended_activity(self.g[k], p);
-            matrix.add_scaled(k, u, &mut self.equation);
+        // One pass over the columns (each read once, while it is in cache):
+        // the same products and sums, in the same order, as `g` in full
+        // and then the free columns' terms.
+        for (k, set) in self.sets.iter().enumerate().take(n_u) {
+            let g = matrix.dot(k, &self.y);
+            self.g.push(g);
+            if *set == Set::Free {
+                matrix.add_scaled(k, extended_activity(g, p), &mut self.equation);
+            }
         }
         self.equation.iter().map(|e| e * e).sum::<f64>().sqrt()
     }
