@@ -130,8 +130,10 @@ pub(super) struct Reduction {
     /// active row the sums `rescale` takes its norms from.
     slot_arm: Vec<usize>,
     slot_arm_ready: bool,
+    /// Per slot: the moment arm at `slot_arm` (gathered once while the
+    /// moment arms stay, each rescale otherwise).
+    column_arms: Vec<f64>,
     row_squares: Vec<f64>,
-    row_max: Vec<f64>,
     /// Scaled loads, unit 2-norm, one per active row.
     pub load: Vec<f64>,
     /// The 2-norm of the row-scaled loads: activities of the reduced problem
@@ -240,7 +242,7 @@ impl Reduction {
             && (decided
                 || (self.col_free == self.built_col_free
                     && self.row_active == self.built_row_active));
-        if !(columns_fit && self.rescale(problem, r, max_abs_load)) {
+        if !(columns_fit && self.rescale(problem, r, max_abs_load, kept == Kept::Values)) {
             self.build_scaled(problem, r, max_abs_load)?;
         }
         let scale = self.load_scale;
@@ -596,8 +598,8 @@ impl Reduction {
         // The rescaling path's buffers, made here where the full build
         // allocates anyway: a rescale allocates nothing.
         self.slot_arm.reserve(self.scaled_cols.len());
+        self.column_arms.reserve(self.scaled_cols.len());
         self.row_squares.reserve(m_e);
-        self.row_max.reserve(m_e);
         self.finish_scaling(problem, max_abs_load)
     }
 
@@ -609,7 +611,15 @@ impl Reduction {
     /// sorting. Returns `false`, changing nothing the caller reads, where a
     /// row's values leave the range of the plain norm (`build_scaled` then
     /// scales them, or names the overflow).
-    fn rescale(&mut self, problem: &RecruitmentProblem, r: &[f64], max_abs_load: f64) -> bool {
+    /// `same_arms`: the moment arms are the last call's, to the bit (the
+    /// gathered ones are reused).
+    fn rescale(
+        &mut self,
+        problem: &RecruitmentProblem,
+        r: &[f64],
+        max_abs_load: f64,
+        same_arms: bool,
+    ) -> bool {
         let n_m = problem.n_muscles();
         let c = problem.moment_arms_m;
         let strengths = problem.strengths_n;
@@ -622,11 +632,15 @@ impl Reduction {
                     .extend(rows.iter().map(|&a| self.active_rows[a] * n_m + i));
             }
             self.slot_arm_ready = true;
+            self.column_arms.clear();
+        }
+        if !(same_arms && self.column_arms.len() == self.slot_arm.len()) {
+            self.column_arms.clear();
+            self.column_arms
+                .extend(self.slot_arm.iter().map(|&index| c[index]));
         }
         self.row_squares.clear();
         self.row_squares.resize(m_e, 0.0);
-        self.row_max.clear();
-        self.row_max.resize(m_e, 0.0);
         let (start, rows, values) = self.columns.parts_mut();
         for (k, &i) in self.free_cols.iter().enumerate() {
             let strength = strengths[i];
@@ -634,20 +648,27 @@ impl Reduction {
             for ((&a, value), &arm) in rows[range.clone()]
                 .iter()
                 .zip(&mut values[range.clone()])
-                .zip(&self.slot_arm[range])
+                .zip(&self.column_arms[range])
             {
-                let v = c[arm] * strength;
+                let v = arm * strength;
                 *value = v;
                 self.row_squares[a] += v * v;
-                self.row_max[a] = self.row_max[a].max(v.abs());
             }
         }
-        if !self
-            .row_max
+        // `build_scaled`'s norm sums plain squares while a row's largest
+        // value lies in [1e-100, 1e100]; a sum of `n` squares in
+        // [n 1e-198, 1e198] proves it (the largest square is at least the
+        // mean and at most the sum, with room for rounding), without a
+        // running maximum. Elsewhere `build_scaled` rewrites the values.
+        let in_range = self
+            .row_squares
             .iter()
-            .all(|max| (PLAIN_NORM_MIN..=PLAIN_NORM_MAX).contains(max))
-        {
-            // The values are rewritten by `build_scaled`.
+            .zip(self.scaled_start.windows(2))
+            .all(|(&squares, entries)| {
+                let n = (entries[1] - entries[0]) as f64;
+                squares <= PLAIN_SQUARES_MAX && squares >= n * PLAIN_SQUARES_MIN
+            });
+        if !in_range {
             return false;
         }
         self.row_scale.clear();
@@ -758,6 +779,10 @@ fn all_finite(values: &[f64]) -> bool {
 /// The largest values' range in which `norm2` sums plain squares.
 const PLAIN_NORM_MIN: f64 = 1e-100;
 const PLAIN_NORM_MAX: f64 = 1e100;
+/// Sums of squares (per value, for the lower end) that prove the largest
+/// value within that range (`Reduction::rescale`).
+const PLAIN_SQUARES_MIN: f64 = 1e-198;
+const PLAIN_SQUARES_MAX: f64 = 1e198;
 
 /// Euclidean norm with max-abs scaling (no overflow or underflow of squares)
 /// where the values are so large or small that their squares could leave
