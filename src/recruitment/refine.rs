@@ -541,6 +541,7 @@ impl Refiner {
                 self.initial_multipliers(matrix, u, m_e, p);
                 continue;
             }
+            self.complete_multiplier_products(matrix, n_u);
             if self.correct_sets(n_u, u_max, p) {
                 for (k, value) in u.iter_mut().enumerate() {
                     let floor = self.floors[k];
@@ -633,7 +634,7 @@ impl Refiner {
     }
 
     /// Newton's method on the dual system for the current sets, from
-    /// `self.y`; leaves `g = M' y` of the result in `self.g`. Returns `false`
+    /// `self.y`; leaves `g = M' y` of the result's free muscles in `self.g`. Returns `false`
     /// if it does not converge.
     fn newton(&mut self, matrix: &Columns, load: &[f64], n_u: usize, u_max: f64, p: f64) -> bool {
         let m_e = load.len();
@@ -902,19 +903,34 @@ impl Refiner {
         terms.max(carried)
     }
 
-    /// Sets `g = M' y` and `equation = M_F u_F(y) - target`; returns its norm.
+    /// `g = M' y` of the muscles that are not free, which `evaluate` leaves
+    /// out (the same products as for the free ones).
+    fn complete_multiplier_products(&mut self, matrix: &Columns, n_u: usize) {
+        for ((k, g), set) in self.g.iter_mut().enumerate().zip(&self.sets).take(n_u) {
+            if *set != Set::Free {
+                *g = matrix.dot(k, &self.y);
+            }
+        }
+    }
+
+    /// Sets `g = M' y` of the free muscles (0 for the others) and
+    /// `equation = M_F u_F(y) - target`; returns its norm.
     fn evaluate(&mut self, matrix: &Columns, n_u: usize, p: f64) -> f64 {
         self.g.clear();
         self.equation.clear();
         self.equation.extend(self.target.iter().map(|t| -t));
-        // One pass over the columns (each read once, while it is in cache):
-        // the same products and sums, in the same order, as `g` in full
-        // and then the free columns' terms.
+        // One pass over the columns (each read once, while it is in cache).
+        // Newton's method reads `g` of the free muscles only: the others'
+        // (0 here) are computed once it has converged, for the KKT check
+        // (`complete_multiplier_products`); on the trunk a third of the
+        // columns are not free.
         for (k, set) in self.sets.iter().enumerate().take(n_u) {
-            let g = matrix.dot(k, &self.y);
-            self.g.push(g);
             if *set == Set::Free {
+                let g = matrix.dot(k, &self.y);
+                self.g.push(g);
                 matrix.add_scaled(k, extended_activity(g, p), &mut self.equation);
+            } else {
+                self.g.push(0.0);
             }
         }
         self.equation.iter().map(|e| e * e).sum::<f64>().sqrt()
