@@ -130,8 +130,9 @@ pub(super) struct Reduction {
     /// active row the sums `rescale` takes its norms from.
     slot_arm: Vec<usize>,
     slot_arm_ready: bool,
-    /// Per slot: the moment arm at `slot_arm` (gathered once while the
-    /// moment arms stay, each rescale otherwise).
+    /// Per slot: the moment arm at `slot_arm`, gathered at the first rescale
+    /// after the moment arms or the slots change (emptied then), so once
+    /// while the moment arms stay.
     column_arms: Vec<f64>,
     row_squares: Vec<f64>,
     /// Scaled loads, unit 2-norm, one per active row.
@@ -242,7 +243,7 @@ impl Reduction {
             && (decided
                 || (self.col_free == self.built_col_free
                     && self.row_active == self.built_row_active));
-        if !(columns_fit && self.rescale(problem, r, max_abs_load, kept == Kept::Values)) {
+        if !(columns_fit && self.rescale(problem, r, max_abs_load)) {
             self.build_scaled(problem, r, max_abs_load)?;
         }
         let scale = self.load_scale;
@@ -321,35 +322,33 @@ impl Reduction {
         let n_m = problem.n_muscles();
         let c = problem.moment_arms_m;
         let strengths = problem.strengths_n;
-        {
-            for j in (0..n_c).filter(|&j| self.row_active[j] && self.loaded[j]) {
-                let mut capacity_pos = 0.0;
-                let mut capacity_neg = 0.0;
-                let muscles = &self.row_muscles[self.row_start[j]..self.row_start[j + 1]];
-                for &i in muscles.iter().filter(|&&i| self.col_free[i]) {
-                    let torque = c[j * n_m + i] * strengths[i] * (1.0 - self.min_activity[i]);
-                    if torque > 0.0 {
-                        capacity_pos += torque;
-                    } else {
-                        capacity_neg += torque;
-                    }
-                }
-                let capacity = if r[j] > 0.0 {
-                    capacity_pos
+        for j in (0..n_c).filter(|&j| self.row_active[j] && self.loaded[j]) {
+            let mut capacity_pos = 0.0;
+            let mut capacity_neg = 0.0;
+            let muscles = &self.row_muscles[self.row_start[j]..self.row_start[j + 1]];
+            for &i in muscles.iter().filter(|&&i| self.col_free[i]) {
+                let torque = c[j * n_m + i] * strengths[i] * (1.0 - self.min_activity[i]);
+                if torque > 0.0 {
+                    capacity_pos += torque;
                 } else {
-                    capacity_neg
-                };
-                if r[j].abs() > capacity.abs() {
-                    let detail = format!(
+                    capacity_neg += torque;
+                }
+            }
+            let capacity = if r[j] > 0.0 {
+                capacity_pos
+            } else {
+                capacity_neg
+            };
+            if r[j].abs() > capacity.abs() {
+                let detail = format!(
                         "with forces bounded by the strengths (upper bound on), the muscles spanning it can supply at most {capacity} N m{}",
                         self.floor_note(j)
                     );
-                    return Err(RecruitmentError::Unbalanceable {
-                        coordinate: problem.coordinate_names[j].clone(),
-                        required_n_m: problem.required_n_m[j],
-                        detail,
-                    });
-                }
+                return Err(RecruitmentError::Unbalanceable {
+                    coordinate: problem.coordinate_names[j].clone(),
+                    required_n_m: problem.required_n_m[j],
+                    detail,
+                });
             }
         }
         Ok(())
@@ -381,6 +380,8 @@ impl Reduction {
         }
         self.structure_of.clear();
         self.structure_of.extend(c.iter().map(|v| v.to_bits()));
+        // The arms gathered for the last rescale are another matrix's.
+        self.column_arms.clear();
         self.new_classes.clear();
         self.new_classes
             .extend(c.iter().map(|&v| arm_class(v, zero_m)));
@@ -611,15 +612,7 @@ impl Reduction {
     /// sorting. Returns `false`, changing nothing the caller reads, where a
     /// row's values leave the range of the plain norm (`build_scaled` then
     /// scales them, or names the overflow).
-    /// `same_arms`: the moment arms are the last call's, to the bit (the
-    /// gathered ones are reused).
-    fn rescale(
-        &mut self,
-        problem: &RecruitmentProblem,
-        r: &[f64],
-        max_abs_load: f64,
-        same_arms: bool,
-    ) -> bool {
+    fn rescale(&mut self, problem: &RecruitmentProblem, r: &[f64], max_abs_load: f64) -> bool {
         let n_m = problem.n_muscles();
         let c = problem.moment_arms_m;
         let strengths = problem.strengths_n;
@@ -634,7 +627,7 @@ impl Reduction {
             self.slot_arm_ready = true;
             self.column_arms.clear();
         }
-        if !(same_arms && self.column_arms.len() == self.slot_arm.len()) {
+        if self.column_arms.len() != self.slot_arm.len() {
             self.column_arms.clear();
             self.column_arms
                 .extend(self.slot_arm.iter().map(|&index| c[index]));
@@ -952,6 +945,17 @@ mod tests {
                 "step {step}"
             );
         }
+        // Moment arms that move while the load is zero (no reduction made),
+        // then the same arms loaded: the arms of the last rescale are not
+        // reused for them.
+        for (k, arm) in c.borrow_mut().iter_mut().enumerate() {
+            if arms[k].abs() > 1e-9 {
+                *arm = arms[k] * 1.05;
+            }
+        }
+        let _ = solve(&mut kept, &[0.0; 4], &strengths, false).unwrap();
+        let reused = solve(&mut kept, &loaded, &strengths, false).unwrap();
+        assert_eq!(reused, fresh(&loaded, &strengths, false).unwrap());
         // A moment arm changes sign, but every row and muscle stays: the
         // decisions are made again and the columns kept.
         c.borrow_mut()[1] = 0.02;
