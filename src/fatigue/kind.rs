@@ -259,6 +259,15 @@ impl FatigueModel for FatigueModelKind {
         }
     }
 
+    fn resolved_input(&self, m: &MuscleFatigueInput) -> MuscleFatigueInput {
+        match self {
+            FatigueModelKind::Study(p) => p.resolved_input(m),
+            FatigueModelKind::Ma2009(p) => p.resolved_input(m),
+            FatigueModelKind::ThreeCompartment(p) => p.resolved_input(m),
+            FatigueModelKind::None => NoFatigue::default().resolved_input(m),
+        }
+    }
+
     fn validate_muscle(&self, m: &MuscleFatigueInput) -> Result<(), FatigueError> {
         match self {
             FatigueModelKind::Study(p) => p.validate_muscle(m),

@@ -201,6 +201,15 @@ pub trait FatigueModel: Send + Sync + std::fmt::Debug {
     /// the recruitment gave at time t with strength `N = state.f_cem_n`.
     fn step(&self, m: &MuscleFatigueInput, state: &mut MuscleFatigueState, force_n: f64, dt_s: f64);
 
+    /// `m` as this model reads it at every step, resolved once before a run
+    /// steps it: `m` itself by default; a model whose per-muscle parameters
+    /// come from tables fills them in (the study model its rate a, found
+    /// by the muscle's region), so that `step` looks nothing up. `step`
+    /// gives the same result for `m` and for what this returns.
+    fn resolved_input(&self, m: &MuscleFatigueInput) -> MuscleFatigueInput {
+        m.clone()
+    }
+
     /// Checks, before a run, that this model can handle the muscle (for
     /// example that the study's table has a rate for its region). `step`
     /// never fails; call this once per muscle first.

@@ -228,6 +228,15 @@ impl FatigueModel for StudyParams {
         }
     }
 
+    fn resolved_input(&self, m: &MuscleFatigueInput) -> MuscleFatigueInput {
+        // `rate_for` takes an override first, so it finds this rate again
+        // without comparing region names (300 muscles a step on the trunk).
+        MuscleFatigueInput {
+            rate_per_percent: self.rate_for(m),
+            ..m.clone()
+        }
+    }
+
     fn validate_muscle(&self, m: &MuscleFatigueInput) -> Result<(), FatigueError> {
         m.validate()?;
         match self.rate_for(m) {

@@ -5,7 +5,7 @@
 //! segments and exposes the per-muscle quantities.
 
 use super::error::ModelError;
-use super::path::{length_gradient, resolve_path, Chain};
+use super::path::{length_gradient, length_gradient_over, resolve_path, Chain};
 use super::pose::Pose;
 use super::types::*;
 use glam::DVec3;
@@ -251,7 +251,9 @@ impl MomentArmCache {
                 .iter()
                 .map(|&j| pose.q.get(j).copied().unwrap_or(f64::NAN).to_bits())
                 .collect();
-            *slot = Some((key, moment_arms(model, pose, muscle)));
+            let path = resolve_path(model, pose, muscle);
+            let gradient = length_gradient_over(model, pose, &path, reads.iter().copied());
+            *slot = Some((key, gradient.into_iter().map(|g| -g).collect()));
         }
         slot.as_ref().map(|(_, arms)| arms.as_slice())
     }

@@ -179,15 +179,11 @@ fn anchor_velocity(
     j: usize,
     carried: bool,
 ) -> DVec3 {
-    let coord = &model.coordinates[j];
-    let mut v = DVec3::ZERO;
-    if carried {
-        let axis = pose.coordinate_axis_world[j];
-        v += match coord.kind {
-            CoordinateKind::Rotational => axis.cross(a.world - pose.coordinate_origin_world[j]),
-            CoordinateKind::Translational => axis,
-        };
-    }
+    let mut v = if carried {
+        carried_velocity(model, pose, j, a.world)
+    } else {
+        DVec3::ZERO
+    };
     if let Some(moving) = a
         .point
         .and_then(|k| muscle.path.get(k))
@@ -206,6 +202,19 @@ fn anchor_velocity(
         }
     }
     v
+}
+
+/// The velocity (per unit speed of coordinate `j`) of the point at `world`
+/// on a segment `j` carries: `axis x (point - origin)` for a rotation, the
+/// axis for a translation (added to zero, as `anchor_velocity` sums).
+#[inline]
+fn carried_velocity(model: &Model, pose: &Pose, j: usize, world: DVec3) -> DVec3 {
+    let axis = pose.coordinate_axis_world[j];
+    DVec3::ZERO
+        + match model.coordinates[j].kind {
+            CoordinateKind::Rotational => axis.cross(world - pose.coordinate_origin_world[j]),
+            CoordinateKind::Translational => axis,
+        }
 }
 
 fn is_moving(muscle: &Muscle, a: &Anchor) -> bool {
@@ -260,11 +269,27 @@ impl Chain {
 /// a shortest path, so sliding them along the surface does not change its
 /// length to first order.
 pub fn length_gradient(model: &Model, pose: &Pose, path: &ResolvedPath) -> Vec<f64> {
+    length_gradient_over(model, pose, path, 0..model.coordinates.len())
+}
+
+/// [`length_gradient`] with only the derivatives by `coordinates` computed
+/// (the others 0): given the coordinates the muscle's path reads
+/// (`MomentArmCache::reads`), the same numbers, since no other coordinate
+/// moves an anchor; on the trunk a muscle reads a fraction of the model's.
+pub(super) fn length_gradient_over(
+    model: &Model,
+    pose: &Pose,
+    path: &ResolvedPath,
+    coordinates: impl Iterator<Item = usize> + Clone,
+) -> Vec<f64> {
     let mut out = vec![0.0; model.coordinates.len()];
     let Some(m) = model.muscles.get(path.muscle) else {
         return out;
     };
     let (mut chain_a, mut chain_b) = (Chain::default(), Chain::default());
+    // The segments whose chains `chain_a` and `chain_b` hold: a stretch's
+    // far end is the next one's near end, whose chain is then kept.
+    let (mut held_a, mut held_b) = (None, None);
     for k in 0..path.anchors.len().saturating_sub(1) {
         if path.is_arc(k) {
             continue;
@@ -283,10 +308,55 @@ pub fn length_gradient(model: &Model, pose: &Pose, path: &ResolvedPath) -> Vec<f
             continue;
         }
         let u = d / len;
-        chain_a.mark(model, a.segment);
-        chain_b.mark(model, b.segment);
-        for (j, out_j) in out.iter_mut().enumerate() {
-            let segment = model.coordinates[j].segment;
+        if held_a != Some(a.segment) {
+            if held_b == Some(a.segment) {
+                std::mem::swap(&mut chain_a, &mut chain_b);
+                std::mem::swap(&mut held_a, &mut held_b);
+            } else {
+                chain_a.mark(model, a.segment);
+                held_a = Some(a.segment);
+            }
+        }
+        if held_b != Some(b.segment) {
+            chain_b.mark(model, b.segment);
+            held_b = Some(b.segment);
+        }
+        if !a_moving && !b_moving {
+            // Fixed points (most stretches): an end moves with coordinate
+            // `j` exactly when `j` carries it, and the stretch changes
+            // length when `j` carries one end but not the other (the loop
+            // below, without its questions about moving points).
+            for j in coordinates.clone() {
+                let (Some(out_j), Some(coordinate)) = (out.get_mut(j), model.coordinates.get(j))
+                else {
+                    continue;
+                };
+                let (ca, cb) = (
+                    chain_a.carries(coordinate.segment),
+                    chain_b.carries(coordinate.segment),
+                );
+                if ca == cb {
+                    continue;
+                }
+                let va = if ca {
+                    carried_velocity(model, pose, j, a.world)
+                } else {
+                    DVec3::ZERO
+                };
+                let vb = if cb {
+                    carried_velocity(model, pose, j, b.world)
+                } else {
+                    DVec3::ZERO
+                };
+                *out_j += u.dot(vb - va);
+            }
+            continue;
+        }
+        for j in coordinates.clone() {
+            let (Some(out_j), Some(coordinate)) = (out.get_mut(j), model.coordinates.get(j)) else {
+                continue;
+            };
+            let segment = coordinate.segment;
             let (ca, cb) = (chain_a.carries(segment), chain_b.carries(segment));
             let ma = ca || (a_moving && point_follows(m, a, j));
             let mb = cb || (b_moving && point_follows(m, b, j));
@@ -295,15 +365,20 @@ pub fn length_gradient(model: &Model, pose: &Pose, path: &ResolvedPath) -> Vec<f
             if ma == mb && (!ma || (!a_moving && !b_moving)) {
                 continue;
             }
-            let va = if ma {
+            // An end that is not a moving point moves only when carried.
+            let va = if !ma {
+                DVec3::ZERO
+            } else if a_moving {
                 anchor_velocity(model, pose, m, a, j, ca)
             } else {
-                DVec3::ZERO
+                carried_velocity(model, pose, j, a.world)
             };
-            let vb = if mb {
+            let vb = if !mb {
+                DVec3::ZERO
+            } else if b_moving {
                 anchor_velocity(model, pose, m, b, j, cb)
             } else {
-                DVec3::ZERO
+                carried_velocity(model, pose, j, b.world)
             };
             *out_j += u.dot(vb - va);
         }

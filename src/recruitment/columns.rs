@@ -151,6 +151,26 @@ impl Columns {
         rows.iter().zip(values).map(|(&a, v)| v * y[a]).sum()
     }
 
+    /// `(M' y)_k` (as `dot`), then `out += f((M' y)_k) M_k` (as
+    /// `add_scaled`): Newton's evaluation, one call and one lookup of the
+    /// column per free muscle.
+    #[inline]
+    pub fn dot_then_add(
+        &self,
+        k: usize,
+        y: &[f64],
+        f: impl FnOnce(f64) -> f64,
+        out: &mut [f64],
+    ) -> f64 {
+        let (rows, values) = self.column(k);
+        let g = rows.iter().zip(values).map(|(&a, v)| v * y[a]).sum();
+        let alpha = f(g);
+        for (&a, v) in rows.iter().zip(values) {
+            out[a] += alpha * v;
+        }
+        g
+    }
+
     /// `out += alpha * M_k` (column `k`).
     #[inline]
     pub fn add_scaled(&self, k: usize, alpha: f64, out: &mut [f64]) {

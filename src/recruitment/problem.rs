@@ -65,12 +65,17 @@ impl RecruitmentProblem<'_> {
                 found: self.min_activities.len(),
             });
         }
-        for (muscle, &value) in self.muscle_names.iter().zip(self.min_activities) {
-            if !(value.is_finite() && (0.0..1.0).contains(&value)) {
-                return Err(RecruitmentError::InvalidMinActivity {
-                    muscle: muscle.clone(),
-                    value,
-                });
+        // Each vector is checked whole first (a fold without an early exit,
+        // which vectorises: a trunk problem has 300 muscles and is posed every
+        // step); only one that fails is walked for the value to name.
+        if !all_hold(self.min_activities, |v| (0.0..1.0).contains(&v)) {
+            for (muscle, &value) in self.muscle_names.iter().zip(self.min_activities) {
+                if !(value.is_finite() && (0.0..1.0).contains(&value)) {
+                    return Err(RecruitmentError::InvalidMinActivity {
+                        muscle: muscle.clone(),
+                        value,
+                    });
+                }
             }
         }
         for (what, expected, found) in checks {
@@ -82,20 +87,24 @@ impl RecruitmentProblem<'_> {
                 });
             }
         }
-        for (muscle, &value) in self.muscle_names.iter().zip(self.strengths_n) {
-            if !(value.is_finite() && value > 0.0) {
-                return Err(RecruitmentError::InvalidStrength {
-                    muscle: muscle.clone(),
-                    value,
-                });
+        if !all_hold(self.strengths_n, |v| v > 0.0 && v < f64::INFINITY) {
+            for (muscle, &value) in self.muscle_names.iter().zip(self.strengths_n) {
+                if !(value.is_finite() && value > 0.0) {
+                    return Err(RecruitmentError::InvalidStrength {
+                        muscle: muscle.clone(),
+                        value,
+                    });
+                }
             }
         }
-        for (coordinate, &value) in self.coordinate_names.iter().zip(self.required_n_m) {
-            if !value.is_finite() {
-                return Err(RecruitmentError::NonFinite {
-                    what: format!("required generalized force at coordinate {coordinate}"),
-                    value,
-                });
+        if !all_hold(self.required_n_m, |v| v.abs() < f64::INFINITY) {
+            for (coordinate, &value) in self.coordinate_names.iter().zip(self.required_n_m) {
+                if !value.is_finite() {
+                    return Err(RecruitmentError::NonFinite {
+                        what: format!("required generalized force at coordinate {coordinate}"),
+                        value,
+                    });
+                }
             }
         }
         Ok(())
@@ -262,4 +271,12 @@ pub struct RecruitmentSolution {
     /// How the step was recovered when the interior-point solver stopped
     /// short ([`Fallback::None`] when it did not).
     pub fallback: Fallback,
+}
+
+/// Whether `holds` is true of every value (false for NaN wherever `holds`
+/// compares), folded in blocks without an early exit so that it vectorises.
+fn all_hold(values: &[f64], holds: impl Fn(f64) -> bool + Copy) -> bool {
+    values
+        .chunks(64)
+        .all(|block| block.iter().fold(true, |ok, &v| ok & holds(v)))
 }

@@ -10,7 +10,7 @@ use super::options::{Criterion, RecruitmentOptions};
 use super::phase1;
 use super::polish::{residual_norm, Polisher, SlackMuscles};
 use super::problem::{Fallback, RecruitmentProblem, RecruitmentSolution, SolveStatus};
-use super::reduce::{Outcome, Reduction};
+use super::reduce::{Arms, Outcome, Reduction};
 use super::refine::Refiner;
 
 /// Scaled residual above which the polish is retried without zeroing the
@@ -65,6 +65,9 @@ pub struct Recruiter {
     u_first_stage: Vec<f64>,
     duals: Vec<f64>,
     upper_duals: Vec<f64>,
+    /// `write_solution`'s per-row sums (the moment and its terms'
+    /// magnitudes).
+    row_sums: Vec<[f64; 2]>,
     builds: u64,
 }
 
@@ -104,6 +107,7 @@ impl Recruiter {
             u_first_stage: Vec::new(),
             duals: Vec::new(),
             upper_duals: Vec::new(),
+            row_sums: Vec::new(),
             builds: 0,
         })
     }
@@ -148,6 +152,29 @@ impl Recruiter {
         problem: &RecruitmentProblem,
         solution: &mut RecruitmentSolution,
     ) -> Result<(), RecruitmentError> {
+        self.solve_posed(problem, solution, Arms::Unknown)
+    }
+
+    /// `solve_into` for a problem whose moment arms are, value for value,
+    /// those of the last problem this recruiter solved without an error
+    /// (the caller holds them unchanged between the calls: a simulation
+    /// holding its pose), which are then not compared again. Moment arms
+    /// that did change give a wrong solution: where that is not known, use
+    /// `solve_into`.
+    pub(crate) fn solve_into_same_moment_arms(
+        &mut self,
+        problem: &RecruitmentProblem,
+        solution: &mut RecruitmentSolution,
+    ) -> Result<(), RecruitmentError> {
+        self.solve_posed(problem, solution, Arms::Unchanged)
+    }
+
+    fn solve_posed(
+        &mut self,
+        problem: &RecruitmentProblem,
+        solution: &mut RecruitmentSolution,
+        arms: Arms,
+    ) -> Result<(), RecruitmentError> {
         let start = Instant::now();
         // The moment arms are checked by the reduction, and only when they
         // differ from the last problem's (a held pose poses the same `C`).
@@ -167,7 +194,7 @@ impl Recruiter {
         solution.solve_time_s = 0.0;
         solution.polish_time_s = 0.0;
 
-        if self.reduction.reduce(problem, &self.options)? == Outcome::NoLoad {
+        if self.reduction.reduce(problem, &self.options, arms)? == Outcome::NoLoad {
             // Nothing is left once every muscle pulls with its floor force
             // (zero without minimum activations): the floors are optimal,
             // the criterion growing with every activity.
@@ -701,7 +728,7 @@ impl Recruiter {
 
     /// Unscales `self.u` into forces and activities and computes the
     /// residual and criterion value in the problem's own units.
-    fn write_solution(&self, problem: &RecruitmentProblem, solution: &mut RecruitmentSolution) {
+    fn write_solution(&mut self, problem: &RecruitmentProblem, solution: &mut RecruitmentSolution) {
         let reduction = &self.reduction;
         // Muscles the reduction dropped stay at their floor (0 without
         // minimum activations); the free ones add their part above it.
@@ -733,18 +760,29 @@ impl Recruiter {
         let mut terms_sq = 0.0;
         let c = problem.moment_arms_m;
         let forces = &solution.forces_n;
-        for (j, &required) in problem.required_n_m.iter().enumerate() {
-            // Over the row's moment arms other than exactly zero, in order:
-            // the dense row's sums term for term while the forces are
-            // finite (a zero arm adds a zero), and a non-finite force is an
-            // error whatever the residual. A muscle spans few coordinates.
-            let (mut supplied, mut magnitude) = (0.0, 0.0);
-            for &i in reduction.row_entries(j) {
-                if let (Some(&c_ji), Some(&f)) = (c.get(j * n_m + i), forces.get(i)) {
-                    supplied += c_ji * f;
-                    magnitude += (c_ji * f).abs();
+        // Each row's moment and the sum of its terms' magnitudes, over its
+        // moment arms other than exactly zero in increasing muscle order:
+        // the dense row's sums term for term while the forces are finite (a
+        // zero arm or force adds a zero, so the muscles without force, a
+        // third of the trunk's, are skipped), and a non-finite force is an
+        // error whatever the residual. A muscle spans few coordinates.
+        self.row_sums.clear();
+        self.row_sums.resize(problem.required_n_m.len(), [0.0; 2]);
+        let sums = &mut self.row_sums[..];
+        if c.len() == problem.required_n_m.len() * n_m {
+            for (i, &f) in forces.iter().enumerate() {
+                if f == 0.0 {
+                    continue;
+                }
+                for &(j, arm) in reduction.muscle_entries(i) {
+                    let term = c[arm] * f;
+                    let [supplied, magnitude] = &mut sums[j];
+                    *supplied += term;
+                    *magnitude += term.abs();
                 }
             }
+        }
+        for (&required, &[supplied, magnitude]) in problem.required_n_m.iter().zip(&self.row_sums) {
             residual_sq += (supplied - required).powi(2);
             load_sq += required * required;
             terms_sq += magnitude * magnitude;
@@ -798,4 +836,95 @@ pub fn solve(
     options: &RecruitmentOptions,
 ) -> Result<RecruitmentSolution, RecruitmentError> {
     Recruiter::new(options.clone())?.solve(problem)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Three coordinates, six muscles: an agonist pair and an antagonist
+    /// on each row, one muscle spanning two rows, an arm below the zero
+    /// threshold (no entry of the reduced problem, but a term of the
+    /// residual) and an exact zero.
+    const ARMS: [f64; 18] = [
+        0.04, 0.03, -0.02, 0.0, 1e-13, 0.01, //
+        0.0, 0.02, 0.0, 0.05, -0.03, 0.0, //
+        0.01, 1e-13, 0.03, -0.02, 0.0, 0.04,
+    ];
+    const LOADS: [f64; 3] = [12.0, 6.0, -3.0];
+
+    fn names(prefix: &str, n: usize) -> Vec<String> {
+        (0..n).map(|i| format!("{prefix}{i}")).collect()
+    }
+
+    fn problem<'a>(
+        coordinates: &'a [String],
+        muscles: &'a [String],
+        strengths: &'a [f64],
+    ) -> RecruitmentProblem<'a> {
+        RecruitmentProblem {
+            coordinate_names: coordinates,
+            muscle_names: muscles,
+            moment_arms_m: &ARMS,
+            required_n_m: &LOADS,
+            strengths_n: strengths,
+            min_activities: &[],
+        }
+    }
+
+    /// A held pose solved as a simulation does, the moment arms passed as
+    /// known unchanged after the first solve, gives the same numbers to the
+    /// bit as solves that compare them, step after step while the
+    /// strengths fall; and the residual is the dense rows' sums term for
+    /// term (muscles without force skipped, the arm below the threshold
+    /// counted).
+    #[test]
+    fn unchanged_moment_arms_solve_as_compared_ones() {
+        let (coordinates, muscles) = (names("q", 3), names("m", 6));
+        let options = RecruitmentOptions::default();
+        let mut compared = Recruiter::new(options.clone()).expect("options");
+        let mut known = Recruiter::new(options).expect("options");
+        let mut strengths = [900.0, 700.0, 500.0, 800.0, 600.0, 400.0];
+        let (mut a, mut b) = (
+            RecruitmentSolution::default(),
+            RecruitmentSolution::default(),
+        );
+        for step in 0..30 {
+            let p = problem(&coordinates, &muscles, &strengths);
+            compared.solve_into(&p, &mut a).expect("solves");
+            if step == 0 {
+                known.solve_into(&p, &mut b).expect("solves");
+            } else {
+                known
+                    .solve_into_same_moment_arms(&p, &mut b)
+                    .expect("solves");
+            }
+            let bits = |s: &RecruitmentSolution| {
+                let mut v: Vec<u64> = s.forces_n.iter().map(|f| f.to_bits()).collect();
+                v.extend(s.activities.iter().map(|x| x.to_bits()));
+                v.extend([s.residual_rel.to_bits(), s.objective.to_bits()]);
+                v
+            };
+            assert_eq!(bits(&a), bits(&b), "step {step}");
+            assert!(a.warm_started || step == 0, "step {step}: the warm path");
+            // The residual by dense rows, every term in muscle order.
+            let mut residual_sq = 0.0;
+            for (j, &required) in LOADS.iter().enumerate() {
+                let supplied: f64 = (0..6)
+                    .filter(|&i| ARMS[j * 6 + i] != 0.0)
+                    .map(|i| ARMS[j * 6 + i] * a.forces_n[i])
+                    .fold(0.0, |sum, term| sum + term);
+                residual_sq += (supplied - required).powi(2);
+            }
+            assert_eq!(a.residual_abs_n_m, residual_sq.sqrt(), "step {step}");
+            for s in &mut strengths {
+                *s *= 0.99;
+            }
+        }
+        assert!(
+            a.forces_n.contains(&0.0) && a.forces_n[1] > 0.0,
+            "an antagonist without force, the muscle with the tiny arm pulling: {:?}",
+            a.forces_n
+        );
+    }
 }

@@ -54,6 +54,16 @@ enum Kept {
     Nothing,
 }
 
+/// What the caller knows of a problem's moment arms.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Arms {
+    /// Nothing: they are compared with the last call's.
+    Unknown,
+    /// They are the last call's, value for value (the caller holds them
+    /// unchanged: a held pose), so they are not compared again.
+    Unchanged,
+}
+
 /// Buffers of the reduced problem, reused between calls.
 #[derive(Debug, Default, Clone)]
 pub(super) struct Reduction {
@@ -104,6 +114,13 @@ pub(super) struct Reduction {
     /// (`all_start` alike): the floor torques sum over these.
     all_start: Vec<usize>,
     all_muscles: Vec<usize>,
+    /// The same by muscles: muscle `i`'s rows, each with the index of its
+    /// moment arm in `C`, are `muscle_rows[muscle_start[i]..muscle_start[i +
+    /// 1]]`, the rows increasing (`muscle_next`: the counting sort's next
+    /// free place).
+    muscle_start: Vec<usize>,
+    muscle_rows: Vec<(usize, usize)>,
+    muscle_next: Vec<usize>,
     /// The nonzeros of `matrix` by columns (the refinement and polish).
     pub columns: Columns,
     /// Per moment arm: its class (see `arm_class`), what the structure and
@@ -134,6 +151,8 @@ pub(super) struct Reduction {
     /// after the moment arms or the slots change (emptied then), so once
     /// while the moment arms stay.
     column_arms: Vec<f64>,
+    /// Per free column, its muscle's strength (the rescale's).
+    column_strengths: Vec<f64>,
     row_squares: Vec<f64>,
     /// Scaled loads, unit 2-norm, one per active row.
     pub load: Vec<f64>,
@@ -152,11 +171,13 @@ pub(super) struct Reduction {
 }
 
 impl Reduction {
-    /// Reduces and scales `problem` (already validated) into the buffers.
+    /// Reduces and scales `problem` (already validated) into the buffers;
+    /// `arms`: whether its moment arms are the last call's.
     pub fn reduce(
         &mut self,
         problem: &RecruitmentProblem,
         options: &RecruitmentOptions,
+        arms: Arms,
     ) -> Result<Outcome, RecruitmentError> {
         let n_m = problem.n_muscles();
         self.min_activity.clear();
@@ -165,7 +186,7 @@ impl Reduction {
         } else {
             self.min_activity.resize(n_m, 0.0);
         }
-        let kept = self.update_structure(problem, options.moment_arm_zero_m)?;
+        let kept = self.update_structure(problem, options.moment_arm_zero_m, arms)?;
         self.floor_torque.clear();
         self.shifted.clear();
         if self.min_activity.iter().all(|&a| a == 0.0) {
@@ -359,16 +380,25 @@ impl Reduction {
     /// shape or the threshold changed since the last call; a new `C` is
     /// checked for finiteness first (`RecruitmentProblem::validate` less
     /// what the caller checked). Returns how much of the last one it kept.
+    /// Moment arms the caller knows `Unchanged` are not compared (on the
+    /// trunk, 8 700 values: a twentieth of a held pose's step) when the last
+    /// call left a structure of their size.
     fn update_structure(
         &mut self,
         problem: &RecruitmentProblem,
         zero_m: f64,
+        arms: Arms,
     ) -> Result<Kept, RecruitmentError> {
         let (c, n_m) = (problem.moment_arms_m, problem.n_muscles());
         let same_shape = self.structure_zero_m == zero_m
             && self.structure_n_m == n_m
             && !self.row_start.is_empty();
-        if same_shape && same_bits(c, &self.structure_of) {
+        let same_values = match arms {
+            Arms::Unchanged => c.len() == self.structure_of.len(),
+            Arms::Unknown => same_bits(c, &self.structure_of),
+        };
+        if same_shape && same_values {
+            debug_assert!(same_bits(c, &self.structure_of), "moment arms changed");
             return Ok(Kept::Values);
         }
         // Forgotten until the new one is made: a failed check leaves no
@@ -423,6 +453,27 @@ impl Reduction {
                 }
                 self.row_start.push(self.row_muscles.len());
                 self.all_start.push(self.all_muscles.len());
+            }
+        }
+        // The same entries by muscles (a counting sort), each muscle's
+        // rows increasing.
+        self.muscle_start.clear();
+        self.muscle_start.resize(n_m + 1, 0);
+        for &i in &self.all_muscles {
+            self.muscle_start[i + 1] += 1;
+        }
+        for i in 0..n_m {
+            self.muscle_start[i + 1] += self.muscle_start[i];
+        }
+        self.muscle_next.clear();
+        self.muscle_next
+            .extend_from_slice(&self.muscle_start[..n_m]);
+        self.muscle_rows.clear();
+        self.muscle_rows.resize(self.all_muscles.len(), (0, 0));
+        for (j, entries) in self.all_start.windows(2).enumerate() {
+            for &i in &self.all_muscles[entries[0]..entries[1]] {
+                self.muscle_rows[self.muscle_next[i]] = (j, j * n_m + i);
+                self.muscle_next[i] += 1;
             }
         }
         Ok(Kept::Nothing)
@@ -600,23 +651,24 @@ impl Reduction {
         // allocates anyway: a rescale allocates nothing.
         self.slot_arm.reserve(self.scaled_cols.len());
         self.column_arms.reserve(self.scaled_cols.len());
+        self.column_strengths.reserve(n_u);
         self.row_squares.reserve(m_e);
         self.finish_scaling(problem, max_abs_load)
     }
 
     /// `build_scaled` for the rows and columns of the last one and new
     /// strengths: the kept columns' values are the moment arms times the
-    /// strengths, scaled by the rows' norms, computed in the columns' order
-    /// (each row's squares summed in the same order as by rows, so the
-    /// numbers are `build_scaled`'s to the bit) without gathering or
-    /// sorting. Returns `false`, changing nothing the caller reads, where a
-    /// row's values leave the range of the plain norm (`build_scaled` then
-    /// scales them, or names the overflow).
+    /// strengths, scaled by the rows' norms. The squares are summed by
+    /// columns, each row's in increasing column order as `build_scaled`
+    /// sums them by rows, and the values then written once as `(arm *
+    /// strength) * scale`, `build_scaled`'s product: the numbers are its own
+    /// to the bit, without gathering or sorting. Returns `false`, changing nothing the
+    /// caller reads, where a row's values leave the range of the plain norm
+    /// (`build_scaled` then scales them, or names the overflow).
     fn rescale(&mut self, problem: &RecruitmentProblem, r: &[f64], max_abs_load: f64) -> bool {
         let n_m = problem.n_muscles();
         let c = problem.moment_arms_m;
         let strengths = problem.strengths_n;
-        let m_e = self.active_rows.len();
         if !self.slot_arm_ready {
             self.slot_arm.clear();
             for (k, &i) in self.free_cols.iter().enumerate() {
@@ -632,20 +684,24 @@ impl Reduction {
             self.column_arms
                 .extend(self.slot_arm.iter().map(|&index| c[index]));
         }
-        self.row_squares.clear();
-        self.row_squares.resize(m_e, 0.0);
         let (start, rows, values) = self.columns.parts_mut();
-        for (k, &i) in self.free_cols.iter().enumerate() {
-            let strength = strengths[i];
+        if values.len() != self.column_arms.len() {
+            return false;
+        }
+        self.column_strengths.clear();
+        self.column_strengths
+            .extend(self.free_cols.iter().map(|&i| strengths[i]));
+        // By columns: consecutive terms belong to different rows, so the
+        // rows' sums advance side by side (one row's sum at a time is a
+        // chain of dependent additions, three times slower on the trunk).
+        self.row_squares.clear();
+        self.row_squares.resize(self.active_rows.len(), 0.0);
+        let squares = &mut self.row_squares[..];
+        for (k, &strength) in self.column_strengths.iter().enumerate() {
             let range = start[k]..start[k + 1];
-            for ((&a, value), &arm) in rows[range.clone()]
-                .iter()
-                .zip(&mut values[range.clone()])
-                .zip(&self.column_arms[range])
-            {
+            for (&a, &arm) in rows[range.clone()].iter().zip(&self.column_arms[range]) {
                 let v = arm * strength;
-                *value = v;
-                self.row_squares[a] += v * v;
+                squares[a] += v * v;
             }
         }
         // `build_scaled`'s norm sums plain squares while a row's largest
@@ -667,8 +723,16 @@ impl Reduction {
         self.row_scale.clear();
         self.row_scale
             .extend(self.row_squares.iter().map(|squares| 1.0 / squares.sqrt()));
-        for (&a, value) in rows.iter().zip(values.iter_mut()) {
-            *value *= self.row_scale[a];
+        let row_scale = &self.row_scale[..];
+        for (k, &strength) in self.column_strengths.iter().enumerate() {
+            let range = start[k]..start[k + 1];
+            for ((value, &arm), &a) in values[range.clone()]
+                .iter_mut()
+                .zip(&self.column_arms[range.clone()])
+                .zip(&rows[range])
+            {
+                *value = arm * strength * row_scale[a];
+            }
         }
         self.load.clear();
         self.load.extend(
@@ -741,6 +805,16 @@ impl Reduction {
         }
     }
 
+    /// The coordinates about which muscle `i` has a moment arm other than
+    /// exactly zero in the last problem reduced (`row_entries` by muscles),
+    /// increasing, each with the index of that moment arm in `C`.
+    pub fn muscle_entries(&self, i: usize) -> &[(usize, usize)] {
+        match (self.muscle_start.get(i), self.muscle_start.get(i + 1)) {
+            (Some(&a), Some(&b)) => self.muscle_rows.get(a..b).unwrap_or(&[]),
+            _ => &[],
+        }
+    }
+
     /// The sparsity of the reduced matrix by rows: row `a`'s columns are
     /// `cols[start[a]..start[a + 1]]` (with `free_cols` and `active_rows`,
     /// the problem's shape).
@@ -759,13 +833,16 @@ fn arm_class(value: f64, zero_m: f64) -> u64 {
     u64::from(value != 0.0) + u64::from(value.abs() > zero_m) + u64::from(value < -zero_m)
 }
 
-/// Whether every value is finite (folded without an early exit, in blocks,
-/// so that it vectorises).
+/// Whether every value is finite: no value has every exponent bit set
+/// (infinities and NaNs), counted in integers per block without an early
+/// exit, which vectorises (a dynamic trial checks every moment arm every
+/// step; the comparison of floats did not vectorise).
 fn all_finite(values: &[f64]) -> bool {
+    const EXPONENT: u64 = 0x7ff0_0000_0000_0000;
     values.chunks(64).all(|block| {
-        block
-            .iter()
-            .fold(true, |finite, v| finite & (v.abs() < f64::INFINITY))
+        block.iter().fold(0u64, |n, v| {
+            n + u64::from(v.to_bits() & EXPONENT == EXPONENT)
+        }) == 0
     })
 }
 
@@ -894,7 +971,7 @@ mod tests {
                 min_activation,
                 ..RecruitmentOptions::default()
             };
-            reduction.reduce(&problem, &options)?;
+            reduction.reduce(&problem, &options, Arms::Unknown)?;
             Ok(snapshot(reduction))
         };
         let fresh = |r: &[f64], strengths: &[f64], min_activation: bool| {
@@ -990,6 +1067,33 @@ mod tests {
 
     /// Equal bits only: a changed value anywhere in any block, a signed
     /// zero or another length differ.
+    /// Every infinity and NaN is found wherever it sits (blocks of 64 and
+    /// a short last one); the largest, smallest and subnormal finite values
+    /// are finite.
+    #[test]
+    fn all_finite_finds_every_non_finite_value() {
+        let finite = [
+            f64::MAX,
+            -f64::MAX,
+            f64::MIN_POSITIVE,
+            4e-320,
+            -0.0,
+            0.0,
+            1.5,
+        ];
+        let mut values: Vec<f64> = (0..150).map(|k| finite[k % finite.len()]).collect();
+        assert!(all_finite(&values));
+        for bad in [f64::INFINITY, f64::NEG_INFINITY, f64::NAN, -f64::NAN] {
+            for at in [0, 63, 64, 100, 149] {
+                let kept = values[at];
+                values[at] = bad;
+                assert!(!all_finite(&values), "{bad} at {at}");
+                values[at] = kept;
+            }
+        }
+        assert!(all_finite(&[]));
+    }
+
     #[test]
     fn same_bits_compares_every_value() {
         let values: Vec<f64> = (0..300).map(|k| k as f64 * 0.1 - 7.0).collect();

@@ -926,9 +926,13 @@ impl Refiner {
         // columns are not free.
         for (k, set) in self.sets.iter().enumerate().take(n_u) {
             if *set == Set::Free {
-                let g = matrix.dot(k, &self.y);
+                let g = matrix.dot_then_add(
+                    k,
+                    &self.y,
+                    |g| extended_activity(g, p),
+                    &mut self.equation,
+                );
                 self.g.push(g);
-                matrix.add_scaled(k, extended_activity(g, p), &mut self.equation);
             } else {
                 self.g.push(0.0);
             }

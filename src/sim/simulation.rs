@@ -13,7 +13,7 @@ use crate::dynamics::{equilibrium_kept, Equilibrium, MotionState, RowNames};
 use crate::fatigue::{FatigueModel, JointClass, MuscleFatigueInput, MuscleFatigueState};
 use crate::import::resolve_source;
 use crate::model::{scaling::scale_model, Model, MomentArmCache, NodeLoad, Pose};
-use crate::protocol::{LoadDemand, ProtocolKind};
+use crate::protocol::{DrivenCoordinate, LoadDemand, ProtocolKind, ProtocolSample};
 use crate::recruitment::{Recruiter, RecruitmentSolution};
 
 /// Angle step of the maximum-torque table of dynamic protocols (degrees).
@@ -23,9 +23,22 @@ const MAX_TORQUE_TABLE_STEP_DEG: f64 = 5.0;
 /// runs (about 2.5 kB on the arm, 14 kB on the trunk).
 pub const MAX_STEPS: usize = 2_000_000;
 
+/// The boundary conditions of one step: the motion, the external loads at
+/// the nodes, their torque about the driven coordinate (N m) and the load in
+/// percent of the maximum.
+#[derive(Debug, Clone)]
+struct Boundary {
+    state: MotionState,
+    loads: Vec<NodeLoad>,
+    torque_n_m: f64,
+    load_percent: f64,
+}
+
 /// One run of the pair: its fatigue model, per-muscle states and recruiter.
 struct Run {
     model: Box<dyn FatigueModel>,
+    /// The muscles as `model` reads them (`FatigueModel::resolved_input`).
+    inputs: Vec<MuscleFatigueInput>,
     states: Vec<MuscleFatigueState>,
     recruiter: Recruiter,
     /// The strengths of this step's problem (reused buffer).
@@ -38,6 +51,10 @@ struct Run {
     solution: RecruitmentSolution,
     solved_for: Vec<f64>,
     solved: bool,
+    /// Whether the recruiter's last problem was solved without an error and
+    /// had the current equilibrium's moment arms: the next one's are then
+    /// known to be the same (`Recruiter::solve_into_same_moment_arms`).
+    arms_posed: bool,
 }
 
 /// A fatigue simulation with its control run and history.
@@ -65,6 +82,9 @@ pub struct Simulation {
     /// isometric trial holds pose and load, so its moment arms and required
     /// moments are computed once, not every step.
     last_equilibrium: Option<(MotionState, Vec<NodeLoad>, Equilibrium)>,
+    /// The last step's prescription (driven coordinates and load) and the
+    /// boundary conditions made of it.
+    last_boundary: Option<(Vec<DrivenCoordinate>, LoadDemand, Boundary)>,
     /// Each muscle's moment arms at the pose they were last computed for:
     /// a trial that moves one joint computes only the muscles crossing it
     /// again.
@@ -323,6 +343,7 @@ impl Simulation {
                     })?;
             }
             let states = inputs.iter().map(|m| fm.initial_state(m)).collect();
+            let resolved = inputs.iter().map(|m| fm.resolved_input(m)).collect();
             let recruiter = Recruiter::new(config.recruitment_options()).map_err(|source| {
                 SimError::Recruitment {
                     t_s: 0.0,
@@ -332,12 +353,14 @@ impl Simulation {
             })?;
             Ok(Run {
                 model: fm,
+                inputs: resolved,
                 states,
                 recruiter,
                 strengths: Vec::new(),
                 solution: RecruitmentSolution::default(),
                 solved_for: Vec::new(),
                 solved: false,
+                arms_posed: false,
             })
         };
         let fatigued = build_run(config.fatigue.build())?;
@@ -399,6 +422,7 @@ impl Simulation {
             n_steps,
             history,
             last_equilibrium: None,
+            last_boundary: None,
             moment_arms,
             muscle_region,
             moment_coordinate,
@@ -531,12 +555,8 @@ impl Simulation {
         &self.fatigued.states
     }
 
-    /// Pose, motion and external load at time t.
-    fn boundary_conditions(
-        &self,
-        t_s: f64,
-    ) -> Result<(MotionState, Vec<NodeLoad>, f64, f64), SimError> {
-        let sample = self.config.protocol.sample(t_s);
+    /// Pose, motion and external load of the protocol's `sample`.
+    fn boundary_conditions(&self, sample: &ProtocolSample) -> Result<Boundary, SimError> {
         let mut q = self.base_coordinates();
         let nc = q.len();
         let (mut qd, mut qdd) = (vec![0.0; nc], vec![0.0; nc]);
@@ -569,14 +589,38 @@ impl Simulation {
         };
         let loads = geometry.load_for_force(force);
         let torque = geometry.lever_m * force.abs();
-        Ok((MotionState { q, qd, qdd }, loads, torque, percent))
+        Ok(Boundary {
+            state: MotionState { q, qd, qdd },
+            loads,
+            torque_n_m: torque,
+            load_percent: percent,
+        })
     }
 
     /// Advance one step: record time t, then move both runs' fatigue to t + dt.
     /// A failing step leaves the simulation as it was.
     pub fn step(&mut self) -> Result<&StepRecord, SimError> {
         let t_s = self.time_s();
-        let (state, loads, torque, percent) = self.boundary_conditions(t_s)?;
+        // The same prescription (a hold) is the same pose and load: the
+        // model's kinematics are not computed again.
+        let sample = self.config.protocol.sample(t_s);
+        let same_sample = self
+            .last_boundary
+            .as_ref()
+            .is_some_and(|(driven, load, _)| *driven == sample.driven && *load == sample.load);
+        if !same_sample {
+            let boundary = self.boundary_conditions(&sample)?;
+            self.last_boundary = Some((sample.driven, sample.load, boundary));
+        }
+        let Some((_, _, boundary)) = &self.last_boundary else {
+            return Err(SimError::NoEquilibrium);
+        };
+        let Boundary {
+            state,
+            loads,
+            torque_n_m: torque,
+            load_percent: percent,
+        } = boundary.clone();
         let reuse = self
             .last_equilibrium
             .as_ref()
@@ -591,8 +635,10 @@ impl Simulation {
                 &mut self.moment_arms,
             )?;
             self.last_equilibrium = Some((state.clone(), loads.clone(), eq));
-            self.fatigued.solved = false;
-            self.control.solved = false;
+            for run in [&mut self.fatigued, &mut self.control] {
+                run.solved = false;
+                run.arms_posed = false;
+            }
         }
         let eq = match &self.last_equilibrium {
             Some((_, _, eq)) => eq,
@@ -617,13 +663,18 @@ impl Simulation {
             if !(run.solved && run.solved_for == run.strengths) {
                 run.solved = false;
                 let problem = eq.problem(&run.strengths, &floors);
-                run.recruiter
-                    .solve_into(&problem, &mut run.solution)
-                    .map_err(|source| SimError::Recruitment {
-                        t_s,
-                        run: SolveFor::Run(kind),
-                        source,
-                    })?;
+                let solved = if run.arms_posed {
+                    run.recruiter
+                        .solve_into_same_moment_arms(&problem, &mut run.solution)
+                } else {
+                    run.recruiter.solve_into(&problem, &mut run.solution)
+                };
+                run.arms_posed = solved.is_ok();
+                solved.map_err(|source| SimError::Recruitment {
+                    t_s,
+                    run: SolveFor::Run(kind),
+                    source,
+                })?;
                 run.solved_for.clone_from(&run.strengths);
                 run.solved = true;
             }
@@ -660,7 +711,7 @@ impl Simulation {
         let fat_rec = solve(&mut self.fatigued, RunKind::Fatigued)?;
         let ctl_rec = solve(&mut self.control, RunKind::Control)?;
         for run in [&mut self.fatigued, &mut self.control] {
-            for ((input, st), &f) in self
+            for ((input, st), &f) in run
                 .inputs
                 .iter()
                 .zip(run.states.iter_mut())
@@ -720,6 +771,7 @@ impl Simulation {
                 .map(|m| run.model.initial_state(m))
                 .collect();
             run.solved = false;
+            run.arms_posed = false;
             run.recruiter.forget_previous_solves();
         }
         self.history.clear_records();
