@@ -135,13 +135,10 @@ pub fn moment_arm_matrix(model: &Model, pose: &Pose, rows: &[usize]) -> Vec<f64>
 /// [`Model::row_projection`] says: C\[j\]\[i\] = sum_k w_jk r_ik. Equal to
 /// [`moment_arm_matrix`] for models without constraint-mode couplings.
 pub fn projected_moment_arm_matrix(model: &Model, pose: &Pose, rows: &[usize]) -> Vec<f64> {
-    let n = model.muscles.len();
-    let projections = row_projections(model, pose, rows);
-    let mut c = vec![0.0; rows.len() * n];
-    for i in 0..n {
-        project_into(&mut c, n, i, &moment_arms(model, pose, i), &projections);
-    }
-    c
+    let arms: Vec<Vec<f64>> = (0..model.muscles.len())
+        .map(|i| moment_arms(model, pose, i))
+        .collect();
+    project(&arms, &row_projections(model, pose, rows))
 }
 
 /// [`projected_moment_arm_matrix`] with each muscle's moment arms taken
@@ -154,16 +151,10 @@ pub fn projected_moment_arm_matrix_kept(
     rows: &[usize],
     kept: &mut MomentArmCache,
 ) -> Vec<f64> {
-    let n = model.muscles.len();
-    let projections = row_projections(model, pose, rows);
-    let mut c = vec![0.0; rows.len() * n];
-    for i in 0..n {
-        match kept.arms(model, pose, i) {
-            Some(r) => project_into(&mut c, n, i, r, &projections),
-            None => project_into(&mut c, n, i, &moment_arms(model, pose, i), &projections),
-        }
+    if !kept.refresh(model, pose) {
+        return projected_moment_arm_matrix(model, pose, rows);
     }
-    c
+    project(&kept.all_arms(), &row_projections(model, pose, rows))
 }
 
 fn row_projections(model: &Model, pose: &Pose, rows: &[usize]) -> Vec<Vec<(usize, f64)>> {
@@ -172,17 +163,23 @@ fn row_projections(model: &Model, pose: &Pose, rows: &[usize]) -> Vec<Vec<(usize
         .collect()
 }
 
-/// Column `i` of the projected matrix `c` (`n` muscles) from the muscle's
-/// moment arms `r` about every coordinate.
-fn project_into(c: &mut [f64], n: usize, i: usize, r: &[f64], projections: &[Vec<(usize, f64)>]) {
-    for (j, terms) in projections.iter().enumerate() {
-        if let Some(cell) = c.get_mut(j * n + i) {
+/// The projected matrix (rows x muscles, row-major) from each muscle's
+/// moment arms about every coordinate: `C[j][i] = sum_k w_jk r_ik`, written
+/// row by row (a muscle at a time strode across the rows: on the trunk, a
+/// twentieth of a moving step).
+fn project<R: AsRef<[f64]>>(arms: &[R], projections: &[Vec<(usize, f64)>]) -> Vec<f64> {
+    let n = arms.len();
+    let mut c = vec![0.0; projections.len() * n];
+    for (row, terms) in c.chunks_exact_mut(n.max(1)).zip(projections) {
+        for (cell, r) in row.iter_mut().zip(arms) {
+            let r = r.as_ref();
             *cell = terms
                 .iter()
                 .map(|&(k, w)| r.get(k).copied().unwrap_or(0.0) * w)
                 .sum();
         }
     }
+    c
 }
 
 /// Every muscle's moment arms at the last pose they were computed for,
@@ -230,32 +227,52 @@ impl MomentArmCache {
         self.reads.get(muscle).map_or(&[], Vec::as_slice)
     }
 
-    /// Muscle `i`'s moment arms at `pose`, computed again only when a
-    /// coordinate it reads has moved; `None` when the cache is not
-    /// `model`'s shape.
-    fn arms(&mut self, model: &Model, pose: &Pose, muscle: usize) -> Option<&[f64]> {
+    /// Every muscle's moment arms at `pose`, each computed again only when
+    /// a coordinate it reads has moved; `false` (nothing kept) when the
+    /// cache is not `model`'s shape.
+    fn refresh(&mut self, model: &Model, pose: &Pose) -> bool {
         if self.shape != (model.muscles.len(), model.coordinates.len()) {
-            return None;
+            return false;
         }
-        let reads = self.reads.get(muscle)?;
-        let slot = self.kept.get_mut(muscle)?;
-        let same = slot.as_ref().is_some_and(|(key, _)| {
-            key.len() == reads.len()
-                && reads
-                    .iter()
-                    .zip(key)
-                    .all(|(&j, &bits)| pose.q.get(j).map(|v| v.to_bits()) == Some(bits))
-        });
-        if !same {
-            let key = reads
+        for (muscle, (reads, slot)) in self.reads.iter().zip(&mut self.kept).enumerate() {
+            refresh_slot(model, pose, muscle, reads, slot);
+        }
+        true
+    }
+
+    /// Every muscle's kept moment arms (empty for one never computed).
+    fn all_arms(&self) -> Vec<&[f64]> {
+        self.kept
+            .iter()
+            .map(|slot| slot.as_ref().map_or(&[][..], |(_, arms)| arms.as_slice()))
+            .collect()
+    }
+}
+
+/// Muscle `muscle`'s kept moment arms (`slot`) computed again when a
+/// coordinate it reads (`reads`) has moved since.
+fn refresh_slot(
+    model: &Model,
+    pose: &Pose,
+    muscle: usize,
+    reads: &[usize],
+    slot: &mut Option<(Vec<u64>, Vec<f64>)>,
+) {
+    let same = slot.as_ref().is_some_and(|(key, _)| {
+        key.len() == reads.len()
+            && reads
                 .iter()
-                .map(|&j| pose.q.get(j).copied().unwrap_or(f64::NAN).to_bits())
-                .collect();
-            let path = resolve_path(model, pose, muscle);
-            let gradient = length_gradient_over(model, pose, &path, reads.iter().copied());
-            *slot = Some((key, gradient.into_iter().map(|g| -g).collect()));
-        }
-        slot.as_ref().map(|(_, arms)| arms.as_slice())
+                .zip(key)
+                .all(|(&j, &bits)| pose.q.get(j).map(|v| v.to_bits()) == Some(bits))
+    });
+    if !same {
+        let key = reads
+            .iter()
+            .map(|&j| pose.q.get(j).copied().unwrap_or(f64::NAN).to_bits())
+            .collect();
+        let path = resolve_path(model, pose, muscle);
+        let gradient = length_gradient_over(model, pose, &path, reads.iter().copied());
+        *slot = Some((key, gradient.into_iter().map(|g| -g).collect()));
     }
 }
 

@@ -401,20 +401,16 @@ impl Reduction {
             debug_assert!(same_bits(c, &self.structure_of), "moment arms changed");
             return Ok(Kept::Values);
         }
+        let all_finite = classify(c, zero_m, &mut self.structure_of, &mut self.new_classes);
         // Forgotten until the new one is made: a failed check leaves no
         // structure to match the next problem against.
-        if !all_finite(c) {
+        if !all_finite {
             self.row_start.clear();
             self.structure_of.clear();
             problem.validate_moment_arms()?;
         }
-        self.structure_of.clear();
-        self.structure_of.extend(c.iter().map(|v| v.to_bits()));
         // The arms gathered for the last rescale are another matrix's.
         self.column_arms.clear();
-        self.new_classes.clear();
-        self.new_classes
-            .extend(c.iter().map(|&v| arm_class(v, zero_m)));
         std::mem::swap(&mut self.classes, &mut self.new_classes);
         if same_shape && self.classes == self.new_classes {
             return Ok(Kept::Classes);
@@ -833,16 +829,22 @@ fn arm_class(value: f64, zero_m: f64) -> u64 {
     u64::from(value != 0.0) + u64::from(value.abs() > zero_m) + u64::from(value < -zero_m)
 }
 
-/// Whether every value is finite: no value has every exponent bit set
-/// (infinities and NaNs), counted in integers per block without an early
-/// exit, which vectorises (a dynamic trial checks every moment arm every
-/// step; the comparison of floats did not vectorise).
-fn all_finite(values: &[f64]) -> bool {
+/// Each moment arm's bits into `bits` and class (`arm_class`) into
+/// `classes`; returns whether every value is finite: none has every
+/// exponent bit set (infinities and NaNs), counted on the bits in integers
+/// per block, which vectorises (a dynamic trial reads every moment arm
+/// every step; a fold of float comparisons did not vectorise).
+fn classify(values: &[f64], zero_m: f64, bits: &mut Vec<u64>, classes: &mut Vec<u64>) -> bool {
     const EXPONENT: u64 = 0x7ff0_0000_0000_0000;
-    values.chunks(64).all(|block| {
-        block.iter().fold(0u64, |n, v| {
-            n + u64::from(v.to_bits() & EXPONENT == EXPONENT)
-        }) == 0
+    bits.clear();
+    bits.extend(values.iter().map(|v| v.to_bits()));
+    classes.clear();
+    classes.extend(values.iter().map(|&v| arm_class(v, zero_m)));
+    bits.chunks(64).all(|block| {
+        block
+            .iter()
+            .fold(0u64, |n, &b| n + u64::from(b & EXPONENT == EXPONENT))
+            == 0
     })
 }
 
@@ -1065,13 +1067,11 @@ mod tests {
         assert_eq!(reused, fresh(&loaded, &strengths, false).unwrap());
     }
 
-    /// Equal bits only: a changed value anywhere in any block, a signed
-    /// zero or another length differ.
-    /// Every infinity and NaN is found wherever it sits (blocks of 64 and
-    /// a short last one); the largest, smallest and subnormal finite values
-    /// are finite.
+    /// The classification finds every infinity and NaN wherever it sits;
+    /// the largest, smallest and subnormal finite values are finite; the
+    /// bits and classes are every value's.
     #[test]
-    fn all_finite_finds_every_non_finite_value() {
+    fn classify_finds_every_non_finite_value() {
         let finite = [
             f64::MAX,
             -f64::MAX,
@@ -1080,20 +1080,32 @@ mod tests {
             -0.0,
             0.0,
             1.5,
+            -2e-13,
         ];
         let mut values: Vec<f64> = (0..150).map(|k| finite[k % finite.len()]).collect();
-        assert!(all_finite(&values));
+        let (mut bits, mut classes) = (vec![7; 3], Vec::new());
+        assert!(classify(&values, 1e-12, &mut bits, &mut classes));
+        let want_bits: Vec<u64> = values.iter().map(|v| v.to_bits()).collect();
+        let want_classes: Vec<u64> = values.iter().map(|&v| arm_class(v, 1e-12)).collect();
+        assert_eq!((&bits, &classes), (&want_bits, &want_classes));
+        assert_eq!(&classes[..8], &[2, 3, 1, 1, 0, 0, 2, 1]);
         for bad in [f64::INFINITY, f64::NEG_INFINITY, f64::NAN, -f64::NAN] {
             for at in [0, 63, 64, 100, 149] {
                 let kept = values[at];
                 values[at] = bad;
-                assert!(!all_finite(&values), "{bad} at {at}");
+                assert!(
+                    !classify(&values, 1e-12, &mut bits, &mut classes),
+                    "{bad} at {at}"
+                );
                 values[at] = kept;
             }
         }
-        assert!(all_finite(&[]));
+        assert!(classify(&[], 1e-12, &mut bits, &mut classes));
+        assert!(bits.is_empty() && classes.is_empty());
     }
 
+    /// Equal bits only: a changed value anywhere in any block, a signed
+    /// zero or another length differ.
     #[test]
     fn same_bits_compares_every_value() {
         let values: Vec<f64> = (0..300).map(|k| k as f64 * 0.1 - 7.0).collect();
