@@ -91,9 +91,17 @@ fn bench(c: &mut Criterion) {
     );
     let (dynamic_step, dynamic_whole, dynamic_setup) =
         (dynamic.per_step_s(), dynamic.whole_s, dynamic.setup_s);
+    // The study trial's steps over and over (started again at its end):
+    // a hold far beyond the trial's 120 s would measure muscles more
+    // exhausted than the study's, and a history beyond its budget.
     c.bench_function("trunk step (fatigued + control), p = 3", |b| {
-        let mut sim = Simulation::new(config(p3, LONG_S)).expect("set-up");
-        b.iter(|| black_box(sim.step().map(|r| r.t_s).ok()))
+        let mut sim = Simulation::new(config(p3, 120.0)).expect("set-up");
+        b.iter(|| {
+            if sim.is_finished() {
+                sim.reset();
+            }
+            black_box(sim.step().map(|r| r.t_s).ok())
+        })
     });
     println!("\nsimulation, built-in trunk, 50 % isometric at 12.5 deg, 120 s at dt = 0.01 s ({steps} steps)");
     println!(

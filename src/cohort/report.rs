@@ -193,13 +193,17 @@ fn measures_of(family: &str) -> Vec<Measure> {
 /// The published mean of a family's measure where it is a single number
 /// (percent): the middle of the elbow study's ranges of activity rise and
 /// capacity loss, its mean state of fatigue, and 1 for the trunk's upper-back
-/// shift (the study reports it above 1 in every isometric simulation). The
-/// report's table, its picture and the workbench's Cohort tab all draw this.
+/// shift in the isometric trials (the study reports it above 1 in every
+/// isometric simulation, and no shift of the dynamic ones). The report's
+/// table, its picture and the workbench's Cohort tab all draw this.
 pub fn published_mean(family: &FamilyReport, measure: Measure) -> Option<f64> {
     let group = match family.group.as_str() {
         "biceps" => ElbowGroup::Biceps,
         "triceps" => ElbowGroup::Triceps,
-        _ => return (measure == Measure::UpperBackShift).then_some(1.0),
+        _ => {
+            return (measure == Measure::UpperBackShift && family.family == "trunk-isometric")
+                .then_some(1.0)
+        }
     };
     if !family.family.contains("-isometric") {
         return None;
@@ -535,4 +539,55 @@ pub fn read_metadata(path: &Path) -> Result<TableMetadata, CohortError> {
         plan_sha256: text("plan_sha256")?,
         plan_toml: text("plan_toml")?,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn family(name: &str, group: &str) -> FamilyReport {
+        FamilyReport {
+            family: name.into(),
+            group: group.into(),
+            subjects: 0,
+            measures: measures_of(name),
+            loads: Vec::new(),
+            tests: Vec::new(),
+        }
+    }
+
+    /// A published mean is drawn only where the studies give one: the
+    /// trunk's upper-back shift above 1 for its isometric trials (not its
+    /// dynamic ones), the elbow's isometric ranges and state of fatigue;
+    /// and wherever there is a mean, the table's text says what was
+    /// published.
+    #[test]
+    fn published_means_are_the_studies_figures_only() {
+        let shift = |name| published_mean(&family(name, "trunk"), Measure::UpperBackShift);
+        assert_eq!(shift("trunk-isometric"), Some(1.0));
+        assert_eq!(shift("trunk-dynamic"), None);
+        let biceps = family("elbow-isometric", "biceps");
+        assert_eq!(
+            published_mean(&biceps, Measure::StateOfFatigue),
+            Some(ElbowGroup::Biceps.published_sof_percent())
+        );
+        assert_eq!(
+            published_mean(&family("elbow-dynamic", "biceps"), Measure::StateOfFatigue),
+            None
+        );
+        for (name, group) in [
+            ("trunk-isometric", "trunk"),
+            ("trunk-dynamic", "trunk"),
+            ("elbow-isometric", "biceps"),
+            ("elbow-isometric", "triceps"),
+            ("elbow-dynamic", "triceps"),
+        ] {
+            let f = family(name, group);
+            for &m in &f.measures {
+                if published_mean(&f, m).is_some() {
+                    assert!(!published(name, group, m, 50.0).is_empty(), "{name} {m:?}");
+                }
+            }
+        }
+    }
 }

@@ -266,13 +266,20 @@ fn refresh_slot(
                 .all(|(&j, &bits)| pose.q.get(j).map(|v| v.to_bits()) == Some(bits))
     });
     if !same {
-        let key = reads
-            .iter()
-            .map(|&j| pose.q.get(j).copied().unwrap_or(f64::NAN).to_bits())
-            .collect();
+        // Into the slot's own vectors (a moving trial computes every
+        // muscle again every step).
+        let (key, arms) = slot.get_or_insert_with(Default::default);
+        key.clear();
+        key.extend(
+            reads
+                .iter()
+                .map(|&j| pose.q.get(j).copied().unwrap_or(f64::NAN).to_bits()),
+        );
         let path = resolve_path(model, pose, muscle);
-        let gradient = length_gradient_over(model, pose, &path, reads.iter().copied());
-        *slot = Some((key, gradient.into_iter().map(|g| -g).collect()));
+        length_gradient_over(model, pose, &path, reads.iter().copied(), arms);
+        for r in arms.iter_mut() {
+            *r = -*r;
+        }
     }
 }
 

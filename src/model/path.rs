@@ -269,22 +269,27 @@ impl Chain {
 /// a shortest path, so sliding them along the surface does not change its
 /// length to first order.
 pub fn length_gradient(model: &Model, pose: &Pose, path: &ResolvedPath) -> Vec<f64> {
-    length_gradient_over(model, pose, path, 0..model.coordinates.len())
+    let mut out = Vec::new();
+    length_gradient_over(model, pose, path, 0..model.coordinates.len(), &mut out);
+    out
 }
 
-/// [`length_gradient`] with only the derivatives by `coordinates` computed
-/// (the others 0): given the coordinates the muscle's path reads
-/// (`MomentArmCache::reads`), the same numbers, since no other coordinate
-/// moves an anchor; on the trunk a muscle reads a fraction of the model's.
+/// [`length_gradient`] into `out` with only the derivatives by
+/// `coordinates` computed (the others 0): given the coordinates the
+/// muscle's path reads (`MomentArmCache::reads`), the same numbers, since
+/// no other coordinate moves an anchor; on the trunk a muscle reads a
+/// fraction of the model's.
 pub(super) fn length_gradient_over(
     model: &Model,
     pose: &Pose,
     path: &ResolvedPath,
     coordinates: impl Iterator<Item = usize> + Clone,
-) -> Vec<f64> {
-    let mut out = vec![0.0; model.coordinates.len()];
+    out: &mut Vec<f64>,
+) {
+    out.clear();
+    out.resize(model.coordinates.len(), 0.0);
     let Some(m) = model.muscles.get(path.muscle) else {
-        return out;
+        return;
     };
     let (mut chain_a, mut chain_b) = (Chain::default(), Chain::default());
     // The segments whose chains `chain_a` and `chain_b` hold: a stretch's
@@ -383,5 +388,4 @@ pub(super) fn length_gradient_over(
             *out_j += u.dot(vb - va);
         }
     }
-    out
 }
