@@ -51,6 +51,10 @@ const BASELINE_DYNAMIC_US: f64 = 750.0;
 /// A protocol long enough never to end while measured (1e6 steps of 0.01 s,
 /// half the most a run may hold).
 const LONG_S: f64 = 1e4;
+/// Steps a measured simulation takes before its clock runs: the first is a
+/// cold interior-point solve, the next three fill the warm start's
+/// extrapolation.
+const WARM_STEPS: usize = 4;
 
 fn config(criterion: Recruitment, duration_s: f64) -> SimConfig {
     let mut c = trunk_trial_config(Contraction::Isometric, 50.0, duration_s, 0.01);
@@ -93,9 +97,12 @@ fn bench(c: &mut Criterion) {
         (dynamic.per_step_s(), dynamic.whole_s, dynamic.setup_s);
     // The study trial's steps over and over (started again at its end):
     // a hold far beyond the trial's 120 s would measure muscles more
-    // exhausted than the study's, and a history beyond its budget.
+    // exhausted than the study's, and a history beyond its budget. Each
+    // sample gets a new simulation, whose first step (the interior-point
+    // solve the warm starts then follow) is taken before the clock runs.
     c.bench_function("trunk step (fatigued + control), p = 3", |b| {
         let mut sim = Simulation::new(config(p3, 120.0)).expect("set-up");
+        sim.step_n(WARM_STEPS).expect("warm-up");
         b.iter(|| {
             if sim.is_finished() {
                 sim.reset();
@@ -127,11 +134,11 @@ fn bench(c: &mut Criterion) {
         ("p = 5", Recruitment::Polynomial { p: 5.0 }, 100),
         ("min/max", Recruitment::MinMax, 40),
     ] {
-        let s = per_step(criterion, 3, n);
+        let s = per_step(criterion, WARM_STEPS, n);
         println!(
             "  {label:<8} {:>9.1} us  ({:.1}x p = 3)",
             s * 1e6,
-            s / per_step(p3, 3, 50)
+            s / per_step(p3, WARM_STEPS, 50)
         );
     }
 }

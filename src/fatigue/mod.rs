@@ -169,6 +169,61 @@ pub struct MuscleFatigueState {
     /// Whether the last step recovered (E12 or 3CC-r full rest) rather than
     /// fatigued.
     pub recovering: bool,
+    /// The last maximum endurance time (E13) computed for this muscle, with what it
+    /// was computed for: a step at the same activity (a control run holding
+    /// a pose, 300 muscles a step on the trunk) reads it instead of a power.
+    /// A cache, not state: not serialised, and equal to any other.
+    #[serde(skip)]
+    pub endurance: EnduranceMemo,
+}
+
+/// The maximum endurance time (E13) last computed for a muscle, with the
+/// joint class, activity and subject factor it was computed for (see
+/// [`MuscleFatigueState::endurance`]); empty (matching nothing) by default.
+#[derive(Debug, Clone, Copy)]
+pub struct EnduranceMemo {
+    joint: JointClass,
+    activity: f64,
+    elbow_c: f64,
+    time_s: f64,
+}
+
+impl Default for EnduranceMemo {
+    fn default() -> Self {
+        // A NaN activity equals no activity: the first step computes.
+        Self {
+            joint: JointClass::General,
+            activity: f64::NAN,
+            elbow_c: f64::NAN,
+            time_s: f64::NAN,
+        }
+    }
+}
+
+impl PartialEq for EnduranceMemo {
+    /// A cache: two states are equal whatever their memos hold.
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+impl EnduranceMemo {
+    /// `max_endurance_time_s(joint, activity, elbow_c)`, computed only when
+    /// one of them differs (as bits) from the last call's.
+    pub fn endurance_time_s(&mut self, joint: JointClass, activity: f64, elbow_c: f64) -> f64 {
+        let same = self.joint == joint
+            && self.activity.to_bits() == activity.to_bits()
+            && self.elbow_c.to_bits() == elbow_c.to_bits();
+        if !same {
+            *self = Self {
+                joint,
+                activity,
+                elbow_c,
+                time_s: max_endurance_time_s(joint, activity, elbow_c),
+            };
+        }
+        self.time_s
+    }
 }
 
 impl MuscleFatigueState {
@@ -180,6 +235,7 @@ impl MuscleFatigueState {
             compartments: None,
             last_activity: 0.0,
             recovering: false,
+            endurance: EnduranceMemo::default(),
         }
     }
 
@@ -245,8 +301,15 @@ pub(crate) fn accumulate_state_of_fatigue(
         SofReference::CurrentStrength => activity,
         SofReference::MaxStrength => activity_of(force_n, m.f_max_n),
     };
-    state.state_of_fatigue_percent +=
-        state_of_fatigue_increment_percent(m.joint, sof_activity, dt_s, elbow_c);
+    // `state_of_fatigue_increment_percent`, its endurance time kept.
+    state.state_of_fatigue_percent += if sof_activity <= 0.0 {
+        0.0
+    } else {
+        100.0 * dt_s
+            / state
+                .endurance
+                .endurance_time_s(m.joint, sof_activity, elbow_c)
+    };
     state.last_activity = activity;
 }
 

@@ -1,8 +1,9 @@
 //! Endurance-time models (E13), state of fatigue (E14) and the control model.
 
 use myofatigue::fatigue::{
-    drive_constant_target, max_endurance_time_s, state_of_fatigue_increment_percent, FatigueModel,
-    FatigueModelKind, JointClass, MuscleFatigueInput, NoFatigue, SofReference, StudyParams,
+    drive_constant_target, max_endurance_time_s, state_of_fatigue_increment_percent, EnduranceMemo,
+    FatigueModel, FatigueModelKind, JointClass, MuscleFatigueInput, MuscleFatigueState, NoFatigue,
+    SofReference, StudyParams,
 };
 
 /// The power models as SCIENCE.md writes them (coefficient in s, exponent).
@@ -176,4 +177,44 @@ fn control_model_carries_the_kinds_elbow_factor() {
     control.step(&m, &mut state, 50.0, 1.0);
     let expected = 100.0 / max_endurance_time_s(JointClass::Elbow, 0.5, 1.2);
     assert!((state.state_of_fatigue_percent - expected).abs() <= 1e-12 * expected);
+}
+
+/// The endurance time a muscle's state keeps is the power model's, to the
+/// bit, whatever changes between two calls (activity, joint class, subject
+/// factor, a NaN, back again); a state stepped with the control model at a
+/// held force accumulates E14 exactly as the plain increments add up, and
+/// the memo is no part of a state's equality.
+#[test]
+fn kept_endurance_times_are_the_power_models() {
+    let mut memo = EnduranceMemo::default();
+    let calls = [
+        (JointClass::Trunk, 0.3, 0.95),
+        (JointClass::Trunk, 0.3, 0.95),
+        (JointClass::Trunk, 0.31, 0.95),
+        (JointClass::Elbow, 0.31, 0.95),
+        (JointClass::Elbow, 0.31, 1.1),
+        (JointClass::Elbow, f64::NAN, 1.1),
+        (JointClass::Elbow, 0.31, 1.1),
+        (JointClass::Trunk, 0.3, 0.95),
+    ];
+    for (joint, activity, c) in calls {
+        let kept = memo.endurance_time_s(joint, activity, c);
+        let want = max_endurance_time_s(joint, activity, c);
+        assert_eq!(kept.to_bits(), want.to_bits(), "{joint:?} {activity} {c}");
+    }
+    let m = MuscleFatigueInput::new("erector", 800.0, JointClass::Trunk, "lower_back");
+    let control = NoFatigue::default();
+    let mut state = control.initial_state(&m);
+    let mut sum = 0.0;
+    for _ in 0..50 {
+        control.step(&m, &mut state, 240.0, 0.01);
+        sum += state_of_fatigue_increment_percent(JointClass::Trunk, 0.3, 0.01, control.elbow_c);
+    }
+    assert_eq!(state.state_of_fatigue_percent.to_bits(), sum.to_bits());
+    let fresh = MuscleFatigueState {
+        state_of_fatigue_percent: sum,
+        last_activity: 0.3,
+        ..control.initial_state(&m)
+    };
+    assert_eq!(state, fresh);
 }
