@@ -193,17 +193,14 @@ fn measures_of(family: &str) -> Vec<Measure> {
 /// The published mean of a family's measure where it is a single number
 /// (percent): the middle of the elbow study's ranges of activity rise and
 /// capacity loss, its mean state of fatigue, and 1 for the trunk's upper-back
-/// shift in the isometric trials (the study reports it above 1 in every
-/// isometric simulation, and no shift of the dynamic ones). The report's
-/// table, its picture and the workbench's Cohort tab all draw this.
+/// shift (the study reports it above 1 in every isometric simulation, and
+/// no recruitment change in the dynamic ones). The report's table, its
+/// picture and the workbench's Cohort tab all draw this.
 pub fn published_mean(family: &FamilyReport, measure: Measure) -> Option<f64> {
     let group = match family.group.as_str() {
         "biceps" => ElbowGroup::Biceps,
         "triceps" => ElbowGroup::Triceps,
-        _ => {
-            return (measure == Measure::UpperBackShift && family.family == "trunk-isometric")
-                .then_some(1.0)
-        }
+        _ => return (measure == Measure::UpperBackShift).then_some(1.0),
     };
     if !family.family.contains("-isometric") {
         return None;
@@ -250,6 +247,9 @@ pub fn published(family: &str, group: &str, measure: Measure, load: f64) -> Stri
         }
         (None, Measure::UpperBackShift) if family == "trunk-isometric" => {
             "rises (> 1) in all isometric simulations, load makes no difference".into()
+        }
+        (None, Measure::UpperBackShift) if family == "trunk-dynamic" => {
+            "no recruitment change (about 1)".into()
         }
         (None, Measure::MuscleCapacity) if family == "trunk-dynamic" => {
             "falls only slightly, partly restored by recovery".into()
@@ -557,15 +557,15 @@ mod tests {
     }
 
     /// A published mean is drawn only where the studies give one: the
-    /// trunk's upper-back shift above 1 for its isometric trials (not its
-    /// dynamic ones), the elbow's isometric ranges and state of fatigue;
-    /// and wherever there is a mean, the table's text says what was
-    /// published.
+    /// trunk's upper-back shift of 1 (exceeded in its isometric trials, no
+    /// recruitment change in its dynamic ones), the elbow's isometric
+    /// ranges and state of fatigue; and wherever there is a mean, the
+    /// table's text says what was published.
     #[test]
     fn published_means_are_the_studies_figures_only() {
         let shift = |name| published_mean(&family(name, "trunk"), Measure::UpperBackShift);
         assert_eq!(shift("trunk-isometric"), Some(1.0));
-        assert_eq!(shift("trunk-dynamic"), None);
+        assert_eq!(shift("trunk-dynamic"), Some(1.0));
         let biceps = family("elbow-isometric", "biceps");
         assert_eq!(
             published_mean(&biceps, Measure::StateOfFatigue),
