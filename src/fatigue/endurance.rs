@@ -27,8 +27,22 @@ pub fn state_of_fatigue_increment_percent(
     dt_s: f64,
     elbow_c: f64,
 ) -> f64 {
+    increment_percent(activity, dt_s, || {
+        max_endurance_time_s(joint, activity, elbow_c)
+    })
+}
+
+/// `100 * dt / MET` for a positive `activity`, zero otherwise, with the
+/// endurance time MET from `endurance_s` (asked only for a positive
+/// activity): E14's increment, shared by the public function above and
+/// the models' steps, which keep their last MET.
+pub(crate) fn increment_percent(
+    activity: f64,
+    dt_s: f64,
+    endurance_s: impl FnOnce() -> f64,
+) -> f64 {
     if activity <= 0.0 {
         return 0.0;
     }
-    100.0 * dt_s / max_endurance_time_s(joint, activity, elbow_c)
+    100.0 * dt_s / endurance_s()
 }

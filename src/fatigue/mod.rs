@@ -302,14 +302,10 @@ pub(crate) fn accumulate_state_of_fatigue(
         SofReference::MaxStrength => activity_of(force_n, m.f_max_n),
     };
     // `state_of_fatigue_increment_percent`, its endurance time kept.
-    state.state_of_fatigue_percent += if sof_activity <= 0.0 {
-        0.0
-    } else {
-        100.0 * dt_s
-            / state
-                .endurance
-                .endurance_time_s(m.joint, sof_activity, elbow_c)
-    };
+    let endurance = &mut state.endurance;
+    state.state_of_fatigue_percent += endurance::increment_percent(sof_activity, dt_s, || {
+        endurance.endurance_time_s(m.joint, sof_activity, elbow_c)
+    });
     state.last_activity = activity;
 }
 

@@ -148,7 +148,7 @@ impl Columns {
     #[inline]
     pub fn dot(&self, k: usize, y: &[f64]) -> f64 {
         let (rows, values) = self.column(k);
-        rows.iter().zip(values).map(|(&a, v)| v * y[a]).sum()
+        dot(rows, values, y)
     }
 
     /// `(M' y)_k` (as `dot`), then `out += f((M' y)_k) M_k` (as
@@ -163,11 +163,8 @@ impl Columns {
         out: &mut [f64],
     ) -> f64 {
         let (rows, values) = self.column(k);
-        let g = rows.iter().zip(values).map(|(&a, v)| v * y[a]).sum();
-        let alpha = f(g);
-        for (&a, v) in rows.iter().zip(values) {
-            out[a] += alpha * v;
-        }
+        let g = dot(rows, values, y);
+        add_scaled(rows, values, f(g), out);
         g
     }
 
@@ -175,9 +172,7 @@ impl Columns {
     #[inline]
     pub fn add_scaled(&self, k: usize, alpha: f64, out: &mut [f64]) {
         let (rows, values) = self.column(k);
-        for (&a, v) in rows.iter().zip(values) {
-            out[a] += alpha * v;
-        }
+        add_scaled(rows, values, alpha, out);
     }
 
     /// Adds `weight * M_k M_k'` to the lower triangle of the dense row-major
@@ -193,6 +188,20 @@ impl Columns {
                 row[b] += w_a * v_b;
             }
         }
+    }
+}
+
+/// `sum_a values_a y[rows_a]`: a column's product with `y`.
+#[inline]
+fn dot(rows: &[usize], values: &[f64], y: &[f64]) -> f64 {
+    rows.iter().zip(values).map(|(&a, v)| v * y[a]).sum()
+}
+
+/// `out[rows_a] += alpha values_a`: a column, scaled, added to `out`.
+#[inline]
+fn add_scaled(rows: &[usize], values: &[f64], alpha: f64, out: &mut [f64]) {
+    for (&a, v) in rows.iter().zip(values) {
+        out[a] += alpha * v;
     }
 }
 

@@ -65,18 +65,10 @@ impl RecruitmentProblem<'_> {
                 found: self.min_activities.len(),
             });
         }
-        // Each vector is checked whole first (a fold without an early exit,
-        // which vectorises: a trunk problem has 300 muscles and is posed every
-        // step); only one that fails is walked for the value to name.
-        if !all_hold(self.min_activities, |v| (0.0..1.0).contains(&v)) {
-            for (muscle, &value) in self.muscle_names.iter().zip(self.min_activities) {
-                if !(value.is_finite() && (0.0..1.0).contains(&value)) {
-                    return Err(RecruitmentError::InvalidMinActivity {
-                        muscle: muscle.clone(),
-                        value,
-                    });
-                }
-            }
+        if let Some((muscle, value)) = first_failing(self.muscle_names, self.min_activities, |v| {
+            (0.0..1.0).contains(&v)
+        }) {
+            return Err(RecruitmentError::InvalidMinActivity { muscle, value });
         }
         for (what, expected, found) in checks {
             if expected != found {
@@ -87,25 +79,20 @@ impl RecruitmentProblem<'_> {
                 });
             }
         }
-        if !all_hold(self.strengths_n, |v| v > 0.0 && v < f64::INFINITY) {
-            for (muscle, &value) in self.muscle_names.iter().zip(self.strengths_n) {
-                if !(value.is_finite() && value > 0.0) {
-                    return Err(RecruitmentError::InvalidStrength {
-                        muscle: muscle.clone(),
-                        value,
-                    });
-                }
-            }
+        if let Some((muscle, value)) = first_failing(self.muscle_names, self.strengths_n, |v| {
+            v > 0.0 && v < f64::INFINITY
+        }) {
+            return Err(RecruitmentError::InvalidStrength { muscle, value });
         }
-        if !all_hold(self.required_n_m, |v| v.abs() < f64::INFINITY) {
-            for (coordinate, &value) in self.coordinate_names.iter().zip(self.required_n_m) {
-                if !value.is_finite() {
-                    return Err(RecruitmentError::NonFinite {
-                        what: format!("required generalized force at coordinate {coordinate}"),
-                        value,
-                    });
-                }
-            }
+        if let Some((coordinate, value)) =
+            first_failing(self.coordinate_names, self.required_n_m, |v| {
+                v.abs() < f64::INFINITY
+            })
+        {
+            return Err(RecruitmentError::NonFinite {
+                what: format!("required generalized force at coordinate {coordinate}"),
+                value,
+            });
         }
         Ok(())
     }
@@ -273,10 +260,25 @@ pub struct RecruitmentSolution {
     pub fallback: Fallback,
 }
 
-/// Whether `holds` is true of every value (false for NaN wherever `holds`
-/// compares), folded in blocks without an early exit so that it vectorises.
-fn all_hold(values: &[f64], holds: impl Fn(f64) -> bool + Copy) -> bool {
-    values
+/// The first value (paired with its name) of which `holds` is false (as it
+/// is of NaN wherever it compares), or `None`. The values are checked whole
+/// first, folded in blocks without an early exit so that it vectorises (a
+/// trunk problem has 300 muscles and is posed every step); only values
+/// that fail are walked for the one to name.
+fn first_failing(
+    names: &[String],
+    values: &[f64],
+    holds: impl Fn(f64) -> bool + Copy,
+) -> Option<(String, f64)> {
+    let all_hold = values
         .chunks(64)
-        .all(|block| block.iter().fold(true, |ok, &v| ok & holds(v)))
+        .all(|block| block.iter().fold(true, |ok, &v| ok & holds(v)));
+    if all_hold {
+        return None;
+    }
+    names
+        .iter()
+        .zip(values)
+        .find(|&(_, &v)| !holds(v))
+        .map(|(name, &v)| (name.clone(), v))
 }

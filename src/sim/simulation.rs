@@ -26,7 +26,7 @@ pub const MAX_STEPS: usize = 2_000_000;
 /// The boundary conditions of one step: the motion, the external loads at
 /// the nodes, their torque about the driven coordinate (N m) and the load in
 /// percent of the maximum.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 struct Boundary {
     state: MotionState,
     loads: Vec<NodeLoad>,
@@ -615,21 +615,17 @@ impl Simulation {
         let Some((_, _, boundary)) = &self.last_boundary else {
             return Err(SimError::NoEquilibrium);
         };
-        let Boundary {
-            state,
-            loads,
-            torque_n_m: torque,
-            load_percent: percent,
-        } = boundary.clone();
+        let (state, loads) = (&boundary.state, &boundary.loads);
+        let (torque, percent) = (boundary.torque_n_m, boundary.load_percent);
         let reuse = self
             .last_equilibrium
             .as_ref()
-            .is_some_and(|(s, l, _)| *s == state && *l == loads);
+            .is_some_and(|(s, l, _)| s == state && l == loads);
         if !reuse {
             let eq = equilibrium_kept(
                 &self.model,
-                &state,
-                &loads,
+                state,
+                loads,
                 &self.balanced_rows,
                 &self.row_names,
                 &mut self.moment_arms,
@@ -727,7 +723,7 @@ impl Simulation {
             .to_array();
         self.history.push(StepRecord {
             t_s,
-            q_rad: state.q,
+            q_rad: state.q.clone(),
             external_force_n: force,
             external_torque_n_m: torque,
             load_percent: percent,
